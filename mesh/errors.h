@@ -1,0 +1,58 @@
+// Typed exceptions of HexFlow. The library throws; only the CLI prints and exits.
+#pragma once
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace hexflow {
+
+// Base of every exception the library throws.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A file could not be read: malformed, truncated, wrong magic, bad counts... The message names
+// the file and the line (text formats) or byte offset (binary data).
+class ParseError : public Error {
+ public:
+  ParseError(const std::string& file, long line, const std::string& what)
+      : Error(file + ":" + std::to_string(line) + ": " + what), file_(file), line_(line) {}
+  // Binary data: position given as a byte offset instead of a line.
+  static ParseError at_byte(const std::string& file, std::int64_t offset, const std::string& what) {
+    ParseError e(file, -1, what, offset);
+    return e;
+  }
+  const std::string& file() const { return file_; }
+  long line() const { return line_; }
+  std::int64_t byte_offset() const { return offset_; }
+
+ private:
+  ParseError(const std::string& file, long, const std::string& what, std::int64_t offset)
+      : Error(file + ": byte " + std::to_string(offset) + ": " + what),
+        file_(file), line_(-1), offset_(offset) {}
+  std::string file_;
+  long line_ = -1;
+  std::int64_t offset_ = -1;
+};
+
+// The file could not be opened or written.
+class IoError : public Error {
+ public:
+  using Error::Error;
+};
+
+// A mesh that was read correctly is not usable (index out of range, repeated vertex in an
+// element, duplicate elements, no hexes or quads...). The message names the element.
+class MeshError : public Error {
+ public:
+  using Error::Error;
+};
+
+// An options struct holds an invalid value.
+class OptionsError : public Error {
+ public:
+  using Error::Error;
+};
+
+}  // namespace hexflow

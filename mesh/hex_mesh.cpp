@@ -1,0 +1,194 @@
+#include "mesh/hex_mesh.h"
+
+#include <algorithm>
+
+#include "mesh/errors.h"
+
+namespace hexflow {
+
+HexTopology build_hex_topology(std::size_t nv, const std::vector<Hex>& hexes) {
+  HexTopology t;
+  const int nh = static_cast<int>(hexes.size());
+  for (int h = 0; h < nh; ++h)
+    for (int v : hexes[h])
+      if (v < 0 || static_cast<std::size_t>(v) >= nv)
+        throw MeshError("hex " + std::to_string(h) + ": vertex index " + std::to_string(v) +
+                        " out of range (" + std::to_string(nv) + " vertices)");
+
+  // vertex -> hexes
+  Csr& vh = t.vertex_hexes;
+  vh.offsets.assign(nv + 1, 0);
+  for (const Hex& H : hexes)
+    for (int v : H) ++vh.offsets[v + 1];
+  for (std::size_t i = 0; i < nv; ++i) vh.offsets[i + 1] += vh.offsets[i];
+  vh.indices.resize(vh.offsets[nv]);
+  {
+    std::vector<int> fill(vh.offsets.begin(), vh.offsets.end() - 1);
+    for (int h = 0; h < nh; ++h)
+      for (int v : hexes[h]) vh.indices[fill[v]++] = h;
+  }
+
+  // vertex -> vertices along hex edges (deduplicated per vertex)
+  Csr& vv = t.vertex_vertices;
+  vv.offsets.assign(nv + 1, 0);
+  std::vector<int> tmp;
+  std::vector<std::vector<int>> rows;  // avoided: build in two passes with a scratch buffer
+  std::vector<int> counts(nv, 0);
+  auto neighbours = [&](std::size_t v, std::vector<int>& out) {
+    out.clear();
+    for (int h : vh.row(v)) {
+      const Hex& H = hexes[h];
+      for (const auto& e : kHexEdges) {
+        if (H[e[0]] == static_cast<int>(v)) out.push_back(H[e[1]]);
+        else if (H[e[1]] == static_cast<int>(v)) out.push_back(H[e[0]]);
+      }
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    out.erase(std::remove(out.begin(), out.end(), static_cast<int>(v)), out.end());
+  };
+  for (std::size_t v = 0; v < nv; ++v) {
+    neighbours(v, tmp);
+    vv.offsets[v + 1] = vv.offsets[v] + static_cast<int>(tmp.size());
+  }
+  vv.indices.resize(vv.offsets[nv]);
+  for (std::size_t v = 0; v < nv; ++v) {
+    neighbours(v, tmp);
+    std::copy(tmp.begin(), tmp.end(), vv.indices.begin() + vv.offsets[v]);
+  }
+
+  // Faces bucketed by their smallest vertex; faces with the same sorted vertex set match.
+  struct FaceKey {
+    std::array<int, 4> s;
+    int id;  // hex * 6 + side
+  };
+  std::vector<int> bucket_off(nv + 1, 0);
+  auto face_of = [&](int h, int f) {
+    std::array<int, 4> s;
+    for (int k = 0; k < 4; ++k) s[k] = hexes[h][kHexFaces[f][k]];
+    std::sort(s.begin(), s.end());
+    return s;
+  };
+  for (int h = 0; h < nh; ++h)
+    for (int f = 0; f < 6; ++f) ++bucket_off[face_of(h, f)[0] + 1];
+  for (std::size_t i = 0; i < nv; ++i) bucket_off[i + 1] += bucket_off[i];
+  std::vector<FaceKey> faces(bucket_off[nv]);
+  {
+    std::vector<int> fill(bucket_off.begin(), bucket_off.end() - 1);
+    for (int h = 0; h < nh; ++h)
+      for (int f = 0; f < 6; ++f) {
+        auto s = face_of(h, f);
+        faces[fill[s[0]]++] = {s, h * 6 + f};
+      }
+  }
+  std::vector<char> matched;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const int b = bucket_off[v], e = bucket_off[v + 1];
+    matched.assign(e - b, 0);
+    for (int i = b; i < e; ++i) {
+      if (matched[i - b]) continue;
+      int count = 1;
+      for (int j = i + 1; j < e; ++j)
+        if (!matched[j - b] && faces[j].s == faces[i].s) {
+          matched[j - b] = 1;
+          ++count;
+        }
+      if (count == 1) {
+        const int h = faces[i].id / 6, f = faces[i].id % 6;
+        Quad q;
+        for (int k = 0; k < 4; ++k) q[k] = hexes[h][kHexFaces[f][k]];
+        t.boundary_faces.push_back(q);
+        t.boundary_face_hex.push_back(h);
+        t.boundary_face_side.push_back(static_cast<char>(f));
+      } else if (count > 2) {
+        t.nonmanifold_face_hexes.push_back(faces[i].id / 6);
+      }
+    }
+  }
+  // Deterministic order: by owning hex, then side.
+  {
+    std::vector<int> order(t.boundary_faces.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return t.boundary_face_hex[a] * 6 + t.boundary_face_side[a] <
+             t.boundary_face_hex[b] * 6 + t.boundary_face_side[b];
+    });
+    std::vector<Quad> bf(order.size());
+    std::vector<int> bh(order.size());
+    std::vector<char> bs(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      bf[i] = t.boundary_faces[order[i]];
+      bh[i] = t.boundary_face_hex[order[i]];
+      bs[i] = t.boundary_face_side[order[i]];
+    }
+    t.boundary_faces.swap(bf);
+    t.boundary_face_hex.swap(bh);
+    t.boundary_face_side.swap(bs);
+  }
+
+  t.is_boundary_vertex.assign(nv, 0);
+  for (const Quad& q : t.boundary_faces)
+    for (int v : q) t.is_boundary_vertex[v] = 1;
+  t.mesh_to_surface.assign(nv, -1);
+  for (std::size_t v = 0; v < nv; ++v)
+    if (t.is_boundary_vertex[v]) {
+      t.mesh_to_surface[v] = static_cast<int>(t.surface_to_mesh.size());
+      t.surface_to_mesh.push_back(static_cast<int>(v));
+    }
+  t.boundary_vertices = t.surface_to_mesh;
+  t.surface_quads.resize(t.boundary_faces.size());
+  for (std::size_t i = 0; i < t.boundary_faces.size(); ++i)
+    for (int k = 0; k < 4; ++k) t.surface_quads[i][k] = t.mesh_to_surface[t.boundary_faces[i][k]];
+  return t;
+}
+
+const HexTopology& HexMesh::topology() const {
+  if (!topology_)
+    topology_ = std::make_shared<const HexTopology>(build_hex_topology(points_.size(), hexes_));
+  return *topology_;
+}
+
+QuadMesh HexMesh::boundary_surface() const {
+  const HexTopology& t = topology();
+  std::vector<Vec3> pts(t.surface_to_mesh.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = points_[t.surface_to_mesh[i]];
+  return QuadMesh(std::move(pts), t.surface_quads);
+}
+
+Eigen::Matrix3d hex_corner_frame(const std::array<Vec3, 8>& p, int c) {
+  Eigen::Matrix3d J;
+  for (int k = 0; k < 3; ++k) J.col(k) = p[kHexCornerNeighbors[c][k]] - p[c];
+  return J;
+}
+
+std::array<Vec3, 8> hex_points(const HexMesh& mesh, int h) {
+  std::array<Vec3, 8> p;
+  const Hex& H = mesh.hex(h);
+  for (int k = 0; k < 8; ++k) p[k] = mesh.point(H[k]);
+  return p;
+}
+
+double hex_volume(const std::array<Vec3, 8>& p) {
+  // Reference coordinates of the VTK corners.
+  static constexpr int ref[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                    {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  const double g[2] = {0.5 - 0.28867513459481288225, 0.5 + 0.28867513459481288225};
+  double vol = 0;
+  for (double u : g)
+    for (double v : g)
+      for (double w : g) {
+        Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+        for (int k = 0; k < 8; ++k) {
+          const double fu = ref[k][0] ? u : 1 - u, fv = ref[k][1] ? v : 1 - v,
+                       fw = ref[k][2] ? w : 1 - w;
+          const double su = ref[k][0] ? 1 : -1, sv = ref[k][1] ? 1 : -1, sw = ref[k][2] ? 1 : -1;
+          D.col(0) += su * fv * fw * p[k];
+          D.col(1) += fu * sv * fw * p[k];
+          D.col(2) += fu * fv * sw * p[k];
+        }
+        vol += D.determinant() / 8.0;
+      }
+  return vol;
+}
+
+}  // namespace hexflow

@@ -1,0 +1,81 @@
+// HexMesh: hexahedral mesh with vertex positions in double, hexes in VTK node order (MATH.md §1),
+// optional named per-vertex and per-cell scalar fields, and its topology built once and cached.
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "mesh/quad_mesh.h"
+#include "mesh/types.h"
+
+namespace hexflow {
+
+// Connectivity of a hex mesh (independent of positions).
+struct HexTopology {
+  Csr vertex_hexes;     // hexes around each vertex
+  Csr vertex_vertices;  // edge neighbours of each vertex (sorted)
+  // Boundary faces: faces of exactly one hex, oriented outward for a positively oriented hex
+  // (kHexFaces order), in hex-mesh vertex ids.
+  std::vector<Quad> boundary_faces;
+  std::vector<int> boundary_face_hex;    // owning hex of each boundary face
+  std::vector<char> boundary_face_side;  // which of kHexFaces (0..5)
+  std::vector<char> is_boundary_vertex;
+  std::vector<int> boundary_vertices;    // sorted ids of boundary vertices
+  // The boundary as a quad surface: its vertex i is hex-mesh vertex surface_to_mesh[i];
+  // mesh_to_surface[v] is -1 for interior vertices.
+  std::vector<Quad> surface_quads;  // boundary_faces in surface vertex ids
+  std::vector<int> surface_to_mesh;
+  std::vector<int> mesh_to_surface;
+  // Faces shared by three or more hexes (non-manifold), as hex ids of the first such face's owner.
+  std::vector<int> nonmanifold_face_hexes;
+};
+
+HexTopology build_hex_topology(std::size_t num_vertices, const std::vector<Hex>& hexes);
+
+class HexMesh {
+ public:
+  HexMesh() = default;
+  HexMesh(std::vector<Vec3> points, std::vector<Hex> hexes)
+      : points_(std::move(points)), hexes_(std::move(hexes)) {}
+
+  std::vector<Vec3>& points() { return points_; }
+  const std::vector<Vec3>& points() const { return points_; }
+  const Vec3& point(int i) const { return points_[i]; }
+  const std::vector<Hex>& hexes() const { return hexes_; }
+  const Hex& hex(int h) const { return hexes_[h]; }
+  void set_hexes(std::vector<Hex> hexes) {
+    hexes_ = std::move(hexes);
+    topology_.reset();
+  }
+  std::size_t num_vertices() const { return points_.size(); }
+  std::size_t num_hexes() const { return hexes_.size(); }
+
+  Fields& point_fields() { return point_fields_; }
+  const Fields& point_fields() const { return point_fields_; }
+  Fields& cell_fields() { return cell_fields_; }
+  const Fields& cell_fields() const { return cell_fields_; }
+
+  // Built on first use and cached until set_hexes(). Call once before a parallel region.
+  const HexTopology& topology() const;
+
+  // The boundary as a quad surface with the current positions (vertex i of the surface is
+  // hex-mesh vertex topology().surface_to_mesh[i]).
+  QuadMesh boundary_surface() const;
+
+ private:
+  std::vector<Vec3> points_;
+  std::vector<Hex> hexes_;
+  Fields point_fields_, cell_fields_;
+  mutable std::shared_ptr<const HexTopology> topology_;
+};
+
+// Hex corner c as the 3x3 matrix of its edge vectors (columns to kHexCornerNeighbors[c]).
+Eigen::Matrix3d hex_corner_frame(const std::array<Vec3, 8>& p, int c);
+
+// The eight corner positions of hex h.
+std::array<Vec3, 8> hex_points(const HexMesh& mesh, int h);
+
+// Volume of a hex by the trilinear map and the 2x2x2 Gauss rule (MATH.md §6); negative for an
+// inverted hex.
+double hex_volume(const std::array<Vec3, 8>& p);
+
+}  // namespace hexflow

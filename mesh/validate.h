@@ -1,0 +1,47 @@
+// Checks run when a mesh is loaded. Errors throw MeshError (naming the element); warnings are
+// returned. What is which (documented in README "Input checks"):
+//   errors:   vertex index out of range, non-finite coordinate, an element with a repeated vertex,
+//             duplicate elements (same vertex set), a mesh with no elements;
+//   warnings: non-manifold boundary edges / faces (ids listed), unused vertices, hex orientation
+//             mixed (counts of positive, negative, tangled and degenerate hexes), all hexes
+//             negatively oriented (flipped when ValidationOptions::fix_orientation), quads whose
+//             orientation is inconsistent with their neighbours.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "mesh/hex_mesh.h"
+#include "mesh/quad_mesh.h"
+
+namespace hexflow {
+
+struct ValidationOptions {
+  // When every non-degenerate hex is negatively oriented, reorder each hex to positive
+  // orientation (swap the bottom and top faces) instead of only warning.
+  bool fix_orientation = false;
+  // Name of the file, used in messages ("file: hex 12: ...").
+  std::string source;
+};
+
+// Orientation of hexes by the signs of their 8 corner Jacobians.
+struct OrientationCounts {
+  std::size_t positive = 0;    // all corner Jacobians > 0
+  std::size_t negative = 0;    // all < 0 (mirrored element)
+  std::size_t tangled = 0;     // mixed signs
+  std::size_t degenerate = 0;  // some corner Jacobian == 0 exactly, or a zero-length edge
+};
+
+struct ValidationReport {
+  std::vector<std::string> warnings;
+  OrientationCounts orientation;
+  bool flipped = false;                  // fix_orientation was applied
+  std::vector<int> nonmanifold_edges;    // boundary edges (surface edge ids) not shared by 2 faces
+  std::size_t unused_vertices = 0;
+};
+
+ValidationReport validate(HexMesh& mesh, const ValidationOptions& options = {});
+ValidationReport validate(QuadMesh& mesh, const ValidationOptions& options = {});
+
+OrientationCounts hex_orientation(const HexMesh& mesh);
+
+}  // namespace hexflow
