@@ -1,5 +1,4 @@
-// Temporary definitions until flow/ is implemented (issues 4 and 5); replaced by the real ones.
-#include "flow/hex_flow.h"
+// Temporary definitions until the surface flow (issue 4) lands; delete when replaced.
 #include "flow/surface_flow.h"
 #include "mesh/errors.h"
 
@@ -8,10 +7,5 @@ void SurfaceFlowOptions::validate() const {}
 nlohmann::json SurfaceFlowReport::to_json() const { return data; }
 SurfaceFlowReport flow_surface(QuadMesh&, const SurfaceFlowOptions&) {
   throw Error("surface flow is not implemented yet");
-}
-void HexFlowOptions::validate() const {}
-nlohmann::json HexFlowReport::to_json() const { return data; }
-HexFlowReport flow_hex(HexMesh&, const HexFlowOptions&) {
-  throw Error("hex flow is not implemented yet");
 }
 }  // namespace hexflow
