@@ -1,0 +1,45 @@
+// Per-element quality of a hexahedron, exactly as Verdict (the copy inside VTK 9.1 that
+// vtkMeshQuality runs) defines it. MATH.md §7.
+//
+// Corners are in VTK order (MATH.md §1). Frames: the 8 corner frames (edge triples
+// kHexCornerNeighbors) and the centre frame whose columns are the principal axes, each the sum of
+// the four parallel edges. Verdict's conventions, kept bit for bit where they decide a value:
+//   scaled Jacobian  min over the 9 frames of det[a b c] / (|a||b||c|); a zero-length edge or
+//                    principal axis (|x|^2 <= 1e-30) gives kVerdictMax (a quirk of Verdict: the
+//                    element is flagged `degenerate`, never treat it as good);
+//   condition        max over the 8 corners only of |A||adj A| / (3 det A); a corner with
+//                    det <= 1e-30 gives kVerdictMax / 3 (Verdict divides its 1e30 by 3);
+//   Oddy             max over the 9 frames of (|A^T A|^2 - |A|^4/3) / det(A)^{4/3}; a frame with
+//                    det <= 1e-30 gives kVerdictMax.
+// Results are clamped to [-kVerdictMax, kVerdictMax] as VTK does. All values are dimensionless
+// and invariant under translation, rotation and uniform scaling; the unit cube gives 1, 1, 0.
+#pragma once
+#include <array>
+
+#include "mesh/types.h"
+
+namespace hexflow {
+
+// VTK's VERDICT_DBL_MAX ("infinite" quality) and VERDICT_DBL_MIN (the zero threshold).
+inline constexpr double kVerdictMax = 1.0e30;
+inline constexpr double kVerdictMin = 1.0e-30;
+
+struct HexQuality {
+  double scaled_jacobian = 1, condition = 1, oddy = 0;
+  // Minimum of the 8 corner determinants det[e1 e2 e3] (length^3; not normalised).
+  double min_corner_jacobian = 1;
+  bool inverted = false;    // some corner Jacobian <= 0
+  bool degenerate = false;  // a zero-length edge or principal axis, or a corner whose
+                            // determinant is zero (|scaled det| <= 1e-12)
+};
+
+// All three metrics and the flags in one pass (Verdict-exact values).
+HexQuality hex_quality(const std::array<Vec3, 8>& p);
+
+// Cheap pieces for inner loops (smart acceptance, optimisation); same values as hex_quality.
+double hex_scaled_jacobian(const std::array<Vec3, 8>& p);
+double hex_condition(const std::array<Vec3, 8>& p);
+double hex_oddy(const std::array<Vec3, 8>& p);
+double hex_min_corner_jacobian(const std::array<Vec3, 8>& p);  // min over the 8 corner dets
+
+}  // namespace hexflow

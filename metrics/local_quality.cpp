@@ -1,0 +1,53 @@
+// Worst quality around a vertex (see local_quality.h).
+#include "metrics/local_quality.h"
+
+#include <algorithm>
+
+#include "metrics/hex_quality.h"
+#include "metrics/quad_quality.h"
+
+namespace hexflow {
+namespace {
+
+LocalQuality hex_ring(const HexMesh& mesh, int v, const Vec3* x) {
+  LocalQuality lq;
+  const auto& pts = mesh.points();
+  std::array<Vec3, 8> p;
+  for (int h : mesh.topology().vertex_hexes.row(v)) {
+    const Hex& H = mesh.hex(h);
+    for (int k = 0; k < 8; ++k) p[k] = (x && H[k] == v) ? *x : pts[H[k]];
+    const HexQuality q = hex_quality(p);
+    const double sj = q.degenerate ? std::min(q.scaled_jacobian, 0.0) : q.scaled_jacobian;
+    lq.worst_scaled_jacobian = std::min(lq.worst_scaled_jacobian, sj);
+    lq.worst_condition = std::max(lq.worst_condition, q.condition);
+    lq.inverted += q.inverted;
+  }
+  return lq;
+}
+
+}  // namespace
+
+LocalQuality hex_vertex_quality(const HexMesh& mesh, int v) { return hex_ring(mesh, v, nullptr); }
+
+LocalQuality hex_vertex_quality(const HexMesh& mesh, int v, const Vec3& x) {
+  return hex_ring(mesh, v, &x);
+}
+
+LocalQuality quad_vertex_quality(const QuadMesh& mesh, int v, const Vec3& x,
+                                 const std::vector<Vec3>& quad_normals) {
+  LocalQuality lq;
+  const auto& pts = mesh.points();
+  std::array<Vec3, 4> p;
+  for (int qi : mesh.topology().vertex_quads.row(v)) {
+    const Quad& Q = mesh.quad(qi);
+    for (int k = 0; k < 4; ++k) p[k] = Q[k] == v ? x : pts[Q[k]];
+    const QuadQuality q = quad_quality(p, quad_normals[qi]);
+    const double sj = q.degenerate ? std::min(q.scaled_jacobian, 0.0) : q.scaled_jacobian;
+    lq.worst_scaled_jacobian = std::min(lq.worst_scaled_jacobian, sj);
+    lq.worst_condition = std::max(lq.worst_condition, q.condition);
+    lq.inverted += q.inverted;
+  }
+  return lq;
+}
+
+}  // namespace hexflow

@@ -1,0 +1,213 @@
+// Mesh-level quality (see mesh_quality.h).
+#include "metrics/mesh_quality.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+namespace hexflow {
+
+std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh) {
+  const auto& hexes = mesh.hexes();
+  const auto& pts = mesh.points();
+  const long n = static_cast<long>(hexes.size());
+  std::vector<HexQuality> out(hexes.size());
+#pragma omp parallel for schedule(static)
+  for (long h = 0; h < n; ++h) {
+    std::array<Vec3, 8> p;
+    const Hex& H = hexes[h];
+    for (int k = 0; k < 8; ++k) p[k] = pts[H[k]];
+    out[h] = hex_quality(p);
+  }
+  return out;
+}
+
+std::vector<Vec3> quad_reference_normals(const QuadMesh& mesh) {
+  const auto& quads = mesh.quads();
+  const auto& pts = mesh.points();
+  const std::size_t nq = quads.size();
+  std::vector<Vec3> area(nq);
+  for (std::size_t q = 0; q < nq; ++q) {
+    const Quad& Q = quads[q];
+    area[q] = 0.5 * (pts[Q[2]] - pts[Q[0]]).cross(pts[Q[3]] - pts[Q[1]]);
+  }
+  std::vector<Vec3> normals(nq, Vec3::Zero());
+  if (nq == 0) return normals;
+
+  // Planar? Best-fit plane of the quads' vertices.
+  Vec3 lo, hi;
+  bounding_box(pts, lo, hi);
+  const double diag = (hi - lo).norm();
+  Vec3 centroid = Vec3::Zero();
+  std::size_t count = 0;
+  for (const Quad& Q : quads)
+    for (int k = 0; k < 4; ++k) centroid += pts[Q[k]], ++count;
+  centroid /= static_cast<double>(count);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Quad& Q : quads)
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 d = pts[Q[k]] - centroid;
+      cov += d * d.transpose();
+    }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Vec3 plane = eig.eigenvectors().col(0).normalized();
+  double max_dist = 0;
+  for (const Quad& Q : quads)
+    for (int k = 0; k < 4; ++k) max_dist = std::max(max_dist, std::abs(plane.dot(pts[Q[k]] - centroid)));
+  if (max_dist <= 1e-9 * diag) {
+    double total = 0;
+    for (const Vec3& a : area) total += plane.dot(a);
+    if (total < 0) plane = -plane;
+    std::fill(normals.begin(), normals.end(), plane);
+    return normals;
+  }
+
+  // Curved surface: orientation of each quad's neighbourhood.
+  const Csr& vq = mesh.topology().vertex_quads;
+  for (std::size_t q = 0; q < nq; ++q) {
+    Vec3 s = Vec3::Zero();
+    for (int k = 0; k < 4; ++k)
+      for (int r : vq.row(quads[q][k]))
+        if (r != static_cast<int>(q)) s += area[r];
+    const double l = s.norm();
+    if (l > 0)
+      normals[q] = s / l;
+    else
+      normals[q] = area[q].norm() > 0 ? Vec3(area[q].normalized()) : Vec3::Zero();
+  }
+  return normals;
+}
+
+std::vector<QuadQuality> quad_mesh_quality(const QuadMesh& mesh) {
+  const std::vector<Vec3> normals = quad_reference_normals(mesh);
+  const auto& quads = mesh.quads();
+  const auto& pts = mesh.points();
+  const long n = static_cast<long>(quads.size());
+  std::vector<QuadQuality> out(quads.size());
+#pragma omp parallel for schedule(static)
+  for (long q = 0; q < n; ++q) {
+    std::array<Vec3, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = pts[quads[q][k]];
+    out[q] = quad_quality(p, normals[q]);
+  }
+  return out;
+}
+
+namespace {
+
+struct Range {
+  double lo, hi;
+};
+struct MetricSpec {
+  bool higher_is_better;
+  Range acceptable;
+  Range hist;
+};
+constexpr int kBins = 20;
+
+template <class Q>
+QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
+                              const MetricSpec (&spec)[3]) {
+  QualitySummary s;
+  s.element = element;
+  s.elements = qs.size();
+  MetricStats* stats[3] = {&s.scaled_jacobian, &s.condition, &s.oddy};
+  double sum[3] = {0, 0, 0};
+  std::size_t n_ok = 0, accept[3] = {0, 0, 0};
+  bool any_valid[3] = {false, false, false}, any_best[3] = {false, false, false};
+  for (int m = 0; m < 3; ++m) {
+    stats[m]->histogram.assign(kBins, 0);
+    stats[m]->hist_lo = spec[m].hist.lo;
+    stats[m]->hist_hi = spec[m].hist.hi;
+    stats[m]->best = stats[m]->worst = stats[m]->worst_valid = stats[m]->average = 0;
+  }
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    const Q& q = qs[i];
+    s.inverted += q.inverted;
+    s.degenerate += q.degenerate;
+    const double v[3] = {q.scaled_jacobian, q.condition, q.oddy};
+    if (!q.degenerate) ++n_ok;
+    for (int m = 0; m < 3; ++m) {
+      const bool hi = spec[m].higher_is_better;
+      MetricStats& st = *stats[m];
+      double w = v[m];
+      if (q.degenerate && m == 0) w = std::min(w, 0.0);
+      if (i == 0)
+        st.worst = w;
+      else
+        st.worst = hi ? std::min(st.worst, w) : std::max(st.worst, w);
+      if (q.degenerate) continue;
+      sum[m] += v[m];
+      if (!any_best[m]) {
+        st.best = v[m];
+        any_best[m] = true;
+      } else {
+        st.best = hi ? std::max(st.best, v[m]) : std::min(st.best, v[m]);
+      }
+      if (!q.inverted) {
+        if (!any_valid[m]) {
+          st.worst_valid = v[m];
+          any_valid[m] = true;
+        } else {
+          st.worst_valid = hi ? std::min(st.worst_valid, v[m]) : std::max(st.worst_valid, v[m]);
+        }
+      }
+      if (v[m] >= spec[m].acceptable.lo && v[m] <= spec[m].acceptable.hi) ++accept[m];
+      const double t = (v[m] - spec[m].hist.lo) / (spec[m].hist.hi - spec[m].hist.lo);
+      int b = static_cast<int>(std::floor(t * kBins));
+      b = std::clamp(b, 0, kBins - 1);
+      ++st.histogram[b];
+    }
+  }
+  for (int m = 0; m < 3; ++m) {
+    stats[m]->average = n_ok ? sum[m] / static_cast<double>(n_ok) : 0.0;
+    stats[m]->acceptable =
+        qs.empty() ? 0.0 : static_cast<double>(accept[m]) / static_cast<double>(qs.size());
+  }
+  return s;
+}
+
+constexpr MetricSpec kHexSpec[3] = {{true, {0.5, 1.0}, {-1.0, 1.0}},
+                                    {false, {1.0, 3.0}, {1.0, 5.0}},
+                                    {false, {0.0, 0.5}, {0.0, 2.0}}};
+constexpr MetricSpec kQuadSpec[3] = {{true, {0.3, 1.0}, {-1.0, 1.0}},
+                                     {false, {1.0, 4.0}, {1.0, 5.0}},
+                                     {false, {0.0, 0.5}, {0.0, 2.0}}};
+
+nlohmann::json stats_json(const MetricStats& s, const MetricSpec& spec) {
+  nlohmann::json j;
+  j["best"] = s.best;
+  j["average"] = s.average;
+  j["worst"] = s.worst;
+  j["worst_valid"] = s.worst_valid;
+  j["average_over"] = "non-degenerate elements";
+  j["acceptable_range"] = {spec.acceptable.lo, spec.acceptable.hi};
+  j["acceptable_share"] = s.acceptable;
+  j["histogram"] = {{"lo", s.hist_lo}, {"hi", s.hist_hi}, {"counts", s.histogram},
+                    {"over", "non-degenerate elements, values outside clamped to the end bins"}};
+  return j;
+}
+
+}  // namespace
+
+QualitySummary summarize(const std::vector<HexQuality>& q) {
+  return summarize_impl(q, "hex", kHexSpec);
+}
+QualitySummary summarize(const std::vector<QuadQuality>& q) {
+  return summarize_impl(q, "quad", kQuadSpec);
+}
+
+nlohmann::json QualitySummary::to_json() const {
+  const auto& spec = element == "quad" ? kQuadSpec : kHexSpec;
+  nlohmann::json j;
+  j["element"] = element;
+  j["elements"] = elements;
+  j["inverted"] = inverted;
+  j["degenerate"] = degenerate;
+  j["scaled_jacobian"] = stats_json(scaled_jacobian, spec[0]);
+  j["condition"] = stats_json(condition, spec[1]);
+  j["oddy"] = stats_json(oddy, spec[2]);
+  return j;
+}
+
+}  // namespace hexflow

@@ -1,0 +1,63 @@
+// Quality of every element of a mesh and the paper's summary row (MATH.md §7, paper Fig. 10):
+// (best, average, worst) of scaled Jacobian, condition number and Oddy, the inverted and
+// degenerate counts, the share of elements inside Verdict's acceptable ranges and a histogram
+// per metric.
+//
+// Conventions of the summary:
+//   best / worst  scaled Jacobian: max / min; condition and Oddy: min / max.
+//   average       over the non-degenerate elements only (JSON "average_over").
+//   best          over the non-degenerate elements only.
+//   worst         over all elements; a degenerate element enters with scaled Jacobian
+//                 min(value, 0) (Verdict's 1e30 for a zero-length edge is not "good") and with
+//                 its condition / Oddy as Verdict reports them (often 1e30).
+//   worst_valid   the worst over the elements that are neither inverted nor degenerate.
+//   acceptable    share of all elements inside Verdict's acceptable range (degenerate elements
+//                 never are): hex SJ [0.5,1], condition [1,3], Oddy [0,0.5]; quad SJ [0.3,1],
+//                 condition [1,4], Oddy [0,0.5].
+#pragma once
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "mesh/hex_mesh.h"
+#include "mesh/quad_mesh.h"
+#include "metrics/hex_quality.h"
+#include "metrics/quad_quality.h"
+
+namespace hexflow {
+
+// One pass over the hexes, OpenMP-parallel, no allocation per element.
+std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh);
+
+// Quads of a surface: inversion judged against the surface's orientation, from
+// quad_reference_normals(). Values are Verdict's except for quads folded against the surface.
+std::vector<QuadQuality> quad_mesh_quality(const QuadMesh& mesh);
+
+// Reference normal of each quad for quad_mesh_quality (unit vectors):
+//   planar mesh (all points within 1e-9 of the bounding-box diagonal from the best-fit plane):
+//     the plane's normal, its sign chosen so that the total signed area is positive;
+//   curved or closed surface: the normalised sum of the area vectors (p2-p0)x(p3-p1) of the
+//     quads sharing a vertex with the quad (the quad itself excluded), i.e. the orientation of
+//     its neighbourhood; an isolated quad falls back to its own centre normal.
+std::vector<Vec3> quad_reference_normals(const QuadMesh& mesh);
+
+struct MetricStats {
+  double best = 0, average = 0, worst = 0;
+  double worst_valid = 0;  // worst over elements neither inverted nor degenerate
+  double acceptable = 0;   // share (0..1) of all elements inside the acceptable range
+  // Histogram of the non-degenerate elements' values: bins of equal width over
+  // [hist_lo, hist_hi]; values outside are clamped into the first / last bin.
+  double hist_lo = 0, hist_hi = 1;
+  std::vector<std::size_t> histogram;
+};
+
+struct QualitySummary {
+  std::string element = "hex";  // "hex" or "quad"
+  std::size_t elements = 0, inverted = 0, degenerate = 0;
+  MetricStats scaled_jacobian, condition, oddy;
+  nlohmann::json to_json() const;
+};
+
+QualitySummary summarize(const std::vector<HexQuality>& q);
+QualitySummary summarize(const std::vector<QuadQuality>& q);
+
+}  // namespace hexflow
