@@ -1,24 +1,58 @@
-// Geometric flow on a hex mesh (MATH.md §6): boundary vertices follow the surface flow of the
-// boundary quad surface, interior vertices relax toward the volume-weighted mass centre of their
-// hexes; every move is accepted smartly. Owner: flow (issue 5). Fields may be added.
+// Geometric flow on a hex mesh (MATH.md §6, paper §4): boundary vertices follow the surface flow
+// of the boundary quad surface, interior vertices relax toward the volume-weighted mass centre of
+// their hexes; every move is accepted smartly. Owner: flow (issue 5). Fields may be added.
+//
+// One run:
+//   1. (surface.denoise) surface.normal_steps steps of surface diffusion (MATH.md §4) on a copy of
+//      the boundary surface; each boundary vertex's new position is a proposal to the hex mesh;
+//   2. max(surface.tangent_steps, interior_steps) full steps, each: a tangent step of the boundary
+//      vertices (MATH.md §5: mass centre of the boundary ring, tangential part, projected back
+//      onto the boundary surface as it was after step 1, feature curves kept, feature corners
+//      fixed) while tangent steps remain, then an interior relaxation step
+//      (flow/interior_relaxation.h) while interior steps remain.
+// Every proposal (normal, tangent, interior) goes through smart acceptance against the hexes
+// around the vertex (flow/smart_move.h): kept, shortened by halving, or dropped.
+// Guarantee, checked at the end: no coordinate is NaN or infinite and the number of inverted hexes
+// did not rise; otherwise the mesh is restored to its input positions and FlowGuaranteeError is
+// thrown (the CLI exits 1 and writes nothing).
+// Lengths in the mesh's unit; the enclosed volume is that of the boundary surface (cubic units).
 #pragma once
 #include <nlohmann/json.hpp>
 
 #include "flow/surface_flow.h"
+#include "mesh/errors.h"
 #include "mesh/hex_mesh.h"
 
 namespace hexflow {
 
+// The end-of-run guarantee (no NaN, inverted hexes not increased) failed: a bug. The mesh was
+// restored to its input positions.
+class FlowGuaranteeError : public Error {
+ public:
+  using Error::Error;
+};
+
 struct HexFlowOptions {
   SurfaceFlowOptions surface;  // boundary movement (denoise, steps, dt, feature angle, tangent)
-  int interior_steps = 20;     // --interior-steps
+  int interior_steps = 20;     // --interior-steps; 0 = boundary only
+  double interior_step = 0.5;  // relaxation factor of the interior step, in (0, 1]
+  double tangent_step = 0.5;   // relaxation factor of the boundary tangent step, in (0, 1]
+  int max_halvings = 3;        // smart acceptance: halve a rejected move at most this often
+  bool move_boundary = true;   // false: boundary vertices stay where they are
+  // Smart acceptance of every move. Off when either this or surface.smart is false (plain flow;
+  // the end-of-run guarantee still holds and throws if the plain flow inverts a hex).
   bool smart = true;
-  ProgressFn progress;
-  void validate() const;
+  ProgressFn progress;         // stages "normal", "flow"
+  void validate() const;       // throws OptionsError
 };
 
 struct HexFlowReport {
   nlohmann::json to_json() const;
+  // Keys: vertices, hexes, boundary_vertices, interior_vertices, colours, features
+  // {edges, corners}, steps {normal, tangent, interior}, moves {normal, tangent, interior} each
+  // {kept, shortened, dropped, largest_move}, volume_before, volume_after, volume_change
+  // (relative), inverted_before, inverted_after, quality_before, quality_after
+  // (QualitySummary::to_json), seconds.
   nlohmann::json data;
 };
 
