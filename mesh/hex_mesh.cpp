@@ -1,5 +1,6 @@
 #include "mesh/hex_mesh.h"
 
+#include <Eigen/Dense>  // determinant(), cross()
 #include <algorithm>
 
 #include "mesh/errors.h"

@@ -1,5 +1,6 @@
 #include "mesh/quad_mesh.h"
 
+#include <Eigen/Dense>  // determinant(), cross()
 #include <algorithm>
 #include <limits>
 
