@@ -62,13 +62,14 @@ std::vector<Vec3> quad_reference_normals(const QuadMesh& mesh) {
     return normals;
   }
 
-  // Curved surface: orientation of each quad's neighbourhood.
+  // Curved surface: orientation of each quad's neighbourhood (the quads around its four
+  // vertices, the quad itself included once per vertex).
   const Csr& vq = mesh.topology().vertex_quads;
   for (std::size_t q = 0; q < nq; ++q) {
     Vec3 s = Vec3::Zero();
     for (int k = 0; k < 4; ++k)
       for (int r : vq.row(quads[q][k]))
-        if (r != static_cast<int>(q)) s += area[r];
+        s += area[r];
     const double l = s.norm();
     if (l > 0)
       normals[q] = s / l;

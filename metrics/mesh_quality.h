@@ -35,9 +35,11 @@ std::vector<QuadQuality> quad_mesh_quality(const QuadMesh& mesh);
 // Reference normal of each quad for quad_mesh_quality (unit vectors):
 //   planar mesh (all points within 1e-9 of the bounding-box diagonal from the best-fit plane):
 //     the plane's normal, its sign chosen so that the total signed area is positive;
-//   curved or closed surface: the normalised sum of the area vectors (p2-p0)x(p3-p1) of the
-//     quads sharing a vertex with the quad (the quad itself excluded), i.e. the orientation of
-//     its neighbourhood; an isolated quad falls back to its own centre normal.
+//   curved or closed surface: the normalised sum, over the quad's four vertices, of the area
+//     vectors (p2-p0)x(p3-p1)/2 of the quads around that vertex (the quad itself included, so it
+//     has weight 4 against about 12 for its neighbours on a regular mesh): the orientation of its
+//     neighbourhood. A quad folded over inside a smooth surface points against it; on a coarse
+//     closed surface (a cube of 6 quads) no quad is reported folded.
 std::vector<Vec3> quad_reference_normals(const QuadMesh& mesh);
 
 struct MetricStats {

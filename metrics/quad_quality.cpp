@@ -34,7 +34,7 @@ void triangle_values(const std::array<Vec3, 4>& p, double& sj, double& cond) {
     const double lp = std::sqrt(std::max({l1 * l2, l2 * l3, l1 * l3}));
     sj = lp < kVerdictMin ? 0 : jac / lp * (2.0 / std::sqrt(3.0));
   }
-  if (jac < kVerdictMin)
+  if (jac == 0)
     cond = kVerdictMax;
   else
     cond = (l1 + l2 - dot(e1, e2)) / (jac * std::sqrt(3.0));
@@ -80,11 +80,11 @@ QuadQuality evaluate(const std::array<Vec3, 4>& p, const V* surface) {
     const int km = (k + 3) & 3;
     const V cn = cross(L[km], L[k]);
     const double area = dot(nref, cn);
-    const double lp2 = len2[km] * len2[k];
     if (len2[k] < kVerdictMin || len2[k] <= kDegenerateRel * kDegenerateRel * max_len2)
       zero_edge = true;
-    if (lp2 > 0) {
-      const double sj = area / std::sqrt(lp2);
+    const double lp = std::sqrt(len2[km]) * std::sqrt(len2[k]);
+    if (lp > 0) {
+      const double sj = area / lp;
       min_sj = std::min(min_sj, sj);
       min_abs_sj = std::min(min_abs_sj, std::abs(sj));
     }
@@ -102,10 +102,10 @@ QuadQuality evaluate(const std::array<Vec3, 4>& p, const V* surface) {
     triangle_values(p, q.scaled_jacobian, q.condition);
     if (flipped) q.scaled_jacobian = -q.scaled_jacobian;
   } else {
-    q.scaled_jacobian = zero_edge && min_sj == kVerdictMax ? 0.0 : clamp_verdict(min_sj);
-    if (len2[0] < kVerdictMin || len2[1] < kVerdictMin || len2[2] < kVerdictMin ||
-        len2[3] < kVerdictMin)
-      q.scaled_jacobian = 0;
+    bool tiny_edge = false;  // Verdict's test: an edge length (not squared) below 1e-30
+    for (double l2 : len2) tiny_edge = tiny_edge || std::sqrt(l2) < kVerdictMin;
+    q.scaled_jacobian = tiny_edge ? 0.0 : clamp_verdict(min_sj);
+    // VTK 9.1 divides Verdict's 1e30 by 2 as well (later Verdict versions do not).
     q.condition = clamp_verdict(max_cond / 2.0);
   }
   q.oddy = clamp_verdict(max_oddy);
