@@ -1,0 +1,241 @@
+#include "flow/surface_diffusion.h"
+
+#include <algorithm>
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include <Eigen/IterativeLinearSolvers>
+
+#include "mesh/errors.h"
+
+namespace hexflow {
+
+nlohmann::json SurfaceDiffusionStep::to_json() const {
+  return {{"dt", dt},
+          {"volume", volume},
+          {"area", area},
+          {"largest_move", largest_move},
+          {"solver_iterations", solver_iterations},
+          {"solver_error", solver_error},
+          {"solver_converged", solver_converged}};
+}
+
+void SurfaceDiffusionSolverOptions::validate() const {
+  if (!(tolerance > 0 && tolerance < 1))
+    throw OptionsError("surface diffusion: solver tolerance must be in (0, 1), got " +
+                       std::to_string(tolerance));
+  if (max_iterations < 1)
+    throw OptionsError("surface diffusion: solver iterations must be >= 1, got " +
+                       std::to_string(max_iterations));
+}
+
+double default_diffusion_dt(const QuadMesh& mesh) {
+  const double h = mean_edge_length(mesh);
+  return 0.5 * h * h * h * h;
+}
+
+std::vector<char> default_diffusion_fixed(const QuadMesh& mesh) {
+  const QuadTopology& t = mesh.topology();
+  std::vector<char> fixed(t.is_boundary_vertex.begin(), t.is_boundary_vertex.end());
+  for (int v : t.nonmanifold_vertices) fixed[v] = 1;
+  return fixed;
+}
+
+using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
+struct SurfaceDiffusion::Impl {
+  LaplaceBeltrami lb;
+  SurfaceDiffusionSolverOptions solver;
+  // Pattern of M = I - tau L_s L_H: row i holds every l in the stencil of a k in the stencil of i.
+  RowMatrix M;
+  std::vector<double> ls, lh;  // L_s and L_H on the stencil of lb
+  explicit Impl(const QuadMesh& mesh) : lb(mesh) {}
+};
+
+SurfaceDiffusion::SurfaceDiffusion(const QuadMesh& mesh, std::vector<char> fixed,
+                                   SurfaceDiffusionSolverOptions solver)
+    : impl_(std::make_unique<Impl>(mesh)), fixed_(std::move(fixed)) {
+  solver.validate();
+  impl_->solver = solver;
+  const int nv = static_cast<int>(mesh.num_vertices());
+  if (fixed_.empty()) fixed_ = default_diffusion_fixed(mesh);
+  if (static_cast<int>(fixed_.size()) != nv)
+    throw MeshError("surface diffusion: " + std::to_string(fixed_.size()) +
+                    " fixed flags for a surface of " + std::to_string(nv) + " vertices");
+  const Csr& S = impl_->lb.stencil();
+  // Two-ring pattern, counted then filled; per-thread marker arrays (no allocation per row).
+  std::vector<int> count(nv + 1, 0);
+  std::vector<int> indices;
+#pragma omp parallel
+  {
+    std::vector<int> mark(nv, -1);
+#pragma omp for schedule(static)
+    for (int i = 0; i < nv; ++i) {
+      int c = 0;
+      for (int k : S.row(i))
+        for (int l : S.row(k))
+          if (mark[l] != i) {
+            mark[l] = i;
+            ++c;
+          }
+      count[i + 1] = c;
+    }
+  }
+  for (int i = 0; i < nv; ++i) count[i + 1] += count[i];
+  indices.resize(count[nv]);
+#pragma omp parallel
+  {
+    std::vector<int> mark(nv, -1);
+#pragma omp for schedule(static)
+    for (int i = 0; i < nv; ++i) {
+      int* out = indices.data() + count[i];
+      int c = 0;
+      for (int k : S.row(i))
+        for (int l : S.row(k))
+          if (mark[l] != i) {
+            mark[l] = i;
+            out[c++] = l;
+          }
+      std::sort(out, out + c);
+    }
+  }
+  RowMatrix& M = impl_->M;
+  M.resize(nv, nv);
+  M.resizeNonZeros(static_cast<Eigen::Index>(indices.size()));
+  std::copy(count.begin(), count.end(), M.outerIndexPtr());
+  std::copy(indices.begin(), indices.end(), M.innerIndexPtr());
+  std::fill(M.valuePtr(), M.valuePtr() + indices.size(), 0.0);
+  impl_->ls.assign(S.indices.size(), 0.0);
+  impl_->lh.assign(S.indices.size(), 0.0);
+}
+
+SurfaceDiffusion::~SurfaceDiffusion() = default;
+
+SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, std::vector<double>& delta,
+                                             std::vector<Vec3>& normals) {
+  Impl& m = *impl_;
+  const int nv = static_cast<int>(mesh.num_vertices());
+  if (static_cast<std::size_t>(nv) != m.lb.size())
+    throw MeshError("surface diffusion: the mesh has " + std::to_string(nv) +
+                    " vertices, the operator was built for " + std::to_string(m.lb.size()));
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw OptionsError("surface diffusion: time step must be > 0, got " + std::to_string(dt));
+  SurfaceDiffusionStep info;
+  info.dt = dt;
+  info.volume = enclosed_volume(mesh);
+  info.area = surface_area(mesh);
+
+  // Frozen geometry of step m: coefficients, ring areas, normals.
+  m.lb.update(mesh.points());
+  normals = vertex_normals(mesh);
+  const Csr& S = m.lb.stencil();
+  const std::vector<double>& c = m.lb.coefficients();
+  const std::vector<double>& A = m.lb.ring_areas();
+  const std::vector<int>& diag = m.lb.diagonal_slot();
+  const std::vector<Vec3> hn = m.lb.mean_curvature_normals();
+
+  // H^m, L_s and L_H on the one-ring stencil.
+  Eigen::VectorXd H(nv);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < nv; ++i) {
+    H[i] = normals[i].dot(hn[i]);
+    const bool ok = A[i] > 0;
+    const double s4 = ok ? 4.0 / A[i] : 0.0, s2 = ok ? 2.0 / A[i] : 0.0;
+    double dls = 0, dlh = 0;
+    for (int j = S.offsets[i]; j < S.offsets[i + 1]; ++j) {
+      const int l = S.indices[j];
+      m.ls[j] = s4 * c[j];
+      m.lh[j] = -s2 * c[j] * normals[i].dot(normals[l]);
+      dls -= s4 * c[j];
+      dlh += s2 * c[j];
+    }
+    m.ls[diag[i]] = dls;
+    m.lh[diag[i]] = dlh;
+  }
+
+  // M = I - dt L_s L_H and b = dt L_s H; fixed rows: delta_i = 0.
+  Eigen::VectorXd b(nv);
+  double* val = m.M.valuePtr();
+  const int* outer = m.M.outerIndexPtr();
+  const int* inner = m.M.innerIndexPtr();
+#pragma omp parallel
+  {
+    std::vector<int> pos(nv, -1);
+#pragma omp for schedule(static)
+    for (int i = 0; i < nv; ++i) {
+      for (int j = outer[i]; j < outer[i + 1]; ++j) {
+        val[j] = 0;
+        pos[inner[j]] = j;
+      }
+      if (fixed_[i]) {
+        val[pos[i]] = 1;
+        b[i] = 0;
+      } else {
+        double bi = 0;
+        for (int jk = S.offsets[i]; jk < S.offsets[i + 1]; ++jk) {
+          const int k = S.indices[jk];
+          const double a = dt * m.ls[jk];
+          bi += a * H[k];
+          for (int jl = S.offsets[k]; jl < S.offsets[k + 1]; ++jl) val[pos[S.indices[jl]]] -= a * m.lh[jl];
+        }
+        val[pos[i]] += 1;
+        b[i] = bi;
+      }
+      for (int j = outer[i]; j < outer[i + 1]; ++j) pos[inner[j]] = -1;
+    }
+  }
+
+  delta.assign(nv, 0.0);
+  if (b.lpNorm<Eigen::Infinity>() > 0) {
+    Eigen::BiCGSTAB<RowMatrix, Eigen::DiagonalPreconditioner<double>> bicg;
+    bicg.setTolerance(m.solver.tolerance);
+    bicg.setMaxIterations(m.solver.max_iterations);
+    bicg.compute(m.M);
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(nv);
+    Eigen::VectorXd x = bicg.solveWithGuess(b, x0);
+    info.solver_iterations = static_cast<int>(bicg.iterations());
+    info.solver_error = bicg.error();
+    info.solver_converged = bicg.info() == Eigen::Success;
+    for (int i = 0; i < nv; ++i) {
+      delta[i] = fixed_[i] ? 0.0 : x[i];
+      info.largest_move = std::max(info.largest_move, std::abs(delta[i]));
+    }
+    if (!std::isfinite(info.largest_move)) {
+      info.solver_converged = false;
+      std::fill(delta.begin(), delta.end(), 0.0);
+      info.largest_move = 0;
+    }
+  }
+  return info;
+}
+
+SurfaceDiffusionStep SurfaceDiffusion::step(QuadMesh& mesh, double dt) {
+  std::vector<double> delta;
+  std::vector<Vec3> normals;
+  SurfaceDiffusionStep info = solve(mesh, dt, delta, normals);
+  auto& P = mesh.points();
+  const int nv = static_cast<int>(P.size());
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < nv; ++i) P[i] += delta[i] * normals[i];
+  info.volume = enclosed_volume(mesh);
+  info.area = surface_area(mesh);
+  return info;
+}
+
+std::vector<Vec3> SurfaceDiffusion::targets(const QuadMesh& mesh, double dt, SurfaceDiffusionStep* info) {
+  std::vector<double> delta;
+  std::vector<Vec3> normals;
+  SurfaceDiffusionStep s = solve(mesh, dt, delta, normals);
+  std::vector<Vec3> out(mesh.points());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] += delta[i] * normals[i];
+  if (info) *info = s;
+  return out;
+}
+
+SurfaceDiffusionStep surface_diffusion_step(QuadMesh& mesh, double dt) {
+  if (!(dt > 0)) dt = default_diffusion_dt(mesh);
+  SurfaceDiffusion sd(mesh);
+  return sd.step(mesh, dt);
+}
+
+}  // namespace hexflow

@@ -1,0 +1,85 @@
+// Surface diffusion flow dx/dt = (Delta H) n (MATH.md §4): normal movement that removes noise,
+// keeps the enclosed volume and keeps a sphere a sphere. Sign: with outward normals a bump (a
+// local maximum of H) moves inward.
+//
+// One semi-implicit Euler step with time step tau (unit: length^4): with the Laplace–Beltrami
+// coefficients, ring areas and vertex normals n_i frozen at the current positions
+// (flow/laplace_beltrami.h; n_i the normalised sum of the corner normals, vertex_normals()),
+// every vertex moves along its normal, x_i <- x_i + delta_i n_i, with delta solving
+//   (I - tau L_s L_H) delta = tau L_s H,
+//   H(k)            = n_k . (H n)(k)                                   (current mean curvature),
+//   (L_H delta)_k   = -(2 / A(k)) sum_l c_kl n_k . (delta_l n_l - delta_k n_k)  (its linearisation),
+//   L_s             the scalar Laplacian.
+// The matrix is not symmetric: it is solved with BiCGSTAB and a diagonal (Jacobi)
+// preconditioner, starting from delta = 0. Fixed vertices (by default the boundary vertices of an
+// open surface and non-manifold vertices) get delta = 0. The flow is fourth order: a stable step
+// scales with h^4 (h the mean edge length); default_diffusion_dt() = h^4 / 2.
+#pragma once
+#include <memory>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "flow/laplace_beltrami.h"
+#include "mesh/quad_mesh.h"
+
+namespace hexflow {
+
+// What one step did.
+struct SurfaceDiffusionStep {
+  double dt = 0;            // time step used (length^4)
+  double volume = 0;        // enclosed volume after the step (enclosed_volume(); closed surfaces)
+  double area = 0;          // surface area after the step (surface_area())
+  double largest_move = 0;  // max |delta_i| (length)
+  int solver_iterations = 0;
+  double solver_error = 0;  // relative residual |b - M delta| / |b| reported by BiCGSTAB
+  bool solver_converged = true;
+  nlohmann::json to_json() const;
+};
+
+struct SurfaceDiffusionSolverOptions {
+  double tolerance = 1e-10;  // relative residual of the linear solve
+  int max_iterations = 500;  // BiCGSTAB iterations per step
+  void validate() const;     // throws OptionsError
+};
+
+// The time step h^4 / 2 with h = mean_edge_length(mesh) (MATH.md §4); 0 for an empty mesh.
+double default_diffusion_dt(const QuadMesh& mesh);
+
+// Vertices that the diffusion keeps fixed by default: boundary vertices of an open surface
+// (including those of non-manifold edges) and non-manifold vertices.
+std::vector<char> default_diffusion_fixed(const QuadMesh& mesh);
+
+// Runs steps on one surface, keeping the sparsity patterns (built once, linear in the mesh size)
+// between steps. Connectivity must not change between calls; positions may.
+class SurfaceDiffusion {
+ public:
+  // `fixed`: per vertex, nonzero keeps the vertex in place; empty = default_diffusion_fixed().
+  explicit SurfaceDiffusion(const QuadMesh& mesh, std::vector<char> fixed = {},
+                            SurfaceDiffusionSolverOptions solver = {});
+  ~SurfaceDiffusion();
+
+  // Solves one step at the mesh's current positions without moving it: delta_i (length) and the
+  // frozen unit normals n_i, so that the new position of vertex i is x_i + delta_i n_i.
+  // The returned step's volume and area are those of the unmoved mesh.
+  SurfaceDiffusionStep solve(const QuadMesh& mesh, double dt, std::vector<double>& delta,
+                             std::vector<Vec3>& normals);
+  // solve() and move the mesh.
+  SurfaceDiffusionStep step(QuadMesh& mesh, double dt);
+  // Proposed new positions x_i + delta_i n_i (the mesh is not changed); for callers that apply
+  // moves themselves (e.g. the boundary of a hex mesh under smart acceptance).
+  std::vector<Vec3> targets(const QuadMesh& mesh, double dt, SurfaceDiffusionStep* info = nullptr);
+
+  const std::vector<char>& fixed() const { return fixed_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<char> fixed_;
+};
+
+// One step on `mesh` with the default fixed vertices (builds the patterns each call; use
+// SurfaceDiffusion for many steps). dt <= 0 means default_diffusion_dt(mesh).
+SurfaceDiffusionStep surface_diffusion_step(QuadMesh& mesh, double dt);
+
+}  // namespace hexflow

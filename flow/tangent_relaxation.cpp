@@ -1,0 +1,221 @@
+#include "flow/tangent_relaxation.h"
+
+#include <algorithm>
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "flow/laplace_beltrami.h"
+#include "mesh/errors.h"
+#include "metrics/local_quality.h"
+#include "metrics/mesh_quality.h"
+
+namespace hexflow {
+
+namespace {
+
+bool finite(const Vec3& x) { return std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]); }
+
+std::array<Vec3, 4> quad_points(const QuadMesh& s, int q) {
+  const Quad& Q = s.quad(q);
+  return {s.point(Q[0]), s.point(Q[1]), s.point(Q[2]), s.point(Q[3])};
+}
+
+// The two neighbours of v along its feature curve (false if v has not exactly two).
+bool curve_neighbours(const QuadMesh& s, const Features& f, int v, int& a, int& b) {
+  const QuadTopology& t = s.topology();
+  a = b = -1;
+  for (int q : t.vertex_quads.row(v))
+    for (int k = 0; k < 4; ++k) {
+      const int e = t.quad_edges[q][k];
+      if (!f.edge_is_feature[e] || (t.edges[e][0] != v && t.edges[e][1] != v)) continue;
+      const int u = t.edges[e][0] == v ? t.edges[e][1] : t.edges[e][0];
+      if (a < 0)
+        a = u;
+      else if (u != a && b < 0)
+        b = u;
+    }
+  return a >= 0 && b >= 0;
+}
+
+}  // namespace
+
+Vec3 ring_mass_centre(const QuadMesh& s, int v) {
+  const QuadTopology& t = s.topology();
+  Vec3 sum = Vec3::Zero();
+  double area = 0;
+  for (int q : t.vertex_quads.row(v)) {
+    const auto p = quad_points(s, q);
+    const double a = quad_area(p);
+    sum += a * 0.25 * (p[0] + p[1] + p[2] + p[3]);
+    area += a;
+  }
+  return area > 0 ? Vec3(sum / area) : s.point(v);
+}
+
+Vec3 vertex_normal(const QuadMesh& s, int v) {
+  const QuadTopology& t = s.topology();
+  Vec3 n = Vec3::Zero();
+  const Vec3& x = s.point(v);
+  for (int q : t.vertex_quads.row(v)) {
+    const Quad& Q = s.quad(q);
+    int k = 0;
+    while (Q[k] != v) ++k;
+    n += (s.point(Q[(k + 1) % 4]) - x).cross(s.point(Q[(k + 3) % 4]) - x);
+  }
+  const double l = n.norm();
+  return l > 0 ? Vec3(n / l) : n;
+}
+
+Vec3 tangent_target(const QuadMesh& s, const Features& f, const SurfaceProjector& projector,
+                    double step, int v) {
+  const Vec3& x = s.point(v);
+  switch (f.vertex_kind[v]) {
+    case kCorner:
+      return x;
+    case kCurve: {
+      int a, b;
+      if (!curve_neighbours(s, f, v, a, b)) return x;
+      Vec3 t = s.point(b) - s.point(a);
+      const double l = t.norm();
+      if (!(l > 0)) return x;
+      t /= l;
+      const Vec3 d = ring_mass_centre(s, v) - x;
+      return projector.project(v, x + step * d.dot(t) * t);
+    }
+    default: {
+      const Vec3 n = vertex_normal(s, v);
+      const Vec3 d = ring_mass_centre(s, v) - x;
+      return projector.project(v, x + step * (d - d.dot(n) * n));
+    }
+  }
+}
+
+std::vector<Vec3> tangent_targets(const QuadMesh& s, const Features& f,
+                                  const SurfaceProjector& projector, double step) {
+  s.topology();
+  const int nv = static_cast<int>(s.num_vertices());
+  std::vector<Vec3> out(nv);
+#pragma omp parallel for schedule(static)
+  for (int v = 0; v < nv; ++v) out[v] = tangent_target(s, f, projector, step, v);
+  return out;
+}
+
+Csr colour_quad_vertices(const QuadMesh& s) {
+  const QuadTopology& t = s.topology();
+  const int nv = static_cast<int>(s.num_vertices());
+  std::vector<int> colour(nv, -1);
+  std::vector<int> stamp;
+  int ncolours = 0;
+  for (int v = 0; v < nv; ++v) {
+    for (int q : t.vertex_quads.row(v))
+      for (int u : s.quad(q))
+        if (colour[u] >= 0) stamp[colour[u]] = v;
+    int c = 0;
+    while (c < ncolours && stamp[c] == v) ++c;
+    if (c == ncolours) {
+      ++ncolours;
+      stamp.push_back(-1);
+    }
+    colour[v] = c;
+  }
+  Csr out;
+  out.offsets.assign(ncolours + 1, 0);
+  for (int v = 0; v < nv; ++v) ++out.offsets[colour[v] + 1];
+  for (int c = 0; c < ncolours; ++c) out.offsets[c + 1] += out.offsets[c];
+  out.indices.resize(nv);
+  std::vector<int> fill(out.offsets.begin(), out.offsets.end() - 1);
+  for (int v = 0; v < nv; ++v) out.indices[fill[colour[v]]++] = v;
+  return out;
+}
+
+void TangentRelaxationOptions::validate() const {
+  if (steps < 0) throw OptionsError("tangent steps must be >= 0, got " + std::to_string(steps));
+  if (!(step > 0 && step <= 1))
+    throw OptionsError("tangent step must be in (0, 1], got " + std::to_string(step));
+  if (max_halvings < 0)
+    throw OptionsError("max halvings must be >= 0, got " + std::to_string(max_halvings));
+  if (!(stop_tolerance >= 0))
+    throw OptionsError("tangent stop tolerance must be >= 0, got " + std::to_string(stop_tolerance));
+}
+
+nlohmann::json TangentRelaxationReport::to_json() const {
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& s : sweeps) steps.push_back(s.to_json());
+  return {{"sweeps", steps}, {"moves", moves.to_json()}, {"stop_reason", stop_reason}};
+}
+
+TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const SurfaceProjector& projector,
+                                      const TangentRelaxationOptions& options) {
+  options.validate();
+  if (f.vertex_kind.size() != s.num_vertices())
+    throw MeshError("tangent relaxation: features of " + std::to_string(f.vertex_kind.size()) +
+                    " vertices for a surface of " + std::to_string(s.num_vertices()));
+  TangentRelaxationReport report;
+  report.stop_reason = options.steps == 0 ? "no steps" : "steps";
+  s.topology();
+  const Csr colours = colour_quad_vertices(s);
+  // Inversion is judged against the input surface's orientation.
+  const std::vector<Vec3> ref_normals = quad_reference_normals(projector.reference());
+  const double h = mean_edge_length(s);
+  auto& P = s.points();
+  for (int sweep = 0; sweep < options.steps; ++sweep) {
+    std::size_t kept = 0, shortened = 0, dropped = 0;
+    double largest = 0;
+    for (std::size_t c = 0; c < colours.rows(); ++c) {
+      const int b = colours.offsets[c], e = colours.offsets[c + 1];
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : kept, shortened, dropped) \
+    reduction(max : largest)
+      for (int i = b; i < e; ++i) {
+        const int v = colours.indices[i];
+        if (f.vertex_kind[v] == kCorner) continue;
+        const Vec3 x = P[v];
+        Vec3 target;
+        if (options.tangent_only) {
+          target = tangent_target(s, f, projector, options.step, v);
+        } else {
+          target = x + options.step * (ring_mass_centre(s, v) - x);
+        }
+        const Vec3 d = target - x;
+        if (!finite(target) || d.norm() <= 1e-14 * std::max(1.0, x.norm())) continue;
+        if (!options.smart) {
+          P[v] = target;
+          ++kept;
+          largest = std::max(largest, d.norm());
+          continue;
+        }
+        const LocalQuality before = quad_vertex_quality(s, v, x, ref_normals);
+        double scale = 1;
+        bool done = false;
+        for (int k = 0; k <= options.max_halvings && !done; ++k, scale *= 0.5) {
+          Vec3 cand = target;
+          if (k > 0) cand = options.tangent_only ? projector.project(v, x + scale * d) : Vec3(x + scale * d);
+          if (!finite(cand)) continue;
+          if (smart_accepts(before, quad_vertex_quality(s, v, cand, ref_normals))) {
+            P[v] = cand;
+            largest = std::max(largest, (cand - x).norm());
+            if (k == 0)
+              ++kept;
+            else
+              ++shortened;
+            done = true;
+          }
+        }
+        if (!done) ++dropped;
+      }
+    }
+    TangentSweep ts;
+    ts.moves.kept = kept;
+    ts.moves.shortened = shortened;
+    ts.moves.dropped = dropped;
+    ts.moves.largest_move = largest;
+    report.moves += ts.moves;
+    report.sweeps.push_back(ts);
+    if (largest <= options.stop_tolerance * h) {
+      report.stop_reason = "converged";
+      break;
+    }
+  }
+  return report;
+}
+
+}  // namespace hexflow

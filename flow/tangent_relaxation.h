@@ -1,0 +1,87 @@
+// Tangent movement of a quad surface (MATH.md §5): each vertex moves toward the area-weighted
+// mass centre of its ring of quads, restricted to the tangent plane, then back onto the input
+// surface, so that the aspect ratio improves while the shape and its sharp features stay.
+//
+//   m(i) = sum_j A_j c_j / sum_j A_j   over the quads j around i (A_j the Gauss-rule area of
+//          MATH.md §2, c_j the average of the quad's four vertices),
+//   free vertex (kFree):    x + s [(m - x) - (n . (m - x)) n], n the current vertex normal;
+//   curve vertex (kCurve):  x + s ((m - x) . t) t, t the unit direction between the vertex's two
+//                           feature-edge neighbours (the curve's tangent);
+//   corner (kCorner):       stays.
+// s in (0, 1] is the step (fraction of the way to the tangential mass centre). The moved point is
+// then mapped by SurfaceProjector::project(): onto the input surface, onto the vertex's input
+// feature curve, or back to the corner's input position.
+//
+// Applying the moves (relax_tangent): vertices are processed colour by colour (two vertices of one
+// colour share no quad), OpenMP-parallel within a colour, so the result does not depend on the
+// thread count. With smart acceptance (MATH.md §6, the rule of flow/smart_move.h on the quads
+// around the vertex, inversion judged against the input surface's quad normals) a move that would
+// raise the number of folded quads, lower the worst scaled Jacobian or (with no folded quad) raise
+// the worst condition number of the ring is halved (each shortened candidate projected again) up
+// to max_halvings times, then dropped.
+#pragma once
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "flow/smart_move.h"
+#include "mesh/features.h"
+#include "mesh/quad_mesh.h"
+#include "mesh/surface_projection.h"
+
+namespace hexflow {
+
+// Area-weighted mass centre of the ring of quads around v (MATH.md §5); x_v for an isolated or
+// zero-area ring.
+Vec3 ring_mass_centre(const QuadMesh& surface, int v);
+
+// Unit normal of vertex v from its own ring (same definition as vertex_normals()).
+Vec3 vertex_normal(const QuadMesh& surface, int v);
+
+// Proposed new position of vertex v (formula above, projected back); the vertex's current
+// position for a corner. `features` and `projector` belong to the input surface, whose vertex
+// ids are the surface's.
+Vec3 tangent_target(const QuadMesh& surface, const Features& features,
+                    const SurfaceProjector& projector, double step, int v);
+
+// tangent_target() of every vertex at the current positions (Jacobi: all from the same
+// positions), OpenMP-parallel; the surface is not changed. For callers that apply the moves
+// under their own acceptance (e.g. the boundary of a hex mesh judged by hex quality).
+std::vector<Vec3> tangent_targets(const QuadMesh& surface, const Features& features,
+                                  const SurfaceProjector& projector, double step);
+
+// Greedy colouring of the vertices such that two vertices of one quad get different colours;
+// row c lists the vertices of colour c. Connectivity only.
+Csr colour_quad_vertices(const QuadMesh& surface);
+
+struct TangentRelaxationOptions {
+  int steps = 20;           // sweeps over all vertices
+  double step = 0.5;        // s, fraction of the way to the tangential mass centre, in (0, 1]
+  bool smart = true;        // smart acceptance (MATH.md §6)
+  int max_halvings = 3;     // shortening of a rejected move
+  // false: the paper's Fig. 6(b) comparison: every vertex goes to its plain mass centre m
+  // (normal and tangent parts, no projection, features ignored). Erodes the shape.
+  bool tangent_only = true;
+  // Stop when a sweep's largest accepted move is below this times the mean edge length.
+  double stop_tolerance = 1e-6;
+  void validate() const;    // throws OptionsError
+};
+
+struct TangentSweep {
+  MoveCounts moves;
+  nlohmann::json to_json() const { return moves.to_json(); }
+};
+
+struct TangentRelaxationReport {
+  std::vector<TangentSweep> sweeps;
+  MoveCounts moves;          // all sweeps together
+  std::string stop_reason;   // "steps", "converged" (stop_tolerance) or "no steps"
+  nlohmann::json to_json() const;
+};
+
+// Runs options.steps sweeps on `surface` (positions change, connectivity not).
+TangentRelaxationReport relax_tangent(QuadMesh& surface, const Features& features,
+                                      const SurfaceProjector& projector,
+                                      const TangentRelaxationOptions& options);
+
+}  // namespace hexflow
