@@ -23,6 +23,9 @@ void HexFlowOptions::validate() const {
   if (!(tangent_step > 0 && tangent_step <= 1))
     throw OptionsError("hex flow: tangent_step must be in (0, 1], got " +
                        std::to_string(tangent_step));
+  if (grading_passes < 0 || grading_passes > 1000)
+    throw OptionsError("hex flow: grading_passes must be in [0, 1000], got " +
+                       std::to_string(grading_passes));
   if (max_halvings < 0 || max_halvings > 30)
     throw OptionsError("hex flow: max_halvings must be in [0, 30], got " +
                        std::to_string(max_halvings));
@@ -69,6 +72,11 @@ HexFlowReport flow_hex(HexMesh& mesh, const HexFlowOptions& options) {
   InteriorRelaxationOptions relax;
   relax.step = options.interior_step;
   relax.smart = smart;
+  std::vector<Vec3> offsets;
+  if (options.keep_grading && options.interior_steps > 0) {
+    offsets = grading_offsets(mesh, interior, options.grading_passes);
+    relax.offsets = &offsets;
+  }
   const int tangent_steps =
       (options.move_boundary && options.surface.tangent) ? options.surface.tangent_steps : 0;
   const int full_steps = std::max(tangent_steps, options.interior_steps);

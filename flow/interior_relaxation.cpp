@@ -37,14 +37,48 @@ void InteriorRelaxationOptions::validate() const {
 MoveCounts interior_relaxation_step(HexMesh& mesh, const Csr& colouring,
                                     const InteriorRelaxationOptions& options) {
   const double step = options.step;
+  const std::vector<Vec3>* offsets = options.offsets;
   return smart_sweep(
       mesh, colouring,
       [&](int v, Vec3& target) {
         const Vec3& x = mesh.point(v);
-        target = x + step * (hex_ring_mass_centre(mesh, v) - x);
+        Vec3 m = hex_ring_mass_centre(mesh, v);
+        if (offsets) m -= (*offsets)[v];
+        target = x + step * (m - x);
         return true;
       },
       options.smart);
+}
+
+std::vector<Vec3> grading_offsets(const HexMesh& mesh, const std::vector<int>& interior,
+                                  int passes) {
+  const HexTopology& t = mesh.topology();
+  std::vector<Vec3> r(mesh.num_vertices(), Vec3::Zero());
+  std::vector<char> in(mesh.num_vertices(), 0);
+  for (int v : interior) in[v] = 1;
+  const int n = static_cast<int>(interior.size());
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    const int v = interior[i];
+    r[v] = hex_ring_mass_centre(mesh, v) - mesh.point(v);
+  }
+  std::vector<Vec3> next = r;
+  for (int pass = 0; pass < passes; ++pass) {
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const int v = interior[i];
+      Vec3 sum = r[v];
+      int count = 1;
+      for (int u : t.vertex_vertices.row(v))
+        if (in[u]) {
+          sum += r[u];
+          ++count;
+        }
+      next[v] = sum / count;
+    }
+    r.swap(next);
+  }
+  return r;
 }
 
 std::vector<int> interior_vertices(const HexMesh& mesh) {

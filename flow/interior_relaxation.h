@@ -17,9 +17,21 @@ namespace hexflow {
 // Volume-weighted mass centre of the hexes around vertex v.
 Vec3 hex_ring_mass_centre(const HexMesh& mesh, int v);
 
+// Grading offsets (an addition to the paper, to keep graded meshes graded): the mass centre of a
+// vertex in a smoothly graded mesh sits off the vertex toward the larger hexes, so plain
+// relaxation evens the sizes out. r(i) = m(i) - x(i) on the input mesh, smoothed `passes` times
+// (each pass: the average of r over the vertex and its interior edge neighbours) so that the
+// random part (noise, distortion) averages out and the smooth part (grading) stays; relaxation
+// then aims at m(i) - r(i). A uniform mesh gets r close to 0 (the paper's flow). Per mesh
+// vertex, zero for vertices not in `interior`.
+std::vector<Vec3> grading_offsets(const HexMesh& mesh, const std::vector<int>& interior,
+                                  int passes);
+
 struct InteriorRelaxationOptions {
   double step = 0.5;        // relaxation factor in (0, 1]
   SmartMoveOptions smart;   // acceptance of each move
+  // Per mesh vertex, subtracted from the mass centre (grading_offsets); null = none.
+  const std::vector<Vec3>* offsets = nullptr;
   void validate() const;    // throws OptionsError
 };
 

@@ -1,0 +1,203 @@
+// Geometric flow on hex meshes (flow/hex_flow.h, issue 5).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "flow/hex_flow.h"
+#include "flow/interior_relaxation.h"
+#include "flow/smart_move.h"
+#include "mesh/generators.h"
+#include "metrics/local_quality.h"
+#include "metrics/mesh_quality.h"
+
+using namespace hexflow;
+
+namespace {
+
+QualitySummary quality(const HexMesh& m) { return summarize(hex_mesh_quality(m)); }
+
+// Largest distance of a boundary vertex of the unit-box grid from the faces it started on.
+double box_drift(const HexMesh& before, const HexMesh& after, const Vec3& lo, const Vec3& hi) {
+  double worst = 0;
+  for (int v : before.topology().boundary_vertices)
+    for (int a = 0; a < 3; ++a) {
+      const double x0 = before.point(v)[a], x1 = after.point(v)[a];
+      if (std::abs(x0 - lo[a]) < 1e-12) worst = std::max(worst, std::abs(x1 - lo[a]));
+      if (std::abs(x0 - hi[a]) < 1e-12) worst = std::max(worst, std::abs(x1 - hi[a]));
+    }
+  return worst;
+}
+
+// Mean hex volume of the first and last `k` columns in x of a graded n^3 grid: last / first.
+double grading_ratio(const HexMesh& m, int n, int k) {
+  double first = 0, last = 0;
+  for (int h = 0; h < static_cast<int>(m.num_hexes()); ++h) {
+    const int i = h % n;
+    const double v = hex_volume(hex_points(m, h));
+    if (i < k) first += v;
+    if (i >= n - k) last += v;
+  }
+  return last / first;
+}
+
+}  // namespace
+
+TEST_CASE("hex flow (test 1): a 20^3 grid with interior moved by 30% of the spacing gets a higher "
+          "average scaled Jacobian, a lower worst condition, no inverted hex, and stays the box "
+          "within 1e-9",
+          "[flow][hex]") {
+  const Vec3 lo(0, 0, 0), hi(1, 1, 1);
+  HexMesh mesh = make_grid(20, 20, 20, lo, hi);
+  perturb_interior(mesh, 0.3, 7);
+  const HexMesh input = mesh;
+  const QualitySummary before = quality(mesh);
+
+  const HexFlowReport report = flow_hex(mesh, HexFlowOptions{});
+  const QualitySummary after = quality(mesh);
+
+  CHECK(after.scaled_jacobian.average > before.scaled_jacobian.average + 0.1);
+  CHECK(after.condition.worst < before.condition.worst);
+  CHECK(after.condition.worst < 1.1);
+  CHECK(after.inverted == 0);
+  CHECK(box_drift(input, mesh, lo, hi) < 1e-9);
+  CHECK(report.data["inverted_after"] == 0);
+  CHECK(report.data["moves"]["interior"]["kept"].get<std::size_t>() > 0);
+}
+
+TEST_CASE("hex flow: smart acceptance never lowers a vertex's worst scaled Jacobian nor raises "
+          "its inverted count (every interior vertex of a tangled grid, one step)",
+          "[flow][hex]") {
+  HexMesh mesh = make_grid(8, 8, 8, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(mesh, 0.45, 3);
+  const std::vector<int> interior = interior_vertices(mesh);
+  std::vector<LocalQuality> before;
+  for (int v : interior) before.push_back(hex_vertex_quality(mesh, v));
+  // One colour per vertex: each move judged alone against the ring as it was.
+  for (std::size_t i = 0; i < interior.size(); ++i) {
+    HexMesh m = mesh;
+    const int v = interior[i];
+    const Vec3 target = hex_ring_mass_centre(m, v);
+    smart_move(m, v, target, SmartMoveOptions{});
+    const LocalQuality after = hex_vertex_quality(m, v);
+    REQUIRE(after.inverted <= before[i].inverted);
+    REQUIRE(after.worst_scaled_jacobian >= before[i].worst_scaled_jacobian);
+  }
+}
+
+TEST_CASE("hex flow: the vertex colouring gives different colours to any two vertices sharing a "
+          "hex, with at most 8 colours on a structured grid",
+          "[flow][hex]") {
+  HexMesh mesh = make_grid(6, 5, 4, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  std::vector<int> all(mesh.num_vertices());
+  for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>(v);
+  const Csr colours = colour_vertices(mesh, all);
+  CHECK(colours.rows() <= 8);
+  std::vector<int> colour(mesh.num_vertices(), -1);
+  for (std::size_t c = 0; c < colours.rows(); ++c)
+    for (int v : colours.row(c)) colour[v] = static_cast<int>(c);
+  CHECK(std::count(colour.begin(), colour.end(), -1) == 0);
+  int clashes = 0;
+  for (const Hex& h : mesh.hexes())
+    for (int a = 0; a < 8; ++a)
+      for (int b = a + 1; b < 8; ++b) clashes += colour[h[a]] == colour[h[b]];
+  CHECK(clashes == 0);
+}
+
+TEST_CASE("hex flow: the result does not depend on the thread count (bitwise, 1 vs 2 threads)",
+          "[flow][hex]") {
+  HexMesh a = make_grid(10, 10, 10, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(a, 0.3, 11);
+  HexMesh b = a;
+  HexFlowOptions o;
+  o.interior_steps = 5;
+  o.surface.tangent_steps = 5;
+#ifdef _OPENMP
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  flow_hex(a, o);
+  omp_set_num_threads(2);
+  flow_hex(b, o);
+  omp_set_num_threads(threads);
+#else
+  flow_hex(a, o);
+  flow_hex(b, o);
+#endif
+  double diff = 0;
+  for (std::size_t v = 0; v < a.num_vertices(); ++v)
+    diff = std::max(diff, (a.point(v) - b.point(v)).norm());
+  CHECK(diff == 0.0);
+}
+
+TEST_CASE("hex flow (test 4): a graded grid (ratio 8) keeps its grading: exactly (1e-9) when "
+          "unperturbed, within 3% when its interior is moved by 30% of the spacing",
+          "[flow][hex]") {
+  const int n = 12;
+  HexMesh graded = make_graded_grid(n, 8.0);
+  const double r0 = grading_ratio(graded, n, 2);
+  flow_hex(graded, HexFlowOptions{});
+  CHECK(std::abs(grading_ratio(graded, n, 2) - r0) < 1e-9 * r0);
+
+  HexMesh noisy = make_graded_grid(n, 8.0);
+  perturb_interior(noisy, 0.3, 5);
+  const QualitySummary before = quality(noisy);
+  HexMesh plain = noisy;
+  flow_hex(noisy, HexFlowOptions{});
+  const QualitySummary after = quality(noisy);
+  CHECK(std::abs(grading_ratio(noisy, n, 2) / r0 - 1) < 0.03);
+  CHECK(after.inverted == 0);
+  CHECK(after.scaled_jacobian.worst > 0.95);
+  CHECK(after.scaled_jacobian.worst > before.scaled_jacobian.worst);
+
+  // Without the grading offsets (the paper's plain mass centre) the sizes even out: the
+  // ratio falls by more than 15% (measured: 77% of it is left).
+  HexFlowOptions paper;
+  paper.keep_grading = false;
+  flow_hex(plain, paper);
+  CHECK(grading_ratio(plain, n, 2) < 0.85 * r0);
+}
+
+TEST_CASE("hex flow: the end-of-run guarantee throws FlowGuaranteeError and restores the input "
+          "when plain (non-smart) flow inverts hexes; smart flow on the same mesh adds none",
+          "[flow][hex]") {
+  // A strongly graded 4^3 grid with heavy boundary noise: plain relaxation with step 1 tangles
+  // more hexes (measured: 22 -> 25 inverted).
+  HexMesh mesh = make_graded_grid(4, 30.0);
+  add_boundary_normal_noise(mesh, 0.5, 0.25, 1);
+  const HexMesh input = mesh;
+  const std::size_t inverted = quality(mesh).inverted;
+  REQUIRE(inverted > 0);
+
+  HexFlowOptions plain;
+  plain.smart = false;
+  plain.interior_step = 1.0;
+  plain.interior_steps = 5;
+  plain.move_boundary = false;
+  CHECK_THROWS_AS(flow_hex(mesh, plain), FlowGuaranteeError);
+  double diff = 0;
+  for (std::size_t v = 0; v < mesh.num_vertices(); ++v)
+    diff = std::max(diff, (mesh.point(v) - input.point(v)).norm());
+  CHECK(diff == 0.0);
+
+  HexFlowOptions smart = plain;
+  smart.smart = true;
+  flow_hex(mesh, smart);
+  CHECK(quality(mesh).inverted <= inverted);
+}
+
+TEST_CASE("hex flow: invalid options throw OptionsError naming the field", "[flow][hex]") {
+  HexMesh mesh = make_grid(2, 2, 2, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  HexFlowOptions o;
+  o.interior_steps = -1;
+  CHECK_THROWS_WITH(flow_hex(mesh, o), Catch::Contains("interior_steps"));
+  o = HexFlowOptions{};
+  o.interior_step = 1.5;
+  CHECK_THROWS_WITH(flow_hex(mesh, o), Catch::Contains("interior_step"));
+  o = HexFlowOptions{};
+  o.max_halvings = -2;
+  CHECK_THROWS_AS(flow_hex(mesh, o), OptionsError);
+}
