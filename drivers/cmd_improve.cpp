@@ -1,0 +1,150 @@
+// hexflow improve IN OUT [--mode combined|flow|optimize] [options]: improve a hex mesh or a quad
+// surface (drivers/pipeline.h), print quality before/after, write OUT atomically.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "drivers/command.h"
+#include "drivers/pipeline.h"
+#include "drivers/progress.h"
+#include "mesh/io/atomic_file.h"
+#include "mesh/io/mesh_io.h"
+
+namespace hexflow::cli {
+namespace {
+
+struct ImproveArgs {
+  std::string input, output, report;
+  PipelineFlags flags;
+  bool quiet = false, json = false, allow_more_inverted = false, binary = false;
+  bool quality_fields = false;
+};
+
+std::string num(double v) {
+  if (std::abs(v) >= 1e29) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:.4g}", v);
+}
+
+void print_quality_table(const PipelineReport& r) {
+  auto row = [](const char* name, const QualitySummary& s, std::size_t bad) {
+    fmt::print("  {:<8} {:>9} {:>10} {:>6} {:>9} {:>9} {:>10} {:>9} {:>10}\n", name, s.inverted,
+               s.degenerate, bad, num(s.scaled_jacobian.worst), num(s.scaled_jacobian.average),
+               num(s.condition.worst), num(s.condition.average), num(s.oddy.worst));
+  };
+  fmt::print("  {:<8} {:>9} {:>10} {:>6} {:>9} {:>9} {:>10} {:>9} {:>10}\n", "", "inverted",
+             "degenerate", "bad", "SJ worst", "SJ avg", "cond worst", "cond avg", "oddy worst");
+  row("before", r.before, r.bad_before);
+  row("after", r.after, r.bad_after);
+}
+
+void print_stages(const PipelineReport& r) {
+  for (const PipelineStage& s : r.stages)
+    fmt::print("  stage {:<9} {:>8.2f} s  inverted fixed {:>5}  bad fixed {:>6}  SJ worst {:>8}  {}\n",
+               s.name, s.seconds, s.inverted_fixed, s.bad_fixed, num(s.after.scaled_jacobian.worst),
+               s.status);
+}
+
+void run(const ImproveArgs& a) {
+  const PipelineOptions base = pipeline_options(a.flags);
+  ReadOptions ro;
+  ro.validation.fix_orientation = true;
+  ReadResult in = read_mesh(a.input, ro);
+  if (!a.quiet)
+    for (const std::string& w : in.warnings) std::cerr << "hexflow: warning: " << w << "\n";
+  if (in.kind == MeshKind::quad && extension_holds_hexes(a.output) == false &&
+      !is_supported_extension(a.output))
+    throw UsageError("unsupported output extension: " + a.output);
+  if (!is_supported_extension(a.output)) throw UsageError("unsupported output extension: " + a.output);
+  if (in.kind == MeshKind::hex && !extension_holds_hexes(a.output))
+    throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh)");
+
+  Progress progress(!a.quiet && !a.json);
+  PipelineOptions o = base;
+  o.progress = progress.callback();
+  PipelineReport r = in.kind == MeshKind::hex ? run_pipeline(in.hex, o) : run_pipeline(in.quad, o);
+  progress.clear();
+
+  nlohmann::json j;
+  j["command"] = "improve";
+  j["input"] = a.input;
+  j["output"] = a.output;
+  j["options"] = options_json(o);
+  j.update(r.to_json());
+
+  std::string refusal;
+  if (!r.failed.empty()) refusal = "improve (" + to_string(o.mode) + ") " + r.failed;
+  else if (r.after.inverted > r.before.inverted && !a.allow_more_inverted)
+    refusal = fmt::format(
+        "the result has {} inverted elements, the input {}: not written (--allow-more-inverted to "
+        "write it anyway)",
+        r.after.inverted, r.before.inverted);
+  j["written"] = refusal.empty();
+
+  if (refusal.empty()) {
+    WriteOptions wo;
+    wo.binary = a.binary;
+    try {
+      if (in.kind == MeshKind::hex) {
+        if (a.quality_fields) add_quality_fields(in.hex);
+        write_mesh(a.output, in.hex, wo);
+      } else {
+        if (a.quality_fields) add_quality_fields(in.quad);
+        write_mesh(a.output, in.quad, wo);
+      }
+    } catch (const IoError& e) {
+      throw WorkFailed(e.what());
+    }
+  }
+  if (!a.report.empty()) {
+    try {
+      write_atomically(a.report, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
+    } catch (const IoError& e) {
+      throw WorkFailed(e.what());
+    }
+  }
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+  } else if (!a.quiet) {
+    fmt::print("improve ({}): {} -> {}, {} {}s\n", to_string(o.mode), a.input,
+               refusal.empty() ? a.output : "(not written)", r.before.elements, r.element);
+    print_quality_table(r);
+    print_stages(r);
+    if (!r.selected.empty()) fmt::print("  selected: {}\n", r.selected);
+    const double change = r.measure_before != 0
+                              ? (r.measure_after - r.measure_before) / std::abs(r.measure_before)
+                              : 0.0;
+    fmt::print("  {} change: {:+.4f} %   ({:.6g} -> {:.6g})\n", r.measure, 100 * change,
+               r.measure_before, r.measure_after);
+    fmt::print("  {:.2f} s\n", r.seconds);
+  }
+  if (!refusal.empty()) throw WorkFailed(refusal);
+}
+
+void setup(CLI::App& root) {
+  auto args = std::make_shared<ImproveArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "improve",
+      "Improve a hex mesh or quad surface: geometric flow, then local optimisation where elements "
+      "are still bad (--mode combined, default), or one of the two alone");
+  cmd->add_option("IN", args->input, "input mesh (.vtk .vtu .msh .mesh; quads also .obj .off .ply)")
+      ->required();
+  cmd->add_option("OUT", args->output, "output mesh (written atomically)")->required();
+  add_pipeline_flags(*cmd, args->flags, true);
+  cmd->add_option("--report", args->report, "write the report (JSON) to this file");
+  cmd->add_flag("--quiet", args->quiet, "print nothing but errors (no progress)");
+  cmd->add_flag("--json", args->json, "print the report as JSON on stdout");
+  cmd->add_flag("--allow-more-inverted", args->allow_more_inverted,
+                "write the result even when it has more inverted elements than the input");
+  cmd->add_flag("--binary", args->binary, "binary output (.vtk binary, .vtu base64, .ply binary)");
+  cmd->add_flag("--quality-fields", args->quality_fields,
+                "add per-cell fields scaled_jacobian, condition, oddy, inverted, degenerate");
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace
+
+HEXFLOW_COMMAND(40, setup);
+
+}  // namespace hexflow::cli

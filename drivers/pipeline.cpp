@@ -1,0 +1,378 @@
+#include "drivers/pipeline.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "mesh/errors.h"
+
+namespace hexflow {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::vector<HexQuality> qualities(const HexMesh& m) { return hex_mesh_quality(m); }
+std::vector<QuadQuality> qualities(const QuadMesh& m) { return quad_mesh_quality(m); }
+
+template <class Q>
+std::size_t count_bad(const std::vector<Q>& q, const OptimizeOptions& o) {
+  std::size_t n = 0;
+  for (const Q& e : q)
+    if (e.inverted || e.degenerate || e.scaled_jacobian < o.min_scaled_jacobian ||
+        e.condition > o.max_condition)
+      ++n;
+  return n;
+}
+
+double hex_total_volume(const HexMesh& m) {
+  double v = 0;
+  for (int h = 0; h < static_cast<int>(m.num_hexes()); ++h) v += hex_volume(hex_points(m, h));
+  return v;
+}
+
+// Enclosed volume of the boundary (hex) or of a closed surface; area of an open surface.
+double measure(const HexMesh& m) { return hex_total_volume(m); }
+double measure(const QuadMesh& m) {
+  return m.topology().closed() ? enclosed_volume(m) : surface_area(m);
+}
+std::string measure_name(const HexMesh&) { return "volume"; }
+std::string measure_name(const QuadMesh& m) { return m.topology().closed() ? "volume" : "area"; }
+
+// Worst condition number used by the criterion: over all elements when none is inverted, else
+// over the valid ones.
+double worst_condition(const QualitySummary& s) {
+  return s.inverted == 0 ? s.condition.worst : s.condition.worst_valid;
+}
+
+// a strictly better than b by the pipeline criterion.
+bool better(const QualitySummary& a, const QualitySummary& b) {
+  if (a.inverted != b.inverted) return a.inverted < b.inverted;
+  if (a.scaled_jacobian.worst != b.scaled_jacobian.worst)
+    return a.scaled_jacobian.worst > b.scaled_jacobian.worst;
+  return worst_condition(a) < worst_condition(b);
+}
+
+nlohmann::json run_flow(HexMesh& m, const PipelineOptions& o, const HexFlowOptions& f) {
+  (void)o;
+  return flow_hex(m, f).to_json();
+}
+nlohmann::json run_flow(QuadMesh& m, const PipelineOptions& o, const HexFlowOptions& f) {
+  (void)o;
+  return flow_surface(m, f.surface).to_json();
+}
+nlohmann::json run_optimize(HexMesh& m, const OptimizeOptions& opt) {
+  return optimize_hex(m, opt).to_json();
+}
+nlohmann::json run_optimize(QuadMesh& m, const OptimizeOptions& opt) {
+  return optimize_quads(m, opt).to_json();
+}
+
+HexFlowOptions flow_options(const PipelineOptions& o) {
+  HexFlowOptions f = o.flow;
+  if (!f.progress) f.progress = o.progress;
+  if (!f.surface.progress) f.surface.progress = o.progress;
+  return f;
+}
+OptimizeOptions optimize_options(const PipelineOptions& o) {
+  OptimizeOptions p = o.optimize;
+  if (!p.progress) p.progress = o.progress;
+  return p;
+}
+// The final smart pass: no denoising, a few tangent and interior steps, smart acceptance.
+HexFlowOptions smart_pass_options(const PipelineOptions& o) {
+  HexFlowOptions f = flow_options(o);
+  f.surface.denoise = false;
+  f.surface.tangent_steps = o.final_pass_steps;
+  f.surface.smart = true;
+  f.interior_steps = o.final_pass_steps;
+  f.smart = true;
+  return f;
+}
+
+template <class Mesh>
+struct Candidate {
+  std::string name;
+  std::vector<Vec3> points;
+  QualitySummary summary;
+};
+
+template <class Mesh>
+PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
+  options.validate();
+  const auto t_all = Clock::now();
+  PipelineReport rep;
+  rep.mode = options.mode;
+  const auto q0 = qualities(mesh);
+  rep.before = summarize(q0);
+  rep.element = rep.before.element;
+  rep.bad_before = count_bad(q0, options.optimize);
+  rep.measure = measure_name(mesh);
+  rep.measure_before = measure(mesh);
+  const std::vector<Vec3> input = mesh.points();
+
+  // Runs one stage on `mesh` (positions restored on failure) and records it.
+  auto stage = [&](const std::string& name, auto&& work) -> PipelineStage& {
+    const auto qb = qualities(mesh);
+    const auto before = summarize(qb);
+    const std::size_t bad_prev = count_bad(qb, options.optimize);
+    const std::vector<Vec3> saved = mesh.points();
+    PipelineStage s;
+    s.name = name;
+    if (options.progress) options.progress(name, 0, 0);
+    const auto t0 = Clock::now();
+    try {
+      s.detail = work();
+    } catch (const OptionsError&) {
+      throw;
+    } catch (const Error& e) {
+      mesh.points() = saved;
+      s.status = std::string("failed: ") + e.what();
+    }
+    s.seconds = since(t0);
+    const auto q = qualities(mesh);
+    s.after = summarize(q);
+    s.inverted_fixed = static_cast<long long>(before.inverted) - static_cast<long long>(s.after.inverted);
+    s.bad_fixed = static_cast<long long>(bad_prev) - static_cast<long long>(count_bad(q, options.optimize));
+    rep.stages.push_back(std::move(s));
+    return rep.stages.back();
+  };
+
+  if (options.mode == PipelineMode::flow) {
+    const HexFlowOptions f = flow_options(options);
+    PipelineStage& s = stage("flow", [&] { return run_flow(mesh, options, f); });
+    if (s.status != "ok") rep.failed = s.status;
+  } else if (options.mode == PipelineMode::optimize) {
+    const OptimizeOptions p = optimize_options(options);
+    PipelineStage& s = stage("optimize", [&] { return run_optimize(mesh, p); });
+    if (s.status != "ok") rep.failed = s.status;
+  } else {
+    std::vector<Candidate<Mesh>> cands;
+    // 1. flow on the whole mesh
+    const HexFlowOptions f = flow_options(options);
+    stage("flow", [&] { return run_flow(mesh, options, f); });
+    Candidate<Mesh> flowed{"flow", mesh.points(), rep.stages.back().after};
+    // 2. optimisation on the patches that are still bad
+    const OptimizeOptions p = optimize_options(options);
+    stage("optimize", [&] { return run_optimize(mesh, p); });
+    cands.push_back({"flow+optimize", mesh.points(), rep.stages.back().after});
+    cands.push_back(std::move(flowed));
+    // 3. optimisation alone on the input
+    if (options.fallback) {
+      mesh.points() = input;
+      stage("fallback", [&] { return run_optimize(mesh, p); });
+      cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
+    }
+    cands.push_back({"input", input, rep.before});
+    // 4. selection
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < cands.size(); ++i)
+      if (better(cands[i].summary, cands[best].summary)) best = i;
+    mesh.points() = cands[best].points;
+    rep.selected = cands[best].name;
+    if (options.fallback) rep.stages.back().status = rep.selected == "optimize" ? "kept" : "discarded";
+    // 5. final smart pass
+    if (options.final_pass_steps > 0) {
+      const HexFlowOptions sp = smart_pass_options(options);
+      const QualitySummary sel = cands[best].summary;
+      PipelineStage& s = stage("smart", [&] { return run_flow(mesh, options, sp); });
+      if (s.status == "ok") {
+        if (better(sel, s.after)) {
+          mesh.points() = cands[best].points;
+          s.status = "discarded";
+        } else {
+          s.status = "kept";
+          rep.selected += "+smart";
+        }
+      }
+    }
+  }
+
+  const auto q1 = qualities(mesh);
+  rep.after = summarize(q1);
+  rep.bad_after = count_bad(q1, options.optimize);
+  // 6. final check (combined): never more inverted elements than the input.
+  if (options.mode == PipelineMode::combined && rep.after.inverted > rep.before.inverted) {
+    mesh.points() = input;
+    rep.after = rep.before;
+    rep.bad_after = rep.bad_before;
+    rep.selected = "input";
+  }
+  rep.measure_after = measure(mesh);
+  rep.seconds = since(t_all);
+  return rep;
+}
+
+template <class Mesh>
+void quality_fields(Mesh& mesh) {
+  const auto q = qualities(mesh);
+  const std::size_t n = q.size();
+  std::vector<double> sj(n), cond(n), oddy(n), inv(n), deg(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    sj[i] = q[i].scaled_jacobian;
+    cond[i] = q[i].condition;
+    oddy[i] = q[i].oddy;
+    inv[i] = q[i].inverted ? 1 : 0;
+    deg[i] = q[i].degenerate ? 1 : 0;
+  }
+  Fields& f = mesh.cell_fields();
+  f["scaled_jacobian"] = std::move(sj);
+  f["condition"] = std::move(cond);
+  f["oddy"] = std::move(oddy);
+  f["inverted"] = std::move(inv);
+  f["degenerate"] = std::move(deg);
+}
+
+}  // namespace
+
+std::string to_string(PipelineMode mode) {
+  switch (mode) {
+    case PipelineMode::combined: return "combined";
+    case PipelineMode::flow: return "flow";
+    case PipelineMode::optimize: return "optimize";
+  }
+  return "combined";
+}
+
+PipelineMode parse_pipeline_mode(const std::string& name) {
+  if (name == "combined") return PipelineMode::combined;
+  if (name == "flow") return PipelineMode::flow;
+  if (name == "optimize") return PipelineMode::optimize;
+  throw OptionsError("mode must be combined, flow or optimize (got '" + name + "')");
+}
+
+void PipelineOptions::validate() const {
+  flow.validate();
+  optimize.validate();
+  if (final_pass_steps < 0)
+    throw OptionsError("final pass steps must be >= 0 (got " + std::to_string(final_pass_steps) + ")");
+}
+
+nlohmann::json PipelineReport::to_json() const {
+  nlohmann::json j;
+  j["element"] = element;
+  j["mode"] = to_string(mode);
+  j["quality_before"] = before.to_json();
+  j["quality_after"] = after.to_json();
+  j["bad_before"] = bad_before;
+  j["bad_after"] = bad_after;
+  j[measure + "_before"] = measure_before;
+  j[measure + "_after"] = measure_after;
+  j[measure + "_change"] =
+      measure_before != 0 ? (measure_after - measure_before) / std::abs(measure_before) : 0.0;
+  nlohmann::json st = nlohmann::json::array();
+  for (const PipelineStage& s : stages) {
+    nlohmann::json e;
+    e["name"] = s.name;
+    e["status"] = s.status;
+    e["seconds"] = s.seconds;
+    e["inverted_fixed"] = s.inverted_fixed;
+    e["bad_fixed"] = s.bad_fixed;
+    e["quality_after"] = s.after.to_json();
+    e["report"] = s.detail;
+    st.push_back(std::move(e));
+  }
+  j["stages"] = std::move(st);
+  if (!selected.empty()) j["selected"] = selected;
+  if (!failed.empty()) j["failed"] = failed;
+  j["seconds"] = seconds;
+  return j;
+}
+
+PipelineReport run_pipeline(HexMesh& mesh, const PipelineOptions& options) {
+  return run_impl(mesh, options);
+}
+PipelineReport run_pipeline(QuadMesh& mesh, const PipelineOptions& options) {
+  return run_impl(mesh, options);
+}
+
+QualitySummary mesh_summary(const HexMesh& mesh) { return summarize(hex_mesh_quality(mesh)); }
+QualitySummary mesh_summary(const QuadMesh& mesh) { return summarize(quad_mesh_quality(mesh)); }
+void add_quality_fields(HexMesh& mesh) { quality_fields(mesh); }
+void add_quality_fields(QuadMesh& mesh) { quality_fields(mesh); }
+
+}  // namespace hexflow
+
+namespace hexflow::cli {
+
+void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode) {
+  PipelineOptions& o = flags.options;
+  if (with_mode)
+    app.add_option("--mode", flags.mode,
+                   "combined (flow, then optimisation where still bad; default), flow, optimize")
+        ->check(CLI::IsMember({"combined", "flow", "optimize"}))
+        ->capture_default_str();
+  app.add_flag("--denoise", o.flow.surface.denoise,
+               "smooth the surface first (surface diffusion along the normals); otherwise the "
+               "input surface is kept");
+  app.add_option("--normal-steps", o.flow.surface.normal_steps, "surface diffusion steps (--denoise)")
+      ->capture_default_str();
+  app.add_option("--tangent-steps", o.flow.surface.tangent_steps,
+                 "tangent mass-centre steps on the surface")
+      ->capture_default_str();
+  app.add_option("--interior-steps", o.flow.interior_steps,
+                 "interior mass-centre relaxation steps (hex meshes)")
+      ->capture_default_str();
+  app.add_option("--dt", o.flow.surface.dt, "surface diffusion time step; 0 = automatic (h^4/2)")
+      ->capture_default_str();
+  app.add_option("--feature-angle", flags.feature_angle,
+                 "dihedral angle (degrees) above which an edge is a sharp feature (default: flow " +
+                     std::to_string(static_cast<int>(o.flow.surface.feature_angle_deg)) +
+                     ", optimisation " + std::to_string(static_cast<int>(o.optimize.feature_angle)) +
+                     ")");
+  app.add_flag("--no-tangent", flags.no_tangent, "no tangent movement of surface vertices");
+  app.add_flag("--free-boundary", o.optimize.free_boundary,
+               "optimisation may slide boundary vertices on the input surface");
+  app.add_option("--max-seconds", o.optimize.max_seconds,
+                 "time budget of each optimisation run (seconds)")
+      ->capture_default_str();
+  app.add_option("--min-scaled-jacobian", o.optimize.min_scaled_jacobian,
+                 "elements with a smaller scaled Jacobian are bad (optimised)")
+      ->capture_default_str();
+  app.add_option("--max-condition", o.optimize.max_condition,
+                 "elements with a larger condition number are bad (optimised)")
+      ->capture_default_str();
+  app.add_option("--final-pass-steps", o.final_pass_steps,
+                 "combined: steps of the final smart flow pass (0 = none)")
+      ->capture_default_str();
+  app.add_flag("--no-fallback", flags.no_fallback,
+               "combined: do not also optimise the input alone as a second candidate");
+}
+
+PipelineOptions pipeline_options(const PipelineFlags& flags) {
+  PipelineOptions o = flags.options;
+  o.mode = parse_pipeline_mode(flags.mode);
+  if (flags.feature_angle >= 0) {
+    o.flow.surface.feature_angle_deg = flags.feature_angle;
+    o.optimize.feature_angle = flags.feature_angle;
+  }
+  if (flags.no_tangent) o.flow.surface.tangent = false;
+  if (flags.no_fallback) o.fallback = false;
+  o.validate();
+  return o;
+}
+
+nlohmann::json options_json(const PipelineOptions& o) {
+  nlohmann::json j;
+  j["mode"] = to_string(o.mode);
+  j["denoise"] = o.flow.surface.denoise;
+  j["normal_steps"] = o.flow.surface.normal_steps;
+  j["tangent_steps"] = o.flow.surface.tangent_steps;
+  j["interior_steps"] = o.flow.interior_steps;
+  j["dt"] = o.flow.surface.dt;
+  j["feature_angle_flow"] = o.flow.surface.feature_angle_deg;
+  j["feature_angle_optimize"] = o.optimize.feature_angle;
+  j["tangent"] = o.flow.surface.tangent;
+  j["free_boundary"] = o.optimize.free_boundary;
+  j["max_seconds"] = o.optimize.max_seconds;
+  j["min_scaled_jacobian"] = o.optimize.min_scaled_jacobian;
+  j["max_condition"] = o.optimize.max_condition;
+  j["fallback"] = o.fallback;
+  j["final_pass_steps"] = o.final_pass_steps;
+  return j;
+}
+
+}  // namespace hexflow::cli

@@ -1,0 +1,119 @@
+// The combined improvement pipeline of `hexflow improve` and `hexflow compare` (issue 7): geometric
+// flow (flow/) over the whole mesh, then local optimisation (optimize/) only on patches around
+// the elements that are still bad, then a final smart pass and the final check. Lives in drivers/
+// because it uses both flow and optimize (which never include each other).
+//
+// Mode `combined` (the default), in this order:
+//   1. flow      flow_hex (hex meshes: surface and interior) or flow_surface (quad surfaces) on
+//                the whole mesh with the user's flow options (input surface kept unless denoise);
+//   2. optimize  optimize_hex / optimize_quads on the flow's result: the optimiser works only on
+//                patches around inverted, degenerate and below-threshold elements;
+//   3. fallback  (fallback = true) optimize alone on the input, as a second candidate;
+//   4. select    candidates: input, flow, flow + optimize, optimize alone; the best by the
+//                criterion below is kept (ties go to the earlier of: flow + optimize, flow,
+//                optimize alone, input);
+//   5. smart     (final_pass_steps > 0) a short flow pass on the selected mesh (no denoising,
+//                smart acceptance: no move lowers the worst quality around its vertex), kept only
+//                when the criterion says it is not worse;
+//   6. check     never more inverted elements than the input (the input is a candidate, so
+//                this holds by construction; it is checked again).
+// Criterion (lexicographic): fewer inverted elements; then larger worst scaled Jacobian; then
+// smaller worst condition number (over all elements when none is inverted, else over the valid
+// ones). Hence `combined` is never worse by this criterion than `flow` alone or `optimize` alone
+// run with the same options (and, with fallback, never worse than the input).
+// Modes `flow` and `optimize` run that one stage alone (for comparison runs); they do not select.
+//
+// The report gives for every stage: seconds, quality after it (QualitySummary::to_json), the
+// elements it fixed (inverted and bad elements before minus after), and the stage's own report.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "flow/hex_flow.h"
+#include "flow/surface_flow.h"
+#include "mesh/hex_mesh.h"
+#include "mesh/quad_mesh.h"
+#include "metrics/mesh_quality.h"
+#include "optimize/optimize_mesh.h"
+
+namespace hexflow {
+
+enum class PipelineMode { combined, flow, optimize };
+std::string to_string(PipelineMode mode);
+// "combined", "flow" or "optimize"; throws OptionsError otherwise.
+PipelineMode parse_pipeline_mode(const std::string& name);
+
+struct PipelineOptions {
+  PipelineMode mode = PipelineMode::combined;
+  HexFlowOptions flow;        // hex meshes; quad surfaces use flow.surface
+  OptimizeOptions optimize;   // thresholds min_scaled_jacobian / max_condition define "bad"
+  bool fallback = true;       // combined: also optimise the input alone (step 3)
+  int final_pass_steps = 5;   // combined: steps of the final smart pass (0: none)
+  ProgressFn progress;        // stages "flow", "optimize", "fallback", "smart" (+ the stages'
+                              // own progress); used when flow/optimize have none of their own
+  void validate() const;      // throws OptionsError
+};
+
+struct PipelineStage {
+  std::string name;            // "flow", "optimize", "fallback", "smart"
+  std::string status = "ok";   // "ok", "kept", "discarded", "failed: <message>"
+  double seconds = 0;
+  QualitySummary after;        // quality after the stage
+  long long inverted_fixed = 0;  // inverted elements before the stage minus after
+  long long bad_fixed = 0;       // bad elements (inverted, degenerate, below thresholds)
+  nlohmann::json detail;       // the stage's own report (flow / optimize to_json())
+};
+
+struct PipelineReport {
+  std::string element = "hex";  // "hex" or "quad"
+  PipelineMode mode = PipelineMode::combined;
+  QualitySummary before, after;
+  std::size_t bad_before = 0, bad_after = 0;
+  // Hex meshes and closed surfaces: enclosed volume; open surfaces: area (measure = "area").
+  std::string measure = "volume";
+  double measure_before = 0, measure_after = 0;
+  std::vector<PipelineStage> stages;
+  std::string selected;  // combined: which candidate is the result ("input", "flow",
+                         // "flow+optimize", "optimize"), plus "+smart" when the pass was kept
+  std::string failed;    // single modes: non-empty when the stage failed (mesh unchanged)
+  double seconds = 0;
+  nlohmann::json to_json() const;
+};
+
+PipelineReport run_pipeline(HexMesh& mesh, const PipelineOptions& options);
+PipelineReport run_pipeline(QuadMesh& mesh, const PipelineOptions& options);
+
+// Quality of a mesh as `hexflow quality` reports it, and the bad-element count for thresholds.
+QualitySummary mesh_summary(const HexMesh& mesh);
+QualitySummary mesh_summary(const QuadMesh& mesh);
+// Sets per-cell fields scaled_jacobian, condition, oddy, inverted (0/1), degenerate (0/1).
+void add_quality_fields(HexMesh& mesh);
+void add_quality_fields(QuadMesh& mesh);
+
+}  // namespace hexflow
+
+// ---- command-line flags shared by `improve` and `compare` ----
+#include <CLI/CLI.hpp>
+
+namespace hexflow::cli {
+
+struct PipelineFlags {
+  PipelineOptions options;
+  std::string mode = "combined";
+  double feature_angle = -1;  // < 0: each module's default
+  bool no_tangent = false;
+  bool no_fallback = false;
+};
+
+// Adds --denoise, --normal-steps, --tangent-steps, --interior-steps, --dt, --feature-angle,
+// --no-tangent, --free-boundary, --max-seconds, --min-scaled-jacobian, --max-condition,
+// --final-pass-steps, --no-fallback (and --mode when with_mode).
+void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode);
+// The options after parsing (validated; throws OptionsError).
+PipelineOptions pipeline_options(const PipelineFlags& flags);
+// The options as JSON, for reports.
+nlohmann::json options_json(const PipelineOptions& options);
+
+}  // namespace hexflow::cli
