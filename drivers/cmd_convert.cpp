@@ -1,0 +1,81 @@
+// hexflow convert IN OUT: reads any supported format and writes any other that can hold the mesh
+// (a hex mesh cannot go into .obj/.off/.ply). The output is written atomically; IN is never
+// overwritten.
+#include <filesystem>
+#include <iostream>
+
+#include "drivers/command.h"
+#include "mesh/io/mesh_io.h"
+
+namespace hexflow::cli {
+namespace {
+
+struct ConvertArgs {
+  std::string in, out;
+  bool binary = false;
+  std::string vtk_version = "4.2";
+  std::string gmsh_version = "4.1";
+  bool fix_orientation = false;
+  bool no_fields = false;
+};
+
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(b, ec) && fs::equivalent(a, b, ec)) return true;
+  return fs::weakly_canonical(fs::absolute(a), ec) == fs::weakly_canonical(fs::absolute(b), ec);
+}
+
+void setup(CLI::App& root) {
+  auto args = std::make_shared<ConvertArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "convert", "Convert a mesh between .vtk .vtu .msh .mesh (hex or quad) and .obj .off .ply (quad surfaces)");
+  cmd->add_option("IN", args->in, "Input mesh")->required();
+  cmd->add_option("OUT", args->out, "Output mesh; the format follows the extension")->required();
+  cmd->add_flag("--binary", args->binary, "Binary output (.vtk big-endian, .vtu base64, .ply)");
+  cmd->add_option("--vtk-version", args->vtk_version, "Legacy .vtk layout: 4.2 (CELLS) or 5.1 (OFFSETS/CONNECTIVITY)")
+      ->check(CLI::IsMember({"4.2", "5.1"}))
+      ->capture_default_str();
+  cmd->add_option("--gmsh-version", args->gmsh_version, "Gmsh .msh version")
+      ->check(CLI::IsMember({"2.2", "4.1"}))
+      ->capture_default_str();
+  cmd->add_flag("--fix-orientation", args->fix_orientation,
+                "Flip the elements when all are negatively oriented (or a closed surface faces inward)");
+  cmd->add_flag("--no-fields", args->no_fields, "Do not write point and cell fields");
+  cmd->callback([args] {
+    if (!is_supported_extension(args->out))
+      throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .obj .off .ply)");
+    if (!is_supported_extension(args->in))
+      throw UsageError(args->in + ": unknown input format (use .vtk .vtu .msh .mesh .obj .off .ply)");
+    if (same_file(args->in, args->out))
+      throw UsageError("OUT is the same file as IN (" + args->out + "); refusing to overwrite the input");
+    ReadOptions ro;
+    ro.validation.fix_orientation = args->fix_orientation;
+    const ReadResult r = read_mesh(args->in, ro);
+    if (r.kind == MeshKind::hex && !extension_holds_hexes(args->out))
+      throw UsageError(args->out + ": " + args->out.substr(args->out.find_last_of('.')) +
+                       " holds quad surfaces only; cannot write a hex mesh there (use .vtk .vtu .msh .mesh)");
+    for (const auto& w : r.warnings) std::cerr << "hexflow: warning: " << w << "\n";
+    WriteOptions wo;
+    wo.binary = args->binary;
+    wo.vtk_legacy_51 = args->vtk_version == "5.1";
+    wo.gmsh_version = args->gmsh_version;
+    wo.write_fields = !args->no_fields;
+    try {
+      if (r.kind == MeshKind::hex) write_mesh(args->out, r.hex, wo);
+      else write_mesh(args->out, r.quad, wo);
+    } catch (const IoError& e) {
+      throw WorkFailed(e.what());
+    }
+    if (r.kind == MeshKind::hex)
+      std::cout << "wrote " << args->out << ": " << r.hex.num_hexes() << " hexes, " << r.hex.num_vertices()
+                << " vertices\n";
+    else
+      std::cout << "wrote " << args->out << ": " << r.quad.num_quads() << " quads, " << r.quad.num_vertices()
+                << " vertices\n";
+  });
+}
+
+}  // namespace
+HEXFLOW_COMMAND(20, setup);
+}  // namespace hexflow::cli

@@ -1,0 +1,160 @@
+// Internal helpers shared by the format readers and writers of mesh/io (not installed for users;
+// nothing outside mesh/io includes this). A reader fills a RawMesh with every cell of the file;
+// mesh_io.cpp then keeps the hexes (or the quads), reports the rest and validates.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mesh/errors.h"
+#include "mesh/types.h"
+
+namespace hexflow::io {
+
+// Whole file as bytes; IoError when it cannot be opened.
+std::string read_whole_file(const std::string& path);
+
+// Everything a reader found in a file.
+struct RawMesh {
+  std::vector<Vec3> points;
+  std::vector<Hex> hexes;
+  std::vector<Quad> quads;
+  // One entry per cell of the file, in file order: 0 hex, 1 quad, -1 other.
+  std::vector<signed char> cell_kind;
+  std::map<std::string, std::size_t> other_cells;  // cell type name -> count
+  Fields point_fields;
+  Fields cell_fields;  // one value per cell of the file (cell_kind order)
+  std::vector<std::string> warnings;
+
+  void add_hex(const Hex& h) {
+    hexes.push_back(h);
+    cell_kind.push_back(0);
+  }
+  void add_quad(const Quad& q) {
+    quads.push_back(q);
+    cell_kind.push_back(1);
+  }
+  void add_other(const std::string& name) {
+    ++other_cells[name];
+    cell_kind.push_back(-1);
+  }
+  std::size_t num_cells() const { return cell_kind.size(); }
+};
+
+// Reader and writer of each format (the file name is used in messages only for writers).
+RawMesh read_vtk_legacy(const std::string& path);
+RawMesh read_vtu(const std::string& path);
+RawMesh read_gmsh(const std::string& path);
+RawMesh read_medit(const std::string& path);
+RawMesh read_openmesh(const std::string& path);  // .obj .off .ply
+
+// What a writer gets: points, cells of one kind (8 or 4 vertices each), fields.
+struct MeshView {
+  const std::vector<Vec3>* points;
+  const int* cells;  // ncells * nodes_per_cell ids
+  std::size_t ncells;
+  int nodes_per_cell;  // 8 (hex) or 4 (quad)
+  const Fields* point_fields;
+  const Fields* cell_fields;
+  bool hex() const { return nodes_per_cell == 8; }
+  int cell(std::size_t c, int k) const { return cells[c * nodes_per_cell + k]; }
+};
+
+struct WriteFlags {
+  bool binary = false;
+  bool vtk_legacy_51 = false;
+  std::string gmsh_version = "4.1";
+  bool write_fields = true;
+};
+
+void write_vtk_legacy(const std::string& path, const MeshView& m, const WriteFlags& f);
+void write_vtu(const std::string& path, const MeshView& m, const WriteFlags& f);
+void write_gmsh(const std::string& path, const MeshView& m, const WriteFlags& f);
+void write_medit(const std::string& path, const MeshView& m, const WriteFlags& f);
+void write_openmesh(const std::string& path, const MeshView& m, const WriteFlags& f);
+
+// Text scanner over a whole file: whitespace-separated tokens, with the line of the last token
+// for messages. Numbers are parsed with std::from_chars (no locale, no iostreams).
+class Scanner {
+ public:
+  Scanner(std::string_view data, std::string file) : d_(data), file_(std::move(file)) {}
+
+  // Skips blanks (and newlines); true when nothing but blanks is left.
+  bool at_end();
+  // Next token; ParseError "unexpected end of file" at the end (naming `what`).
+  std::string_view token(const char* what = "a token");
+  std::string_view peek();
+  double real(const char* what = "a number");
+  std::int64_t integer(const char* what = "an integer");
+  // Integer in [lo, hi].
+  std::int64_t integer_in(std::int64_t lo, std::int64_t hi, const char* what);
+  // Rest of the current line (after the last token), trimmed; moves to the next line.
+  std::string_view rest_of_line();
+  // Moves past the end of the current line (the newline included).
+  void skip_line();
+  // Binary data: `n` bytes from the current position.
+  const unsigned char* bytes(std::size_t n, const char* what);
+
+  long line() const { return tok_line_; }
+  std::size_t pos() const { return p_; }
+  void set_pos(std::size_t p) { p_ = p; }
+  // Moves to byte p, which is on line `line`.
+  void seek(std::size_t p, long line) {
+    p_ = p;
+    line_ = tok_line_ = line;
+  }
+  long current_line() const { return line_; }
+  const std::string& file() const { return file_; }
+  std::string_view data() const { return d_; }
+  [[noreturn]] void fail(const std::string& msg) const { throw ParseError(file_, tok_line_, msg); }
+  [[noreturn]] void fail_byte(std::size_t offset, const std::string& msg) const {
+    throw ParseError::at_byte(file_, static_cast<std::int64_t>(offset), msg);
+  }
+
+ private:
+  void skip_blanks();
+  std::string_view d_;
+  std::string file_;
+  std::size_t p_ = 0;
+  long line_ = 1;      // line at p_
+  long tok_line_ = 1;  // line of the last token
+};
+
+// Number parsing of a token; false if the token is not entirely a number.
+bool parse_double(std::string_view s, double& out);
+bool parse_int(std::string_view s, std::int64_t& out);
+
+// Shortest decimal text that reads back to exactly the same double.
+void append_double(std::string& out, double v);
+void append_int(std::string& out, std::int64_t v);
+
+// Binary scalar types of VTK files.
+enum class DataType { i8, u8, i16, u16, i32, u32, i64, u64, f32, f64 };
+int type_size(DataType t);
+// Legacy VTK name ("float", "vtktypeint64", ...); false if unknown.
+bool vtk_legacy_type(std::string_view name, DataType& t);
+// VTK XML name ("Float64", "Int32", ...); false if unknown.
+bool vtk_xml_type(std::string_view name, DataType& t);
+// Decodes n values stored with type t (big-endian when `big`) into doubles / int64.
+void decode(const unsigned char* p, std::size_t n, DataType t, bool big, double* out);
+void decode(const unsigned char* p, std::size_t n, DataType t, bool big, std::int64_t* out);
+
+bool host_is_little_endian();
+
+// Lower-case copy.
+std::string lower(std::string_view s);
+// File extension in lower case with the dot (".vtk"), or "".
+std::string extension_of(const std::string& path);
+
+// Field names usable as one token in formats that need that (blanks become '_').
+std::string token_name(const std::string& name);
+
+// Checks the fields of a view against its sizes; MeshError naming the field otherwise.
+void check_view(const std::string& path, const MeshView& m);
+
+// True when every value is an integer that fits into int32 (written as int where possible).
+bool all_integers(const std::vector<double>& v);
+
+}  // namespace hexflow::io

@@ -1,0 +1,162 @@
+// MEDIT .mesh reader and writer (ASCII): Vertices, Quadrilaterals, Hexahedra; other sections are
+// read and their elements reported. Vertex and element references become the fields "medit:ref".
+#include <cmath>
+
+#include "mesh/io/atomic_file.h"
+#include "mesh/io/io_detail.h"
+
+namespace hexflow::io {
+
+namespace {
+
+// Element sections: (keyword, vertices per element, cell name); all have a reference after.
+struct Section {
+  const char* key;
+  int nodes;
+  const char* name;
+};
+const Section kSections[] = {{"Edges", 2, "edge"},           {"Triangles", 3, "triangle"},
+                             {"Quadrilaterals", 4, "quad"},  {"Tetrahedra", 4, "tetra"},
+                             {"Prisms", 6, "prism"},         {"Pyramids", 5, "pyramid"},
+                             {"Hexahedra", 8, "hexahedron"}, {"EdgesP2", 3, "edge3"},
+                             {"TrianglesP2", 6, "triangle6"}, {"QuadrilateralsQ2", 9, "quad9"},
+                             {"TetrahedraP2", 10, "tetra10"}, {"HexahedraQ2", 27, "hexahedron27"}};
+// Sections of plain numbers without a reference: (keyword, values per entry).
+const std::pair<const char*, int> kLists[] = {
+    {"Corners", 1},          {"RequiredVertices", 1}, {"Ridges", 1},          {"RequiredEdges", 1},
+    {"RequiredTriangles", 1}, {"RequiredQuadrilaterals", 1}, {"Normals", 3},  {"Tangents", 3},
+    {"NormalAtVertices", 2}, {"TangentAtVertices", 2}, {"NormalAtTriangleVertices", 3},
+    {"NormalAtQuadrilateralVertices", 3}, {"Identifier", 0}, {"Geometry", 0}};
+
+}  // namespace
+
+RawMesh read_medit(const std::string& path) {
+  const std::string data = read_whole_file(path);
+  if (data.empty()) throw ParseError(path, 1, "empty file");
+  Scanner s(data, path);
+  RawMesh m;
+  auto skip_comments = [&]() {
+    while (!s.at_end() && s.peek().substr(0, 1) == "#") s.skip_line();
+  };
+  skip_comments();
+  std::string_view t = s.token();
+  if (t != "MeshVersionFormatted")
+    s.fail("not a MEDIT file (wrong magic: expected MeshVersionFormatted, got '" + std::string(t.substr(0, 40)) + "')");
+  const std::int64_t ver = s.integer_in(1, 4, "the format version");
+  (void)ver;
+  int dim = 3;
+  std::vector<double> vref, cref;
+  bool have_vertices = false, ended = false;
+  std::vector<int> ids;
+  while (true) {
+    skip_comments();
+    if (s.at_end()) break;
+    t = s.token();
+    if (t == "End") {
+      ended = true;
+      break;
+    }
+    if (t == "Dimension") {
+      dim = static_cast<int>(s.integer_in(2, 3, "the dimension"));
+      continue;
+    }
+    if (t == "Vertices") {
+      if (have_vertices) s.fail("a second Vertices section");
+      have_vertices = true;
+      const std::int64_t n = s.integer_in(0, INT32_MAX, "vertex count");
+      m.points.resize(static_cast<std::size_t>(n));
+      vref.resize(static_cast<std::size_t>(n));
+      for (std::int64_t i = 0; i < n; ++i) {
+        Vec3 p(0, 0, 0);
+        for (int k = 0; k < dim; ++k) p[k] = s.real("a coordinate");
+        if (!p.allFinite()) s.fail("vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
+        m.points[static_cast<std::size_t>(i)] = p;
+        vref[static_cast<std::size_t>(i)] = static_cast<double>(s.integer("a vertex reference"));
+      }
+      continue;
+    }
+    const Section* sec = nullptr;
+    for (const Section& x : kSections)
+      if (t == x.key) sec = &x;
+    if (sec) {
+      if (!have_vertices) s.fail(std::string(sec->key) + " before Vertices");
+      const std::int64_t n = s.integer_in(0, INT32_MAX, "element count");
+      const std::int64_t nv = static_cast<std::int64_t>(m.points.size());
+      ids.resize(static_cast<std::size_t>(sec->nodes));
+      const bool hex = std::string_view(sec->key) == "Hexahedra";
+      const bool quad = std::string_view(sec->key) == "Quadrilaterals";
+      for (std::int64_t i = 0; i < n; ++i) {
+        for (int k = 0; k < sec->nodes; ++k) {
+          const std::int64_t v = s.integer("a vertex index");
+          if (v < 1 || v > nv)
+            s.fail(std::string(sec->key) + " " + std::to_string(i + 1) + ": vertex index " + std::to_string(v) +
+                   " out of range (1.." + std::to_string(nv) + ")");
+          ids[static_cast<std::size_t>(k)] = static_cast<int>(v - 1);
+        }
+        const double ref = static_cast<double>(s.integer("an element reference"));
+        if (hex) m.add_hex({ids[0], ids[1], ids[2], ids[3], ids[4], ids[5], ids[6], ids[7]});
+        else if (quad) m.add_quad({ids[0], ids[1], ids[2], ids[3]});
+        else m.add_other(sec->name);
+        cref.push_back(ref);
+      }
+      continue;
+    }
+    int per = -1;
+    for (const auto& [k, c] : kLists)
+      if (t == k) per = c;
+    if (per > 0) {
+      const std::int64_t n = s.integer_in(0, INT32_MAX, "entry count");
+      for (std::int64_t i = 0; i < n * per; ++i) s.real("a value");
+      continue;
+    }
+    if (per == 0) {
+      s.skip_line();
+      continue;
+    }
+    s.fail("unknown MEDIT keyword '" + std::string(t.substr(0, 40)) + "'");
+  }
+  if (!have_vertices) s.fail("truncated file: no Vertices section");
+  if (!ended) m.warnings.push_back(path + ": no End keyword (file may be truncated)");
+  m.point_fields["medit:ref"] = std::move(vref);
+  m.cell_fields["medit:ref"] = std::move(cref);
+  return m;
+}
+
+void write_medit(const std::string& path, const MeshView& m, const WriteFlags& f) {
+  const std::size_t np = m.points->size(), nc = m.ncells;
+  const int k = m.nodes_per_cell;
+  auto field = [&](const Fields& fs, std::size_t n) -> const std::vector<double>* {
+    auto it = fs.find("medit:ref");
+    return f.write_fields && it != fs.end() && it->second.size() == n && all_integers(it->second) ? &it->second
+                                                                                                 : nullptr;
+  };
+  const std::vector<double>* vref = field(*m.point_fields, np);
+  const std::vector<double>* cref = field(*m.cell_fields, nc);
+  std::string out;
+  out.reserve(np * 64 + nc * k * 8 + 256);
+  out += "MeshVersionFormatted 2\nDimension 3\nVertices\n" + std::to_string(np) + "\n";
+  for (std::size_t i = 0; i < np; ++i) {
+    const Vec3& p = (*m.points)[i];
+    for (int j = 0; j < 3; ++j) {
+      append_double(out, p[j]);
+      out.push_back(' ');
+    }
+    append_int(out, vref ? static_cast<std::int64_t>((*vref)[i]) : 0);
+    out.push_back('\n');
+  }
+  out += m.hex() ? "Hexahedra\n" : "Quadrilaterals\n";
+  out += std::to_string(nc) + "\n";
+  for (std::size_t c = 0; c < nc; ++c) {
+    for (int j = 0; j < k; ++j) {
+      append_int(out, m.cell(c, j) + 1);
+      out.push_back(' ');
+    }
+    append_int(out, cref ? static_cast<std::int64_t>((*cref)[c]) : 0);
+    out.push_back('\n');
+  }
+  out += "End\n";
+  write_atomically(path, [&](std::ostream& os) { os.write(out.data(), static_cast<std::streamsize>(out.size())); },
+                   true);
+}
+
+}  // namespace hexflow::io

@@ -1,0 +1,573 @@
+// VTK legacy .vtk reader and writer: ASCII and binary (big-endian), UNSTRUCTURED_GRID and
+// POLYDATA, classic CELLS layout (2.0-4.2) and the 5.1 OFFSETS/CONNECTIVITY layout.
+#include <cmath>
+#include <cstring>
+
+#include "mesh/io/atomic_file.h"
+#include "mesh/io/io_detail.h"
+
+namespace hexflow::io {
+
+namespace {
+
+// Where a block of values starts, to name the line (ASCII) or byte (binary) of a bad value.
+struct Block {
+  std::size_t pos = 0;
+  long line = 0;
+  bool binary = false;
+  int size = 0;
+};
+
+struct Reader {
+  Scanner s;
+  bool binary = false;
+  double version = 0;
+
+  Reader(const std::string& data, const std::string& path) : s(data, path) {}
+
+  [[noreturn]] void fail_value(const Block& b, std::size_t k, const std::string& msg) {
+    if (b.binary) s.fail_byte(b.pos + k * static_cast<std::size_t>(b.size), msg);
+    s.seek(b.pos, b.line);
+    for (std::size_t i = 0; i <= k && !s.at_end(); ++i) s.token();
+    s.fail(msg);
+  }
+
+  DataType type_token(const char* what) {
+    std::string_view t = s.token(what);
+    DataType dt;
+    if (!vtk_legacy_type(t, dt)) s.fail("unknown data type '" + std::string(t) + "' for " + what);
+    return dt;
+  }
+
+  // Before binary values: the header line ends with one newline, then the data starts.
+  Block begin_block(DataType t) {
+    Block b;
+    b.binary = binary;
+    b.size = type_size(t);
+    if (binary) s.skip_line();
+    b.pos = s.pos();
+    b.line = s.current_line();
+    return b;
+  }
+
+  template <class T>
+  Block values(DataType t, std::size_t n, const char* what, std::vector<T>& out) {
+    Block b = begin_block(t);
+    out.resize(n);
+    if (binary) {
+      const unsigned char* p = s.bytes(n * static_cast<std::size_t>(b.size), what);
+      decode(p, n, t, true, out.data());
+    } else {
+      const bool is_real = t == DataType::f32 || t == DataType::f64;
+      for (std::size_t i = 0; i < n; ++i) {
+        if constexpr (std::is_same_v<T, double>) {
+          out[i] = s.real(what);
+        } else {
+          if (is_real) out[i] = static_cast<T>(s.real(what));
+          else out[i] = s.integer(what);
+        }
+      }
+    }
+    return b;
+  }
+};
+
+// A list of cells (CELLS or a POLYDATA section) as offsets into one connectivity array.
+struct CellList {
+  std::vector<std::int64_t> offsets{0};
+  std::vector<std::int64_t> conn;
+  Block conn_block;
+  bool classic = true;  // conn_block holds counts too (classic layout)
+  int implicit_type = 0;  // POLYDATA: 1 vertex, 3 line, 7 polygon, 6 strip
+};
+
+const char* cell_type_name(std::int64_t t) {
+  switch (t) {
+    case 1: return "vertex";
+    case 2: return "poly_vertex";
+    case 3: return "line";
+    case 4: return "poly_line";
+    case 5: return "triangle";
+    case 6: return "triangle_strip";
+    case 7: return "polygon";
+    case 8: return "pixel";
+    case 9: return "quad";
+    case 10: return "tetra";
+    case 11: return "voxel";
+    case 12: return "hexahedron";
+    case 13: return "wedge";
+    case 14: return "pyramid";
+    case 15: return "pentagonal_prism";
+    case 16: return "hexagonal_prism";
+    case 21: return "quadratic_edge";
+    case 22: return "quadratic_triangle";
+    case 23: return "quadratic_quad";
+    case 24: return "quadratic_tetra";
+    case 25: return "quadratic_hexahedron";
+    case 26: return "quadratic_wedge";
+    case 27: return "quadratic_pyramid";
+    case 28: return "biquadratic_quad";
+    case 29: return "triquadratic_hexahedron";
+    case 42: return "polyhedron";
+    default: break;
+  }
+  if ((t >= 30 && t <= 41) || (t >= 51 && t <= 82)) return "higher_order_cell";
+  return nullptr;
+}
+
+void read_cells(Reader& r, CellList& cl, std::int64_t npoints, const char* what) {
+  Scanner& s = r.s;
+  const std::int64_t a = s.integer_in(0, INT32_MAX, "cell count");
+  const std::int64_t b = s.integer_in(0, (std::int64_t{1} << 40), "cell list size");
+  bool layout51 = r.version >= 5.0;
+  if (!r.binary) layout51 = s.peek() == "OFFSETS";
+  if (layout51) {
+    cl.classic = false;
+    std::string_view k = s.token("OFFSETS");
+    if (k != "OFFSETS") s.fail(std::string("expected OFFSETS after ") + what + ", got '" + std::string(k) + "'");
+    DataType t = r.type_token("OFFSETS");
+    Block ob = r.values(t, static_cast<std::size_t>(a), "OFFSETS", cl.offsets);
+    k = s.token("CONNECTIVITY");
+    if (k != "CONNECTIVITY")
+      s.fail(std::string("expected CONNECTIVITY after OFFSETS, got '") + std::string(k) + "'");
+    t = r.type_token("CONNECTIVITY");
+    cl.conn_block = r.values(t, static_cast<std::size_t>(b), "CONNECTIVITY", cl.conn);
+    if (a == 0) cl.offsets.assign(1, 0);
+    if (cl.offsets.front() != 0) r.fail_value(ob, 0, "OFFSETS must start at 0");
+    for (std::size_t i = 1; i < cl.offsets.size(); ++i)
+      if (cl.offsets[i] < cl.offsets[i - 1] || cl.offsets[i] > b)
+        r.fail_value(ob, i, "OFFSETS value " + std::to_string(cl.offsets[i]) +
+                                " decreases or runs past the connectivity size " + std::to_string(b));
+    if (cl.offsets.back() != b)
+      r.fail_value(ob, cl.offsets.size() - 1,
+                   "last OFFSETS value " + std::to_string(cl.offsets.back()) +
+                       " differs from the connectivity size " + std::to_string(b));
+    for (std::size_t i = 0; i < cl.conn.size(); ++i)
+      if (cl.conn[i] < 0 || cl.conn[i] >= npoints)
+        r.fail_value(cl.conn_block, i, std::string(what) + ": point index " + std::to_string(cl.conn[i]) +
+                                           " out of range (" + std::to_string(npoints) + " points)");
+  } else {
+    std::vector<std::int64_t> raw;
+    cl.conn_block = r.values(DataType::i32, static_cast<std::size_t>(b), what, raw);
+    cl.offsets.assign(1, 0);
+    cl.offsets.reserve(static_cast<std::size_t>(a) + 1);
+    cl.conn.reserve(raw.size());
+    std::size_t p = 0;
+    for (std::int64_t c = 0; c < a; ++c) {
+      if (p >= raw.size())
+        r.fail_value(cl.conn_block, raw.empty() ? 0 : raw.size() - 1,
+                     std::string(what) + ": the list ends after " + std::to_string(c) + " of " +
+                         std::to_string(a) + " cells (wrong size " + std::to_string(b) + "?)");
+      const std::int64_t n = raw[p];
+      if (n < 0 || p + 1 + static_cast<std::size_t>(n) > raw.size())
+        r.fail_value(cl.conn_block, p, std::string(what) + ": cell " + std::to_string(c) + " with " +
+                                           std::to_string(n) + " points runs past the declared size " +
+                                           std::to_string(b));
+      for (std::int64_t k = 0; k < n; ++k) {
+        const std::int64_t v = raw[p + 1 + static_cast<std::size_t>(k)];
+        if (v < 0 || v >= npoints)
+          r.fail_value(cl.conn_block, p + 1 + static_cast<std::size_t>(k),
+                       std::string(what) + ": cell " + std::to_string(c) + ": point index " +
+                           std::to_string(v) + " out of range (" + std::to_string(npoints) + " points)");
+        cl.conn.push_back(v);
+      }
+      p += 1 + static_cast<std::size_t>(n);
+      cl.offsets.push_back(static_cast<std::int64_t>(cl.conn.size()));
+    }
+    if (p != raw.size())
+      r.fail_value(cl.conn_block, p, std::string(what) + ": " + std::to_string(a) + " cells use " +
+                                         std::to_string(p) + " values, not the declared " +
+                                         std::to_string(b));
+  }
+}
+
+// Reads one attribute block (SCALARS, FIELD, VECTORS...) for `n` items into `fields`.
+bool read_attribute(Reader& r, std::string_view key, std::size_t n, Fields* fields,
+                    std::vector<std::string>& warnings, const char* where) {
+  Scanner& s = r.s;
+  std::vector<double> skip;
+  if (key == "SCALARS") {
+    std::string name(s.token("a SCALARS name"));
+    DataType t = r.type_token("SCALARS");
+    // Optional component count on the same line.
+    long ncomp = 1;
+    {
+      // Peek without crossing the line end (binary data may follow the newline).
+      std::size_t p = s.pos();
+      auto d = s.data();
+      while (p < d.size() && (d[p] == ' ' || d[p] == '\t' || d[p] == '\r')) ++p;
+      if (p < d.size() && d[p] != '\n') {
+        std::int64_t c = s.integer_in(1, 4, "SCALARS component count");
+        ncomp = static_cast<long>(c);
+      }
+    }
+    // LOOKUP_TABLE line (required by the format; accepted missing in ASCII).
+    if (r.binary) {
+      s.skip_line();
+      auto d = s.data().substr(s.pos());
+      if (d.substr(0, 12) == "LOOKUP_TABLE") {
+        s.token();
+        s.token("a lookup table name");
+      } else {
+        // Data starts right here: step back so that begin_block's skip_line is a no-op.
+        s.seek(s.pos() - 1, s.current_line() - 1);
+      }
+    } else if (s.peek() == "LOOKUP_TABLE") {
+      s.token();
+      s.token("a lookup table name");
+    }
+    std::vector<double> v;
+    r.values(t, n * static_cast<std::size_t>(ncomp), "SCALARS values", v);
+    if (fields) {
+      if (ncomp == 1) (*fields)[name] = std::move(v);
+      else warnings.push_back(s.file() + ": " + where + " SCALARS '" + name + "' has " +
+                              std::to_string(ncomp) + " components; skipped (scalar fields only)");
+    }
+    return true;
+  }
+  if (key == "FIELD") {
+    s.token("a FIELD name");
+    const std::int64_t narrays = s.integer_in(0, 1 << 20, "FIELD array count");
+    for (std::int64_t i = 0; i < narrays; ++i) {
+      std::string name(s.token("a FIELD array name"));
+      if (name == "NULL_ARRAY") continue;
+      const std::int64_t ncomp = s.integer_in(1, 1 << 20, "FIELD array components");
+      const std::int64_t ntup = s.integer_in(0, std::int64_t{1} << 40, "FIELD array tuples");
+      DataType t = r.type_token("FIELD array");
+      std::vector<double> v;
+      r.values(t, static_cast<std::size_t>(ncomp * ntup), "FIELD array values", v);
+      if (!fields) continue;
+      if (static_cast<std::size_t>(ntup) != n)
+        s.fail(std::string(where) + " FIELD array '" + name + "' has " + std::to_string(ntup) +
+               " tuples for " + std::to_string(n) + " items");
+      if (ncomp == 1) (*fields)[name] = std::move(v);
+      else warnings.push_back(s.file() + ": " + where + " array '" + name + "' has " +
+                              std::to_string(ncomp) + " components; skipped (scalar fields only)");
+      // VTK 9 may follow an array with a METADATA block.
+      if (s.peek() == "METADATA") {
+        s.token();
+        s.skip_line();
+        while (s.pos() < s.data().size()) {
+          std::string_view line = s.rest_of_line();
+          if (line.empty()) break;
+        }
+      }
+    }
+    return true;
+  }
+  int comps = 0;
+  if (key == "VECTORS" || key == "NORMALS") comps = 3;
+  else if (key == "TENSORS") comps = 9;
+  if (comps) {
+    std::string name(s.token("a name"));
+    DataType t = r.type_token(std::string(key).c_str());
+    r.values(t, n * static_cast<std::size_t>(comps), "values", skip);
+    if (fields)
+      warnings.push_back(s.file() + ": " + where + " " + std::string(key) + " '" + name +
+                         "' skipped (scalar fields only)");
+    return true;
+  }
+  if (key == "TEXTURE_COORDINATES") {
+    s.token("a name");
+    const std::int64_t dim = s.integer_in(1, 3, "texture dimension");
+    DataType t = r.type_token("TEXTURE_COORDINATES");
+    r.values(t, n * static_cast<std::size_t>(dim), "values", skip);
+    return true;
+  }
+  if (key == "COLOR_SCALARS") {
+    s.token("a name");
+    const std::int64_t nv = s.integer_in(1, 4, "color components");
+    r.values(r.binary ? DataType::u8 : DataType::f32, n * static_cast<std::size_t>(nv), "values", skip);
+    return true;
+  }
+  if (key == "LOOKUP_TABLE") {
+    s.token("a name");
+    const std::int64_t size = s.integer_in(0, 1 << 24, "lookup table size");
+    r.values(r.binary ? DataType::u8 : DataType::f32, static_cast<std::size_t>(size) * 4, "values", skip);
+    return true;
+  }
+  if (key == "METADATA") {
+    s.skip_line();
+    while (s.pos() < s.data().size()) {
+      std::string_view line = s.rest_of_line();
+      if (line.empty()) break;
+    }
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+RawMesh read_vtk_legacy(const std::string& path) {
+  const std::string data = read_whole_file(path);
+  if (data.empty()) throw ParseError(path, 1, "empty file");
+  Reader r(data, path);
+  Scanner& s = r.s;
+  RawMesh m;
+  {
+    std::string_view magic = s.rest_of_line();
+    const std::string lm = lower(magic);
+    const std::size_t at = lm.find("vtk datafile version");
+    if (magic.empty() || magic[0] != '#' || at == std::string::npos)
+      s.fail("not a VTK legacy file (wrong magic: the first line must be '# vtk DataFile Version x.y', got '" +
+             std::string(magic.substr(0, 60)) + "')");
+    double v = 0;
+    std::string vs(lm.substr(at + 20));
+    while (!vs.empty() && vs.front() == ' ') vs.erase(vs.begin());
+    while (!vs.empty() && (vs.back() == ' ' || vs.back() == '\r')) vs.pop_back();
+    if (!parse_double(vs, v)) s.fail("unreadable VTK version '" + vs + "'");
+    r.version = v;
+  }
+  if (s.at_end()) s.fail("truncated file: no title line");
+  s.rest_of_line();  // title
+  if (s.at_end()) s.fail("truncated file: no ASCII/BINARY line");
+  {
+    const std::string f = lower(s.token("ASCII or BINARY"));
+    if (f == "binary") r.binary = true;
+    else if (f != "ascii") s.fail("expected ASCII or BINARY, got '" + f + "'");
+  }
+  std::string_view key = s.token("DATASET");
+  if (key != "DATASET") s.fail("expected DATASET, got '" + std::string(key) + "'");
+  const std::string dataset(s.token("a dataset type"));
+  const bool polydata = dataset == "POLYDATA";
+  if (!polydata && dataset != "UNSTRUCTURED_GRID")
+    s.fail("unsupported dataset '" + dataset + "' (only UNSTRUCTURED_GRID and POLYDATA hold hexes or quads)");
+
+  std::int64_t npoints = -1;
+  CellList cells;
+  std::vector<CellList> poly;  // POLYDATA sections in file order
+  std::vector<std::int64_t> types;
+  Block types_block;
+  bool have_cells = false, have_types = false;
+  Fields* target = nullptr;
+  const char* where = "";
+  std::size_t nitems = 0;
+  Fields point_fields, cell_fields;
+  std::size_t declared_cell_data = 0;
+  bool cell_data_seen = false;
+
+  while (!s.at_end()) {
+    key = s.token();
+    if (key == "POINTS") {
+      npoints = s.integer_in(0, INT32_MAX, "point count");
+      DataType t = r.type_token("POINTS");
+      std::vector<double> xyz;
+      Block b = r.values(t, static_cast<std::size_t>(npoints) * 3, "point coordinates", xyz);
+      m.points.resize(static_cast<std::size_t>(npoints));
+      for (std::size_t i = 0; i < m.points.size(); ++i) {
+        for (int k = 0; k < 3; ++k)
+          if (!std::isfinite(xyz[3 * i + k]))
+            r.fail_value(b, 3 * i + k, "point " + std::to_string(i) + " has a non-finite coordinate");
+        m.points[i] = Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+      }
+    } else if (key == "CELLS" && !polydata) {
+      if (npoints < 0) s.fail("CELLS before POINTS");
+      read_cells(r, cells, npoints, "CELLS");
+      have_cells = true;
+    } else if (polydata && (key == "POLYGONS" || key == "VERTICES" || key == "LINES" ||
+                            key == "TRIANGLE_STRIPS")) {
+      if (npoints < 0) s.fail(std::string(key) + " before POINTS");
+      CellList cl;
+      cl.implicit_type = key == "POLYGONS" ? 7 : key == "VERTICES" ? 1 : key == "LINES" ? 3 : 6;
+      read_cells(r, cl, npoints, std::string(key).c_str());
+      poly.push_back(std::move(cl));
+      have_cells = true;
+    } else if (key == "CELL_TYPES" && !polydata) {
+      const std::int64_t n = s.integer_in(0, INT32_MAX, "cell type count");
+      types_block = r.values(DataType::i32, static_cast<std::size_t>(n), "CELL_TYPES", types);
+      have_types = true;
+    } else if (key == "POINT_DATA") {
+      const std::int64_t n = s.integer("point data count");
+      if (n != npoints)
+        s.fail("POINT_DATA " + std::to_string(n) + " differs from the " + std::to_string(npoints) + " points");
+      target = &point_fields;
+      where = "POINT_DATA";
+      nitems = static_cast<std::size_t>(n);
+    } else if (key == "CELL_DATA") {
+      const std::int64_t n = s.integer_in(0, INT32_MAX, "cell data count");
+      target = &cell_fields;
+      where = "CELL_DATA";
+      nitems = static_cast<std::size_t>(n);
+      declared_cell_data = nitems;
+      cell_data_seen = true;
+    } else if (key == "FIELD" && target == nullptr) {
+      // Dataset-level field data (TIME, CYCLE...): read and ignore.
+      std::vector<std::string> ignored;
+      s.token("a FIELD name");
+      const std::int64_t narrays = s.integer_in(0, 1 << 20, "FIELD array count");
+      for (std::int64_t i = 0; i < narrays; ++i) {
+        std::string name(s.token("a FIELD array name"));
+        if (name == "NULL_ARRAY") continue;
+        const std::int64_t ncomp = s.integer_in(1, 1 << 20, "FIELD array components");
+        const std::int64_t ntup = s.integer_in(0, std::int64_t{1} << 40, "FIELD array tuples");
+        DataType t = r.type_token("FIELD array");
+        std::vector<double> v;
+        r.values(t, static_cast<std::size_t>(ncomp * ntup), "FIELD array values", v);
+      }
+    } else if (key == "METADATA") {
+      read_attribute(r, key, 0, nullptr, m.warnings, where);
+    } else if (target && read_attribute(r, key, nitems, target, m.warnings, where)) {
+    } else {
+      s.fail("unknown keyword '" + std::string(key.substr(0, 40)) + "'");
+    }
+  }
+  if (npoints < 0) s.fail("truncated file: no POINTS section");
+  if (!have_cells) s.fail("truncated file: no " + std::string(polydata ? "POLYGONS" : "CELLS") + " section");
+
+  if (!polydata) {
+    const std::size_t nc = cells.offsets.size() - 1;
+    if (!have_types) s.fail("truncated file: no CELL_TYPES section");
+    if (types.size() != nc)
+      s.fail("CELL_TYPES has " + std::to_string(types.size()) + " entries for " + std::to_string(nc) + " cells");
+    for (std::size_t c = 0; c < nc; ++c) {
+      const std::int64_t t = types[c];
+      const std::int64_t b = cells.offsets[c], n = cells.offsets[c + 1] - b;
+      const std::int64_t* v = cells.conn.data() + b;
+      auto need = [&](int k) {
+        if (n != k)
+          r.fail_value(types_block, c, "cell " + std::to_string(c) + " of type " + std::to_string(t) +
+                                           " has " + std::to_string(n) + " points, not " + std::to_string(k));
+      };
+      if (t == 12) {
+        need(8);
+        m.add_hex({int(v[0]), int(v[1]), int(v[2]), int(v[3]), int(v[4]), int(v[5]), int(v[6]), int(v[7])});
+      } else if (t == 11) {  // voxel: x fastest, then y, then z
+        need(8);
+        m.add_hex({int(v[0]), int(v[1]), int(v[3]), int(v[2]), int(v[4]), int(v[5]), int(v[7]), int(v[6])});
+      } else if (t == 9 || (t == 7 && n == 4)) {
+        need(4);
+        m.add_quad({int(v[0]), int(v[1]), int(v[2]), int(v[3])});
+      } else if (t == 8) {  // pixel
+        need(4);
+        m.add_quad({int(v[0]), int(v[1]), int(v[3]), int(v[2])});
+      } else if (const char* name = cell_type_name(t)) {
+        m.add_other(name);
+      } else {
+        r.fail_value(types_block, c, "cell " + std::to_string(c) + ": unknown cell type " + std::to_string(t));
+      }
+    }
+  } else {
+    // Cell order of POLYDATA: vertices, lines, polygons, strips.
+    static const int order[] = {1, 3, 7, 6};
+    for (int t : order)
+      for (const CellList& cl : poly) {
+        if (cl.implicit_type != t) continue;
+        for (std::size_t c = 0; c + 1 < cl.offsets.size(); ++c) {
+          const std::int64_t b = cl.offsets[c], n = cl.offsets[c + 1] - b;
+          const std::int64_t* v = cl.conn.data() + b;
+          if (t == 7 && n == 4) m.add_quad({int(v[0]), int(v[1]), int(v[2]), int(v[3])});
+          else if (t == 7) m.add_other(n == 3 ? "triangle" : "polygon");
+          else m.add_other(cell_type_name(t));
+        }
+      }
+  }
+  if (cell_data_seen && declared_cell_data != m.num_cells())
+    throw ParseError(path, -1, "CELL_DATA " + std::to_string(declared_cell_data) + " differs from the " +
+                                   std::to_string(m.num_cells()) + " cells");
+  m.point_fields = std::move(point_fields);
+  m.cell_fields = std::move(cell_fields);
+  return m;
+}
+
+namespace {
+
+void put_be(std::string& out, const void* p, std::size_t size) {
+  const unsigned char* b = static_cast<const unsigned char*>(p);
+  if (host_is_little_endian())
+    for (std::size_t k = size; k-- > 0;) out.push_back(static_cast<char>(b[k]));
+  else
+    out.append(reinterpret_cast<const char*>(b), size);
+}
+
+void put_i32(std::string& out, bool binary, std::int64_t v, char sep) {
+  if (binary) {
+    const std::int32_t x = static_cast<std::int32_t>(v);
+    put_be(out, &x, 4);
+  } else {
+    append_int(out, v);
+    out.push_back(sep);
+  }
+}
+
+void put_i64(std::string& out, bool binary, std::int64_t v, char sep) {
+  if (binary) put_be(out, &v, 8);
+  else {
+    append_int(out, v);
+    out.push_back(sep);
+  }
+}
+
+void put_f64(std::string& out, bool binary, double v, char sep) {
+  if (binary) put_be(out, &v, 8);
+  else {
+    append_double(out, v);
+    out.push_back(sep);
+  }
+}
+
+void put_fields(std::string& out, const Fields& fields, bool binary) {
+  for (const auto& [name, values] : fields) {
+    const bool ints = all_integers(values);
+    out += "SCALARS " + token_name(name) + (ints ? " int 1\n" : " double 1\n");
+    out += "LOOKUP_TABLE default\n";
+    for (double v : values) {
+      if (ints) put_i32(out, binary, static_cast<std::int64_t>(v), '\n');
+      else put_f64(out, binary, v, '\n');
+    }
+    if (binary) out.push_back('\n');
+  }
+}
+
+}  // namespace
+
+void write_vtk_legacy(const std::string& path, const MeshView& m, const WriteFlags& f) {
+  const bool bin = f.binary;
+  const std::size_t np = m.points->size(), nc = m.ncells;
+  const int k = m.nodes_per_cell;
+  std::string out;
+  out.reserve(bin ? np * 24 + nc * (k + 1) * 8 + 1024 : np * 60 + nc * k * 8 + 1024);
+  out += f.vtk_legacy_51 ? "# vtk DataFile Version 5.1\n" : "# vtk DataFile Version 4.2\n";
+  out += "HexFlow mesh\n";
+  out += bin ? "BINARY\n" : "ASCII\n";
+  out += "DATASET UNSTRUCTURED_GRID\n";
+  out += "POINTS " + std::to_string(np) + " double\n";
+  for (const Vec3& p : *m.points) {
+    put_f64(out, bin, p.x(), ' ');
+    put_f64(out, bin, p.y(), ' ');
+    put_f64(out, bin, p.z(), '\n');
+  }
+  if (bin) out.push_back('\n');
+  if (f.vtk_legacy_51) {
+    out += "CELLS " + std::to_string(nc + 1) + " " + std::to_string(nc * k) + "\n";
+    out += "OFFSETS vtktypeint64\n";
+    for (std::size_t c = 0; c <= nc; ++c) put_i64(out, bin, static_cast<std::int64_t>(c * k), '\n');
+    if (bin) out.push_back('\n');
+    out += "CONNECTIVITY vtktypeint64\n";
+    for (std::size_t c = 0; c < nc; ++c)
+      for (int j = 0; j < k; ++j) put_i64(out, bin, m.cell(c, j), j + 1 == k ? '\n' : ' ');
+    if (bin) out.push_back('\n');
+  } else {
+    out += "CELLS " + std::to_string(nc) + " " + std::to_string(nc * (k + 1)) + "\n";
+    for (std::size_t c = 0; c < nc; ++c) {
+      put_i32(out, bin, k, ' ');
+      for (int j = 0; j < k; ++j) put_i32(out, bin, m.cell(c, j), j + 1 == k ? '\n' : ' ');
+    }
+    if (bin) out.push_back('\n');
+  }
+  out += "CELL_TYPES " + std::to_string(nc) + "\n";
+  for (std::size_t c = 0; c < nc; ++c) put_i32(out, bin, m.hex() ? 12 : 9, '\n');
+  if (bin) out.push_back('\n');
+  if (f.write_fields && !m.point_fields->empty()) {
+    out += "POINT_DATA " + std::to_string(np) + "\n";
+    put_fields(out, *m.point_fields, bin);
+  }
+  if (f.write_fields && !m.cell_fields->empty()) {
+    out += "CELL_DATA " + std::to_string(nc) + "\n";
+    put_fields(out, *m.cell_fields, bin);
+  }
+  write_atomically(path, [&](std::ostream& os) { os.write(out.data(), static_cast<std::streamsize>(out.size())); },
+                   true);
+}
+
+}  // namespace hexflow::io
