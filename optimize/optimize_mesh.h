@@ -1,8 +1,35 @@
-// Local optimisation with Ceres Solver: untangle inverted elements and minimise the worst
-// condition number on patches around bad elements. Owner: optimize (issue 6). Fields may be added.
+// Local optimisation with Ceres Solver (issue 6): remove every inverted element and lower the
+// worst condition number, working only on patches around the bad elements.
+//
+// What it computes (quality values are Verdict's, metrics/, MATH.md §7):
+//   1. Seeds: elements that are inverted (a corner Jacobian <= 0, or a centre-frame / scaled
+//      Jacobian <= 0), degenerate, with scaled Jacobian < min_scaled_jacobian or with condition
+//      number > max_condition. Patches: the seeds grown by `rings` vertex rings, merged into
+//      connected patches (optimize/patches.h). Free variables: the patch's vertices whose every
+//      element is in the patch and that may move (interior vertices; with free_boundary also the
+//      boundary ones, which slide in the tangent plane of the input surface, or along a feature
+//      line, and are then put back onto the input surface; corners of the feature graph stay).
+//   2. Untangling (patches with an inverted frame): a regularised foldover-free barrier on every
+//      frame, with its regularisation eps lowered between Ceres solves until no frame
+//      determinant is <= 0 (optimize/untangle_cost.h; after Garanzha et al. 2021).
+//   3. Shape: a smooth maximum (p-norm, p = 4 .. 32) of the corner condition numbers; the cost
+//      refuses any point that inverts an element (optimize/condition_cost.h).
+//   4. A patch's result is kept only when the patch's quality improves: fewer inverted
+//      elements, or as many and a better worst scaled Jacobian / worst condition number with the
+//      other one not worse. Patches share no vertex and are solved in parallel (OpenMP).
+//      Select -> solve is repeated until nothing improves (rings grow up to max_rings for seeds
+//      that did not improve), max_rounds or max_seconds.
+// Every patch is translated to its centroid and divided by its mean edge length before solving,
+// and every bound is relative to the local element size, so the result does not depend on the
+// mesh's units (the same mesh scaled by s gives the same result scaled by s).
+// Quads: corner Jacobians are measured against the input surface's orientation
+// (quad_reference_normals, metrics/mesh_quality.h), vertices slide in the input surface's
+// tangent planes (exact for a planar mesh); boundary-curve vertices are fixed unless
+// free_boundary (then they slide along the boundary curve).
 #pragma once
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -15,16 +42,44 @@ struct OptimizeOptions {
   double min_scaled_jacobian = 0.2;  // elements below this are bad (patch seeds)
   double max_condition = 8.0;        // elements above this are bad
   int rings = 2;                     // patch = bad elements grown by this many vertex rings
+  int max_rings = 6;                 // rings grow up to this for seeds that do not improve
   bool free_boundary = false;        // --free-boundary: boundary vertices slide on the surface
+  double feature_angle = 40.0;       // free_boundary: dihedral angle (degrees) of a feature edge
   double max_seconds = 60;           // --max-seconds: budget for the whole run
   int max_rounds = 20;               // select -> solve rounds
+  int solver_iterations = 40;        // Ceres iterations per solve
+  bool untangle = true;              // run the untangling stage on patches with inverted frames
+  bool shape = true;                 // run the worst-condition stage
+  int threads = 0;                   // OpenMP threads (0: OpenMP's default)
   std::function<void(const std::string& stage, int step, int total)> progress;
-  void validate() const;
+  void validate() const;  // throws OptionsError naming the bad field
+};
+
+// An element that cannot be fixed with the given freedom (e.g. an inverted corner whose four
+// vertices are all fixed on the boundary).
+struct UnfixableElement {
+  int element = -1;
+  int corner = -1;
+  std::string reason;
 };
 
 struct OptimizeReport {
+  std::string element = "hex";  // "hex" or "quad"
+  nlohmann::json before, after;  // QualitySummary::to_json() of the whole mesh
+  std::size_t inverted_before = 0, inverted_after = 0;
+  double worst_scaled_jacobian_before = 0, worst_scaled_jacobian_after = 0;
+  double worst_condition_before = 0, worst_condition_after = 0;  // over non-inverted elements
+  int rounds = 0;
+  std::size_t patches_solved = 0, patches_accepted = 0;
+  std::size_t vertices_moved = 0;
+  double seconds = 0;
+  std::string stop_reason;  // "converged", "max_rounds", "max_seconds", "nothing to do"
+  std::vector<UnfixableElement> unfixable;
+  // free_boundary: largest distance of a moved boundary vertex from the input surface (mesh
+  // units) and the same relative to the mean edge length.
+  double max_surface_distance = 0, max_surface_distance_relative = 0;
   nlohmann::json to_json() const;
-  nlohmann::json data;
+  nlohmann::json data;  // extra entries merged into to_json()
 };
 
 OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options);

@@ -1,0 +1,351 @@
+#include "optimize/optimize_mesh.h"
+
+#include <omp.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "mesh/errors.h"
+#include "metrics/hex_quality.h"
+#include "metrics/mesh_quality.h"
+#include "metrics/quad_quality.h"
+#include "optimize/optimize_patches.h"
+#include "optimize/patches.h"
+#include "optimize/surface_constraint.h"
+
+namespace hexflow {
+
+void OptimizeOptions::validate() const {
+  auto fail = [](const std::string& what) { throw OptionsError("OptimizeOptions: " + what); };
+  if (!(min_scaled_jacobian >= -1 && min_scaled_jacobian <= 1))
+    fail("min_scaled_jacobian must be in [-1, 1], got " + std::to_string(min_scaled_jacobian));
+  if (!(max_condition >= 1)) fail("max_condition must be >= 1, got " + std::to_string(max_condition));
+  if (rings < 0) fail("rings must be >= 0, got " + std::to_string(rings));
+  if (max_rings < rings) fail("max_rings must be >= rings, got " + std::to_string(max_rings));
+  if (!(feature_angle > 0 && feature_angle < 180))
+    fail("feature_angle must be in (0, 180) degrees, got " + std::to_string(feature_angle));
+  if (!(max_seconds > 0)) fail("max_seconds must be > 0, got " + std::to_string(max_seconds));
+  if (max_rounds < 1) fail("max_rounds must be >= 1, got " + std::to_string(max_rounds));
+  if (solver_iterations < 1)
+    fail("solver_iterations must be >= 1, got " + std::to_string(solver_iterations));
+  if (threads < 0) fail("threads must be >= 0, got " + std::to_string(threads));
+}
+
+nlohmann::json OptimizeReport::to_json() const {
+  nlohmann::json j = data.is_object() ? data : nlohmann::json::object();
+  j["element"] = element;
+  j["before"] = before;
+  j["after"] = after;
+  j["inverted_before"] = inverted_before;
+  j["inverted_after"] = inverted_after;
+  j["worst_scaled_jacobian_before"] = worst_scaled_jacobian_before;
+  j["worst_scaled_jacobian_after"] = worst_scaled_jacobian_after;
+  j["worst_condition_before"] = worst_condition_before;
+  j["worst_condition_after"] = worst_condition_after;
+  j["rounds"] = rounds;
+  j["patches_solved"] = patches_solved;
+  j["patches_accepted"] = patches_accepted;
+  j["vertices_moved"] = vertices_moved;
+  j["seconds"] = seconds;
+  j["stop_reason"] = stop_reason;
+  j["max_surface_distance"] = max_surface_distance;
+  j["max_surface_distance_relative"] = max_surface_distance_relative;
+  nlohmann::json u = nlohmann::json::array();
+  for (const UnfixableElement& e : unfixable)
+    u.push_back({{"element", e.element}, {"corner", e.corner}, {"reason", e.reason}});
+  j["unfixable"] = u;
+  return j;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Which corners' frames (corner vertex and its edge neighbours) an element has.
+int corner_vertex_count(int nodes) { return nodes == 8 ? 4 : 3; }
+int corner_vertex(int nodes, int c, int k) {
+  if (k == 0) return c;
+  if (nodes == 8) return kHexCornerNeighbors[c][k - 1];
+  return k == 1 ? (c + 1) % 4 : (c + 3) % 4;
+}
+
+// Signed corner Jacobian of element e's corner c.
+double corner_det(const ElementMeshView& view, const std::vector<Vec3>& pts, int e, int c) {
+  const int n = view.nodes;
+  const int* ev = view.element_vertices->data() + e * n;
+  const Vec3& p = pts[ev[c]];
+  if (n == 8) {
+    Eigen::Matrix3d J;
+    for (int k = 0; k < 3; ++k) J.col(k) = pts[ev[kHexCornerNeighbors[c][k]]] - p;
+    return J.determinant();
+  }
+  const Vec3 e1 = pts[ev[(c + 1) % 4]] - p, e2 = pts[ev[(c + 3) % 4]] - p;
+  return (*view.quad_normals)[e].dot(e1.cross(e2));
+}
+
+// The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason.
+void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Csr& vertex_elements,
+                const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
+  const int n = view.nodes;
+  const std::vector<int>& ev = *view.element_vertices;
+  const long ne = static_cast<long>(ev.size() / n);
+  const std::size_t nv = points.size();
+  std::vector<char> movable(nv, 0);
+  for (std::size_t v = 0; v < nv; ++v) movable[v] = (*view.freedom)[v].dofs > 0;
+
+  // Elements that no move can fix: a non-positive corner whose vertices are all fixed.
+  std::vector<char> skip(ne, 0), frozen(ne, 0);
+  for (long e = 0; e < ne; ++e) {
+    bool any = false;
+    for (int k = 0; k < n; ++k) any = any || movable[ev[e * n + k]];
+    frozen[e] = !any;
+    const int corners = n;
+    for (int c = 0; c < corners; ++c) {
+      bool fixed = true;
+      for (int k = 0; k < corner_vertex_count(n); ++k)
+        fixed = fixed && !movable[ev[e * n + corner_vertex(n, c, k)]];
+      if (fixed && corner_det(view, points, static_cast<int>(e), c) <= 0) {
+        skip[e] = 1;
+        UnfixableElement u;
+        u.element = static_cast<int>(e);
+        u.corner = c;
+        std::string ids;
+        for (int k = 0; k < corner_vertex_count(n); ++k)
+          ids += (k ? ", " : "") + std::to_string(ev[e * n + corner_vertex(n, c, k)]);
+        u.reason = std::string(n == 8 ? "hex " : "quad ") + std::to_string(e) + ": corner " +
+                   std::to_string(c) + " has a Jacobian <= 0 and all its vertices (" + ids +
+                   ") are fixed" + (options.free_boundary ? "" : " on the boundary") +
+                   ", so no move of the free vertices can fix it" +
+                   (options.free_boundary ? "" : " (try --free-boundary)");
+        report.unfixable.push_back(u);
+        break;
+      }
+    }
+  }
+
+  std::vector<int> stalled_at(ne, -1);
+  int rings = options.rings;
+  report.stop_reason = "converged";
+  std::vector<ElementJudgement> judged(ne);
+  int round = 0;
+  while (true) {
+    if (round >= options.max_rounds) {
+      report.stop_reason = "max_rounds";
+      break;
+    }
+    if (seconds_since(t0) >= options.max_seconds) {
+      report.stop_reason = "max_seconds";
+      break;
+    }
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < ne; ++e) judged[e] = judge_element(view, points, static_cast<int>(e));
+    std::vector<int> seeds;
+    bool any_candidate = false;
+    for (long e = 0; e < ne; ++e) {
+      const ElementJudgement& j = judged[e];
+      const bool bad = j.broken || j.sj < options.min_scaled_jacobian || j.cond > options.max_condition;
+      if (!bad || frozen[e] || (skip[e] && j.broken)) continue;
+      any_candidate = true;
+      if (stalled_at[e] < rings) seeds.push_back(static_cast<int>(e));
+    }
+    if (!any_candidate) {
+      if (report.rounds == 0) report.stop_reason = "nothing to do";
+      break;
+    }
+    if (seeds.empty()) {
+      if (rings >= options.max_rings) break;
+      ++rings;
+      continue;
+    }
+    ++round;
+    report.rounds = round;
+    if (options.progress) options.progress("optimize", round, options.max_rounds);
+    std::vector<Patch> patches = build_patches(ev, n, vertex_elements, movable, seeds, rings);
+    std::sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) {
+      return a.elements.size() > b.elements.size();
+    });
+    const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+    PatchSettings settings;
+    settings.untangle = options.untangle;
+    settings.shape = options.shape;
+    settings.iterations = options.solver_iterations;
+    settings.ceres_threads = patches.size() == 1 ? threads : 1;
+    settings.seconds = options.max_seconds - seconds_since(t0);
+    std::vector<PatchOutcome> outcomes(patches.size());
+    const long np = static_cast<long>(patches.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (long i = 0; i < np; ++i) {
+      PatchSettings s = settings;
+      s.seconds = options.max_seconds - seconds_since(t0);
+      outcomes[i] = solve_patch(view, patches[i], points, skip, s);
+    }
+    for (long i = 0; i < np; ++i) {
+      ++report.patches_solved;
+      if (outcomes[i].accepted) ++report.patches_accepted;
+      if (!outcomes[i].accepted || outcomes[i].small_gain)
+        for (int s : patches[i].seeds) stalled_at[s] = rings;
+    }
+  }
+}
+
+void fill_summary(OptimizeReport& r, const QualitySummary& s, bool before) {
+  const nlohmann::json j = s.to_json();
+  const double worst_cond = s.condition.worst_valid;
+  if (before) {
+    r.before = j;
+    r.inverted_before = s.inverted;
+    r.worst_scaled_jacobian_before = s.scaled_jacobian.worst;
+    r.worst_condition_before = worst_cond;
+  } else {
+    r.after = j;
+    r.inverted_after = s.inverted;
+    r.worst_scaled_jacobian_after = s.scaled_jacobian.worst;
+    r.worst_condition_after = worst_cond;
+  }
+}
+
+double mean_edge_length(const std::vector<Vec3>& pts, const std::vector<int>& ev, int nodes) {
+  double sum = 0;
+  long count = 0;
+  const std::size_t ne = ev.size() / nodes;
+  for (std::size_t e = 0; e < ne; ++e) {
+    const int* v = ev.data() + e * nodes;
+    const int m = nodes == 8 ? 12 : 4;
+    for (int k = 0; k < m; ++k) {
+      const int a = nodes == 8 ? kHexEdges[k][0] : k, b = nodes == 8 ? kHexEdges[k][1] : (k + 1) % 4;
+      sum += (pts[v[a]] - pts[v[b]]).norm();
+      ++count;
+    }
+  }
+  return count ? sum / count : 0;
+}
+
+}  // namespace
+
+OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
+  options.validate();
+  const auto t0 = Clock::now();
+  OptimizeReport report;
+  report.element = "hex";
+  if (mesh.num_hexes() == 0) throw MeshError("optimize_hex: the mesh has no hexes");
+  const HexTopology& topo = mesh.topology();
+  fill_summary(report, summarize(hex_mesh_quality(mesh)), true);
+
+  std::vector<int> ev(mesh.num_hexes() * 8);
+  for (std::size_t h = 0; h < mesh.num_hexes(); ++h)
+    for (int k = 0; k < 8; ++k) ev[h * 8 + k] = mesh.hex(static_cast<int>(h))[k];
+  const std::size_t nv = mesh.num_vertices();
+  std::vector<VertexFreedom> freedom(nv);
+  std::vector<char> used(nv, 0);
+  for (int v : ev) used[v] = 1;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (used[v] && !topo.is_boundary_vertex[v]) freedom[v].dofs = 3;
+  std::unique_ptr<SurfaceConstraint> surface;
+  if (options.free_boundary) {
+    surface = std::make_unique<SurfaceConstraint>(mesh.boundary_surface(), options.feature_angle,
+                                                  true);
+    for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s)
+      freedom[topo.surface_to_mesh[s]] = surface->freedom(static_cast<int>(s));
+    report.data["feature_curve_vertices"] = surface->num_feature_vertices();
+    report.data["feature_corner_vertices"] = surface->num_corner_vertices();
+  }
+  ElementMeshView view;
+  view.nodes = 8;
+  view.element_vertices = &ev;
+  view.freedom = &freedom;
+  view.surface = surface.get();
+  view.surface_index = &topo.mesh_to_surface;
+
+  const std::vector<Vec3> input = mesh.points();
+  run_rounds(view, mesh.points(), topo.vertex_hexes, options, report, t0);
+
+  for (std::size_t v = 0; v < nv; ++v)
+    if (mesh.points()[v] != input[v]) ++report.vertices_moved;
+  if (surface) {
+    // Distance of the new boundary from the input surface: moved boundary vertices and the
+    // centres of the boundary faces around them.
+    double dmax = 0;
+    for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s) {
+      const int v = topo.surface_to_mesh[s];
+      if (mesh.points()[v] == input[v]) continue;
+      dmax = std::max(dmax, surface->distance(static_cast<int>(s), mesh.points()[v]));
+    }
+    for (const Quad& q : topo.surface_quads) {
+      bool moved = false;
+      Vec3 centre = Vec3::Zero();
+      for (int k = 0; k < 4; ++k) {
+        const int v = topo.surface_to_mesh[q[k]];
+        moved = moved || mesh.points()[v] != input[v];
+        centre += 0.25 * mesh.points()[v];
+      }
+      if (!moved) continue;
+      double d = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 4; ++k)
+        if (surface->freedom(q[k]).dofs == 2) d = std::min(d, surface->distance(q[k], centre));
+      if (std::isfinite(d)) dmax = std::max(dmax, d);
+    }
+    report.max_surface_distance = dmax;
+    const double h = mean_edge_length(input, ev, 8);
+    report.max_surface_distance_relative = h > 0 ? dmax / h : 0;
+  }
+  fill_summary(report, summarize(hex_mesh_quality(mesh)), false);
+  report.seconds = seconds_since(t0);
+  return report;
+}
+
+OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
+  options.validate();
+  const auto t0 = Clock::now();
+  OptimizeReport report;
+  report.element = "quad";
+  if (mesh.num_quads() == 0) throw MeshError("optimize_quads: the mesh has no quads");
+  const QuadTopology& topo = mesh.topology();
+  fill_summary(report, summarize(quad_mesh_quality(mesh)), true);
+  const std::vector<Vec3> normals = quad_reference_normals(mesh);
+
+  std::vector<int> ev(mesh.num_quads() * 4);
+  for (std::size_t q = 0; q < mesh.num_quads(); ++q)
+    for (int k = 0; k < 4; ++k) ev[q * 4 + k] = mesh.quad(static_cast<int>(q))[k];
+  const std::size_t nv = mesh.num_vertices();
+  SurfaceConstraint surface(mesh, options.feature_angle, options.free_boundary);
+  std::vector<VertexFreedom> freedom(nv);
+  std::vector<int> identity(nv);
+  for (std::size_t v = 0; v < nv; ++v) {
+    identity[v] = static_cast<int>(v);
+    if (topo.vertex_quads.size(v) > 0) freedom[v] = surface.freedom(static_cast<int>(v));
+  }
+  report.data["feature_curve_vertices"] = surface.num_feature_vertices();
+  report.data["feature_corner_vertices"] = surface.num_corner_vertices();
+  ElementMeshView view;
+  view.nodes = 4;
+  view.element_vertices = &ev;
+  view.quad_normals = &normals;
+  view.freedom = &freedom;
+  view.surface = &surface;
+  view.surface_index = &identity;
+
+  const std::vector<Vec3> input = mesh.points();
+  run_rounds(view, mesh.points(), topo.vertex_quads, options, report, t0);
+  double dmax = 0;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (mesh.points()[v] != input[v]) {
+      ++report.vertices_moved;
+      dmax = std::max(dmax, surface.distance(static_cast<int>(v), mesh.points()[v]));
+    }
+  report.max_surface_distance = dmax;
+  const double h = mean_edge_length(input, ev, 4);
+  report.max_surface_distance_relative = h > 0 ? dmax / h : 0;
+  fill_summary(report, summarize(quad_mesh_quality(mesh)), false);
+  report.seconds = seconds_since(t0);
+  return report;
+}
+
+}  // namespace hexflow

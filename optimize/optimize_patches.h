@@ -1,0 +1,55 @@
+// The patch solver behind optimize_hex / optimize_quads (optimize/optimize_mesh.h): one patch,
+// untangled then shape-optimised with Ceres, judged with metrics/. Internal to optimize/;
+// exposed for the tests and benchmarks of this module.
+#pragma once
+#include <vector>
+
+#include "mesh/types.h"
+#include "optimize/patches.h"
+#include "optimize/surface_constraint.h"
+
+namespace hexflow {
+
+// A mesh seen as elements with a fixed node count (8: hex, 4: quad on a surface).
+struct ElementMeshView {
+  int nodes = 8;
+  const std::vector<int>* element_vertices = nullptr;  // flat, nodes per element
+  const std::vector<Vec3>* quad_normals = nullptr;     // quads: reference normal per element
+  const std::vector<VertexFreedom>* freedom = nullptr; // per vertex (dofs 3: free interior)
+  const SurfaceConstraint* surface = nullptr;          // projects vertices with dofs 1 or 2
+  const std::vector<int>* surface_index = nullptr;     // mesh vertex -> surface vertex (or -1)
+};
+
+// Quality of one element as the judge sees it: Verdict's values; `broken` when inverted,
+// degenerate or with scaled Jacobian <= 0; sj is min(sj, 0) for a degenerate element.
+struct ElementJudgement {
+  double sj = 1, cond = 1;
+  bool broken = false;
+};
+
+ElementJudgement judge_element(const ElementMeshView& view, const std::vector<Vec3>& points,
+                               int e);
+
+struct PatchSettings {
+  bool untangle = true, shape = true;
+  int iterations = 40;
+  int ceres_threads = 1;
+  double seconds = 10;  // budget for this patch
+};
+
+struct PatchOutcome {
+  bool accepted = false;
+  int broken_before = 0, broken_after = 0;
+  double sj_before = 1, sj_after = 1, cond_before = 1, cond_after = 1;
+  bool small_gain = false;  // accepted but the gain is negligible
+  int moved = 0;
+};
+
+// Solves one patch; on acceptance writes the new positions of its free vertices into `points`
+// (the only entries it writes). `skip[e]` excludes element e from the comparison (elements
+// known to be unfixable).
+PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
+                         std::vector<Vec3>& points, const std::vector<char>& skip,
+                         const PatchSettings& settings);
+
+}  // namespace hexflow

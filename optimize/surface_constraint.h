@@ -1,0 +1,45 @@
+// Where boundary vertices may go when they are freed (--free-boundary) and for quad surfaces:
+// each vertex is fixed, slides along a line (a feature curve or the boundary curve of an open
+// surface) or in a plane (the tangent plane of the input surface); after a move it is put back
+// onto the input: the closest point of the input surface near the vertex (quads split into four
+// triangles around their centroid) or of the input feature / boundary curve.
+// Internal to optimize/. Features: edges whose dihedral angle exceeds feature_angle (degrees) and
+// open-surface boundary edges; a vertex with two such edges is on a curve, with one or more than
+// two it is a corner (fixed).
+#pragma once
+#include <vector>
+
+#include "mesh/quad_mesh.h"
+#include "mesh/types.h"
+
+namespace hexflow {
+
+struct VertexFreedom {
+  int dofs = 0;                   // 0 fixed, 1 line, 2 plane, 3 free
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // orthonormal directions (a for dofs >= 1, b for 2)
+};
+
+class SurfaceConstraint {
+ public:
+  // `surface`: the input surface (kept as a copy). move_boundary_curve: vertices on the open
+  // boundary of the surface slide along it (else they are fixed).
+  SurfaceConstraint(const QuadMesh& surface, double feature_angle_deg, bool move_boundary_curve);
+
+  const VertexFreedom& freedom(int v) const { return freedom_[v]; }
+  // Closest point to x on the input surface near surface vertex v (on its curve for a curve
+  // vertex; its input position for a fixed one).
+  Vec3 project(int v, const Vec3& x) const;
+  // Distance from x to the input surface near surface vertex v.
+  double distance(int v, const Vec3& x) const;
+  int num_feature_vertices() const { return num_curve_; }
+  int num_corner_vertices() const { return num_corner_; }
+
+ private:
+  QuadMesh input_;
+  std::vector<VertexFreedom> freedom_;
+  std::vector<std::vector<int>> curve_nbrs_;  // the two curve neighbours of a curve vertex
+  std::vector<Vec3> quad_centre_;
+  int num_curve_ = 0, num_corner_ = 0;
+};
+
+}  // namespace hexflow
