@@ -1,7 +1,27 @@
 // Geometric flow on a quad surface (MATH.md §2-5): optional surface diffusion (normal movement,
-// denoising) followed by feature-preserving tangent mass-centre relaxation, vertices projected
-// back onto the input surface. Owner: flow (issue 4). Fields may be added; names are used by
-// drivers/cmd_improve.cpp.
+// denoising; flow/surface_diffusion.h) followed by feature-preserving tangent mass-centre
+// relaxation (flow/tangent_relaxation.h), vertices projected back onto the input surface.
+// Owner: flow (issue 4). Fields may be added; names are used by drivers/cmd_improve.cpp.
+//
+// By default the shape is kept: only tangent movement, every vertex projected back onto the
+// input surface (mesh/surface_projection.h: two triangles per quad), feature curves and corners
+// of the input kept (mesh/features.h). With `denoise` the surface diffusion runs first and the
+// tangent movement then keeps the denoised surface. A diffusion step that would fold a quad
+// (against the input's orientation) is undone and the diffusion stops.
+//
+// Report (SurfaceFlowReport::to_json(), all lengths in the mesh's unit):
+//   vertices, quads, closed (volumes are meaningful for closed surfaces only),
+//   quality_before, quality_after      metrics' summarize(quad_mesh_quality()).to_json(),
+//   volume_before, volume_after, volume_change_relative, area_before, area_after,
+//   inverted_before, inverted_after    quads folded against the input surface's orientation,
+//   dt, mean_edge_length,
+//   normal_steps    [{dt, volume, area, largest_move, solver_iterations, solver_error, ...}],
+//   normal_stop_reason  "steps", "converged", "would fold a quad", "solver failed", "off",
+//   tangent_steps   [{kept, shortened, dropped, largest_move}], tangent_stop_reason,
+//   moves           {kept, shortened, dropped, largest_move} over all tangent sweeps,
+//   features        {feature_edges, curves, curve_vertices, corner_vertices},
+//   max_distance_to_input, max_distance_to_input_relative (to the input's bounding-box
+//   diagonal), bounding_box_diagonal.
 #pragma once
 #include <functional>
 #include <string>
@@ -23,6 +43,11 @@ struct SurfaceFlowOptions {
   double feature_angle_deg = 30;   // --feature-angle: dihedral angle that makes a feature edge
   bool tangent = true;             // --no-tangent sets it false
   bool smart = true;               // smart acceptance of tangent moves (MATH.md §6)
+  double tangent_step = 0.5;       // fraction of the way to the tangential mass centre, (0, 1]
+  double corner_angle_deg = 45;    // a feature curve turning more than this has a fixed corner
+  int max_halvings = 3;            // a rejected tangent move is halved this often before dropped
+  // A stage stops early when a step's largest move is below stop_tolerance * mean edge length.
+  double stop_tolerance = 1e-6;
   ProgressFn progress;
   void validate() const;           // throws OptionsError saying what is wrong
 };

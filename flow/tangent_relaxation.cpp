@@ -210,6 +210,7 @@ TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const Surf
     ts.moves.largest_move = largest;
     report.moves += ts.moves;
     report.sweeps.push_back(ts);
+    if (options.progress) options.progress(sweep + 1, options.steps);
     if (largest <= options.stop_tolerance * h) {
       report.stop_reason = "converged";
       break;

@@ -20,6 +20,8 @@
 // the worst condition number of the ring is halved (each shortened candidate projected again) up
 // to max_halvings times, then dropped.
 #pragma once
+#include <functional>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -64,6 +66,8 @@ struct TangentRelaxationOptions {
   bool tangent_only = true;
   // Stop when a sweep's largest accepted move is below this times the mean edge length.
   double stop_tolerance = 1e-6;
+  // Called after each sweep with (sweep, steps), 1-based.
+  std::function<void(int sweep, int total)> progress;
   void validate() const;    // throws OptionsError
 };
 

@@ -1,0 +1,166 @@
+#include "flow/surface_flow.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "flow/laplace_beltrami.h"
+#include "flow/surface_diffusion.h"
+#include "flow/tangent_relaxation.h"
+#include "mesh/errors.h"
+#include "mesh/features.h"
+#include "mesh/surface_projection.h"
+#include "metrics/mesh_quality.h"
+#include "metrics/quad_quality.h"
+
+namespace hexflow {
+
+void SurfaceFlowOptions::validate() const {
+  if (normal_steps < 0) throw OptionsError("normal steps must be >= 0, got " + std::to_string(normal_steps));
+  if (tangent_steps < 0)
+    throw OptionsError("tangent steps must be >= 0, got " + std::to_string(tangent_steps));
+  if (!(dt >= 0) || !std::isfinite(dt))
+    throw OptionsError("dt must be >= 0 (0 = automatic), got " + std::to_string(dt));
+  if (!(feature_angle_deg > 0 && feature_angle_deg <= 180))
+    throw OptionsError("feature angle must be in (0, 180] degrees, got " + std::to_string(feature_angle_deg));
+  if (!(corner_angle_deg > 0 && corner_angle_deg <= 180))
+    throw OptionsError("corner angle must be in (0, 180] degrees, got " + std::to_string(corner_angle_deg));
+  if (!(tangent_step > 0 && tangent_step <= 1))
+    throw OptionsError("tangent step must be in (0, 1], got " + std::to_string(tangent_step));
+  if (max_halvings < 0) throw OptionsError("max halvings must be >= 0, got " + std::to_string(max_halvings));
+  if (!(stop_tolerance >= 0)) throw OptionsError("stop tolerance must be >= 0");
+}
+
+nlohmann::json SurfaceFlowReport::to_json() const { return data; }
+
+namespace {
+
+// Quads folded against the orientation `ref` (one unit normal per quad).
+std::size_t count_folded(const QuadMesh& m, const std::vector<Vec3>& ref) {
+  std::size_t n = 0;
+  const int nq = static_cast<int>(m.num_quads());
+#pragma omp parallel for schedule(static) reduction(+ : n)
+  for (int q = 0; q < nq; ++q) {
+    const Quad& Q = m.quad(q);
+    n += quad_quality({m.point(Q[0]), m.point(Q[1]), m.point(Q[2]), m.point(Q[3])}, ref[q]).inverted;
+  }
+  return n;
+}
+
+double max_distance(const QuadMesh& m, const SurfaceProjector& p) {
+  double d = 0;
+  const int nv = static_cast<int>(m.num_vertices());
+#pragma omp parallel for schedule(static) reduction(max : d)
+  for (int v = 0; v < nv; ++v) d = std::max(d, p.distance(m.point(v)));
+  return d;
+}
+
+}  // namespace
+
+SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options) {
+  options.validate();
+  if (mesh.num_quads() == 0) throw MeshError("surface flow: the mesh has no quads");
+  const QuadTopology& topo = mesh.topology();
+  const QuadMesh input(mesh.points(), mesh.quads());
+  const std::vector<Vec3> input_normals = quad_reference_normals(input);
+  SurfaceFlowReport report;
+  nlohmann::json& out = report.data;
+  out["vertices"] = mesh.num_vertices();
+  out["quads"] = mesh.num_quads();
+  out["closed"] = topo.closed();
+  out["quality_before"] = summarize(quad_mesh_quality(mesh)).to_json();
+  const double volume_before = enclosed_volume(mesh);
+  out["volume_before"] = volume_before;
+  out["area_before"] = surface_area(mesh);
+  const std::size_t folded_before = count_folded(mesh, input_normals);
+  out["inverted_before"] = folded_before;
+  const double h = mean_edge_length(mesh);
+  const double dt = options.dt > 0 ? options.dt : 0.5 * h * h * h * h;
+  out["mean_edge_length"] = h;
+  out["dt"] = dt;
+
+  // 1. Surface diffusion (MATH.md §4), only when asked.
+  nlohmann::json normal_steps = nlohmann::json::array();
+  std::string normal_stop = "off";
+  if (options.denoise && options.normal_steps > 0) {
+    normal_stop = "steps";
+    SurfaceDiffusion diffusion(mesh);
+    std::vector<Vec3> saved;
+    for (int s = 0; s < options.normal_steps; ++s) {
+      saved = mesh.points();
+      const SurfaceDiffusionStep info = diffusion.step(mesh, dt);
+      if (!info.solver_converged && info.largest_move == 0) {
+        mesh.points() = saved;
+        normal_stop = "solver failed";
+        break;
+      }
+      if (count_folded(mesh, input_normals) > folded_before) {
+        mesh.points() = saved;
+        normal_stop = "would fold a quad";
+        break;
+      }
+      normal_steps.push_back(info.to_json());
+      if (options.progress) options.progress("denoise", s + 1, options.normal_steps);
+      if (info.largest_move <= options.stop_tolerance * h) {
+        normal_stop = "converged";
+        break;
+      }
+    }
+  }
+  out["normal_steps"] = normal_steps;
+  out["normal_stop_reason"] = normal_stop;
+
+  // 2. Tangent movement (MATH.md §5) on the (denoised) surface, which becomes the reference.
+  FeatureOptions fo;
+  fo.angle_deg = options.feature_angle_deg;
+  fo.corner_angle_deg = options.corner_angle_deg;
+  const bool denoised = !normal_steps.empty();
+  const QuadMesh reference = denoised ? QuadMesh(mesh.points(), mesh.quads()) : input;
+  const Features features = detect_features(reference, fo);
+  const SurfaceProjector projector(reference, features);
+  out["features"] = {{"feature_edges", features.num_feature_edges()},
+                     {"curves", features.num_curves},
+                     {"curve_vertices", features.count(kCurve)},
+                     {"corner_vertices", features.count(kCorner)}};
+  TangentRelaxationReport tr;
+  tr.stop_reason = "off";
+  if (options.tangent && options.tangent_steps > 0) {
+    TangentRelaxationOptions to;
+    to.steps = options.tangent_steps;
+    to.step = options.tangent_step;
+    to.smart = options.smart;
+    to.max_halvings = options.max_halvings;
+    to.stop_tolerance = options.stop_tolerance;
+    if (options.progress) to.progress = [&](int s, int n) { options.progress("tangent", s, n); };
+    tr = relax_tangent(mesh, features, projector, to);
+  }
+  nlohmann::json tangent_steps = nlohmann::json::array();
+  for (const auto& s : tr.sweeps) tangent_steps.push_back(s.to_json());
+  out["tangent_steps"] = tangent_steps;
+  out["tangent_stop_reason"] = tr.stop_reason;
+  out["moves"] = tr.moves.to_json();
+
+  // 3. What changed.
+  out["quality_after"] = summarize(quad_mesh_quality(mesh)).to_json();
+  const double volume_after = enclosed_volume(mesh);
+  out["volume_after"] = volume_after;
+  out["volume_change_relative"] =
+      volume_before != 0 ? (volume_after - volume_before) / std::abs(volume_before) : 0.0;
+  out["area_after"] = surface_area(mesh);
+  out["inverted_after"] = count_folded(mesh, input_normals);
+  double dist;
+  if (denoised) {
+    const SurfaceProjector input_projector(input, detect_features(input, fo));
+    dist = max_distance(mesh, input_projector);
+  } else {
+    dist = max_distance(mesh, projector);
+  }
+  Vec3 lo, hi;
+  bounding_box(input.points(), lo, hi);
+  const double diag = (hi - lo).norm();
+  out["max_distance_to_input"] = dist;
+  out["bounding_box_diagonal"] = diag;
+  out["max_distance_to_input_relative"] = diag > 0 ? dist / diag : 0.0;
+  return report;
+}
+
+}  // namespace hexflow
