@@ -113,8 +113,8 @@ QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
   s.element = element;
   s.elements = qs.size();
   MetricStats* stats[3] = {&s.scaled_jacobian, &s.condition, &s.oddy};
-  double sum[3] = {0, 0, 0};
-  std::size_t n_ok = 0, accept[3] = {0, 0, 0};
+  double sum[3] = {0, 0, 0}, sum_valid[3] = {0, 0, 0};
+  std::size_t n_valid = 0, n_ok = 0, accept[3] = {0, 0, 0};
   bool any_valid[3] = {false, false, false}, any_best[3] = {false, false, false};
   for (int m = 0; m < 3; ++m) {
     stats[m]->histogram.assign(kBins, 0);
@@ -128,6 +128,7 @@ QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
     s.degenerate += q.degenerate;
     const double v[3] = {q.scaled_jacobian, q.condition, q.oddy};
     if (!q.degenerate) ++n_ok;
+    if (!q.degenerate && !q.inverted) ++n_valid;
     for (int m = 0; m < 3; ++m) {
       const bool hi = spec[m].higher_is_better;
       MetricStats& st = *stats[m];
@@ -146,6 +147,7 @@ QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
         st.best = hi ? std::max(st.best, v[m]) : std::min(st.best, v[m]);
       }
       if (!q.inverted) {
+        sum_valid[m] += v[m];
         if (!any_valid[m]) {
           st.worst_valid = v[m];
           any_valid[m] = true;
@@ -162,6 +164,7 @@ QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
   }
   for (int m = 0; m < 3; ++m) {
     stats[m]->average = n_ok ? sum[m] / static_cast<double>(n_ok) : 0.0;
+    stats[m]->average_valid = n_valid ? sum_valid[m] / static_cast<double>(n_valid) : 0.0;
     stats[m]->acceptable =
         qs.empty() ? 0.0 : static_cast<double>(accept[m]) / static_cast<double>(qs.size());
   }
@@ -181,6 +184,8 @@ nlohmann::json stats_json(const MetricStats& s, const MetricSpec& spec) {
   j["average"] = s.average;
   j["worst"] = s.worst;
   j["worst_valid"] = s.worst_valid;
+  j["average_valid"] = s.average_valid;
+  j["valid_over"] = "elements neither inverted nor degenerate";
   j["average_over"] = "non-degenerate elements";
   j["acceptable_range"] = {spec.acceptable.lo, spec.acceptable.hi};
   j["acceptable_share"] = s.acceptable;

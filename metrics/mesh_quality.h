@@ -10,7 +10,9 @@
 //   worst         over all elements; a degenerate element enters with scaled Jacobian
 //                 min(value, 0) (Verdict's 1e30 for a zero-length edge is not "good") and with
 //                 its condition / Oddy as Verdict reports them (often 1e30).
-//   worst_valid   the worst over the elements that are neither inverted nor degenerate.
+//   worst_valid, average_valid  over the elements that are neither inverted nor degenerate
+//                 (an inverted hex has Verdict condition 1e30/3 and Oddy 1e30, which swamp the
+//                 plain average exactly as in ParaView's).
 //   acceptable    share of all elements inside Verdict's acceptable range (degenerate elements
 //                 never are): hex SJ [0.5,1], condition [1,3], Oddy [0,0.5]; quad SJ [0.3,1],
 //                 condition [1,4], Oddy [0,0.5].
@@ -44,7 +46,8 @@ std::vector<Vec3> quad_reference_normals(const QuadMesh& mesh);
 
 struct MetricStats {
   double best = 0, average = 0, worst = 0;
-  double worst_valid = 0;  // worst over elements neither inverted nor degenerate
+  double worst_valid = 0;    // worst over elements neither inverted nor degenerate
+  double average_valid = 0;  // average over elements neither inverted nor degenerate
   double acceptable = 0;   // share (0..1) of all elements inside the acceptable range
   // Histogram of the non-degenerate elements' values: bins of equal width over
   // [hist_lo, hist_hi]; values outside are clamped into the first / last bin.

@@ -1,0 +1,172 @@
+// hexflow quality MESH [--format table|csv|json] [--cells OUT]: the paper's table row (Fig. 10)
+// for one mesh: (best, average, worst) of scaled Jacobian, condition number and Oddy, the
+// inverted and degenerate counts (metrics/mesh_quality.h, Verdict's values). --cells writes the
+// mesh with per-cell fields scaled_jacobian, condition, oddy, inverted (and degenerate) for
+// ParaView.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "drivers/command.h"
+#include "mesh/io/mesh_io.h"
+#include "metrics/mesh_quality.h"
+
+namespace hexflow::cli {
+namespace {
+
+struct QualityArgs {
+  std::string mesh, format = "table", cells;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string ext_of(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+template <class Q>
+void add_cell_fields(Fields& f, const std::vector<Q>& q) {
+  auto& sj = f["scaled_jacobian"];
+  auto& cond = f["condition"];
+  auto& oddy = f["oddy"];
+  auto& inv = f["inverted"];
+  auto& deg = f["degenerate"];
+  for (auto* v : {&sj, &cond, &oddy, &inv, &deg}) v->resize(q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    sj[i] = q[i].scaled_jacobian;
+    cond[i] = q[i].condition;
+    oddy[i] = q[i].oddy;
+    inv[i] = q[i].inverted ? 1.0 : 0.0;
+    deg[i] = q[i].degenerate ? 1.0 : 0.0;
+  }
+}
+
+std::string g(double v) { return fmt::format("{:.6g}", v); }
+
+void print_table(const std::string& name, const QualitySummary& s) {
+  const auto triple = [](const MetricStats& m) {
+    return fmt::format("{} / {} / {}", g(m.best), g(m.average), g(m.worst));
+  };
+  std::cout << fmt::format("{:<28} {:>9} {:>8} {:>10}  {:<34} {:<34} {:<34}\n", "mesh",
+                           s.element == "quad" ? "quads" : "hexes", "inverted", "degenerate",
+                           "scaled Jacobian best/avg/worst", "condition best/avg/worst",
+                           "Oddy best/avg/worst");
+  std::cout << fmt::format("{:<28} {:>9} {:>8} {:>10}  {:<34} {:<34} {:<34}\n", name, s.elements,
+                           s.inverted, s.degenerate, triple(s.scaled_jacobian),
+                           triple(s.condition), triple(s.oddy));
+  if (s.inverted + s.degenerate > 0) {
+    const auto valid = [](const MetricStats& m) {
+      return fmt::format("avg {} / worst {}", g(m.average_valid), g(m.worst_valid));
+    };
+    std::cout << fmt::format("{:<28} {:>9} {:>8} {:>10}  {:<34} {:<34} {:<34}\n",
+                             "  valid elements only", s.elements - s.inverted - s.degenerate +
+                                 0, "-", "-", valid(s.scaled_jacobian), valid(s.condition),
+                             valid(s.oddy));
+  }
+  std::cout << "(averages over the non-degenerate elements; acceptable share: scaled Jacobian "
+            << fmt::format("{:.1f} %, condition {:.1f} %, Oddy {:.1f} %)\n",
+                           100 * s.scaled_jacobian.acceptable, 100 * s.condition.acceptable,
+                           100 * s.oddy.acceptable);
+}
+
+void print_csv(const std::string& name, const QualitySummary& s) {
+  std::cout << "mesh,element,elements,inverted,degenerate";
+  for (const char* m : {"scaled_jacobian", "condition", "oddy"})
+    for (const char* k : {"best", "average", "worst"}) std::cout << "," << m << "_" << k;
+  std::cout << "\n" << name << "," << s.element << "," << s.elements << "," << s.inverted << ","
+            << s.degenerate;
+  for (const MetricStats* m : {&s.scaled_jacobian, &s.condition, &s.oddy})
+    std::cout << fmt::format(",{:.17g},{:.17g},{:.17g}", m->best, m->average, m->worst);
+  std::cout << "\n";
+}
+
+void setup(CLI::App& root) {
+  auto args = std::make_shared<QualityArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "quality",
+      "Quality of a mesh: best/average/worst scaled Jacobian, condition number and Oddy "
+      "(Verdict's values, as ParaView and VTK report them), inverted and degenerate counts");
+  cmd->add_option("MESH", args->mesh, "Hex or quad mesh (.vtk .vtu .msh .mesh .obj .off .ply)")
+      ->required();
+  cmd->add_option("--format", args->format, "Output: table, csv or json")
+      ->check(CLI::IsMember({"table", "csv", "json"}))
+      ->capture_default_str();
+  cmd->add_option("--cells", args->cells,
+                  "Write the mesh with cell fields scaled_jacobian, condition, oddy, inverted, "
+                  "degenerate (.vtu or .vtk)");
+  cmd->callback([args] {
+    if (!args->cells.empty()) {
+      const std::string e = ext_of(args->cells);
+      if (e != ".vtu" && e != ".vtk")
+        throw UsageError(args->cells + ": --cells writes .vtu or .vtk only");
+      std::error_code ec;
+      if (std::filesystem::exists(args->cells, ec) &&
+          std::filesystem::equivalent(args->cells, args->mesh, ec))
+        throw UsageError("--cells " + args->cells + " is the input mesh; refusing to overwrite it");
+    }
+    if (!is_supported_extension(args->mesh))
+      throw UsageError(args->mesh + ": unknown mesh format (use .vtk .vtu .msh .mesh .obj .off .ply)");
+    auto t0 = std::chrono::steady_clock::now();
+    ReadResult r = read_mesh(args->mesh);
+    const double read_s = seconds_since(t0);
+    if (args->format != "json")
+      for (const auto& w : r.warnings) std::cerr << "hexflow: warning: " << w << "\n";
+
+    t0 = std::chrono::steady_clock::now();
+    QualitySummary s;
+    std::vector<HexQuality> hq;
+    std::vector<QuadQuality> qq;
+    if (r.kind == MeshKind::hex) {
+      hq = hex_mesh_quality(r.hex);
+      s = summarize(hq);
+    } else {
+      qq = quad_mesh_quality(r.quad);
+      s = summarize(qq);
+    }
+    const double metrics_s = seconds_since(t0);
+
+    if (!args->cells.empty()) {
+      WriteOptions wo;
+      wo.binary = true;
+      try {
+        if (r.kind == MeshKind::hex) {
+          add_cell_fields(r.hex.cell_fields(), hq);
+          write_mesh(args->cells, r.hex, wo);
+        } else {
+          add_cell_fields(r.quad.cell_fields(), qq);
+          write_mesh(args->cells, r.quad, wo);
+        }
+      } catch (const IoError& e) {
+        throw WorkFailed(e.what());
+      }
+    }
+
+    const std::string name = std::filesystem::path(args->mesh).filename().string();
+    if (args->format == "json") {
+      nlohmann::json j = s.to_json();
+      j["mesh"] = args->mesh;
+      j["vertices"] = r.kind == MeshKind::hex ? r.hex.num_vertices() : r.quad.num_vertices();
+      j["warnings"] = r.warnings;
+      j["timing"] = {{"read_seconds", read_s}, {"metrics_seconds", metrics_s}};
+      if (!args->cells.empty()) j["cells"] = args->cells;
+      std::cout << j.dump(2) << "\n";
+    } else if (args->format == "csv") {
+      print_csv(name, s);
+    } else {
+      print_table(name, s);
+      if (!args->cells.empty()) std::cout << "wrote " << args->cells << "\n";
+    }
+  });
+}
+
+}  // namespace
+HEXFLOW_COMMAND(30, setup);
+}  // namespace hexflow::cli
