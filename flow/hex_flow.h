@@ -33,20 +33,24 @@ class FlowGuaranteeError : public Error {
 };
 
 struct HexFlowOptions {
-  SurfaceFlowOptions surface;  // boundary movement (denoise, steps, dt, feature angle, tangent)
+  // Boundary movement: denoise, normal_steps, tangent_steps, dt, feature_angle_deg,
+  // corner_angle_deg, tangent, tangent_step; also max_halvings, the shortening of every rejected
+  // move (boundary and interior).
+  SurfaceFlowOptions surface;
   int interior_steps = 20;     // --interior-steps; 0 = boundary only
   double interior_step = 0.5;  // relaxation factor of the interior step, in (0, 1]
-  double tangent_step = 0.5;   // relaxation factor of the boundary tangent step, in (0, 1]
   // Keep a graded mesh graded: interior relaxation aims at the mass centre minus the smoothed
   // offset the input's grading implies (grading_offsets in flow/interior_relaxation.h, smoothed
   // grading_passes times). false: the paper's plain volume-weighted mass centre.
   bool keep_grading = true;
   int grading_passes = 6;
-  int max_halvings = 3;        // smart acceptance: halve a rejected move at most this often
   bool move_boundary = true;   // false: boundary vertices stay where they are
   // Smart acceptance of every move. Off when either this or surface.smart is false (plain flow;
   // the end-of-run guarantee still holds and throws if the plain flow inverts a hex).
   bool smart = true;
+  // Smart acceptance also requires the ring's worst condition number not to rise (when none of
+  // its hexes is inverted); false: the worst scaled Jacobian and the inverted count only.
+  bool check_condition = true;
   ProgressFn progress;         // stages "normal", "flow"
   void validate() const;       // throws OptionsError
 };

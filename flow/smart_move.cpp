@@ -27,11 +27,12 @@ nlohmann::json MoveCounts::to_json() const {
           {"largest_move", largest_move}};
 }
 
-bool smart_accepts(const LocalQuality& before, const LocalQuality& after) {
+bool smart_accepts(const LocalQuality& before, const LocalQuality& after,
+                   bool check_condition) {
   if (after.inverted > before.inverted) return false;
   // Written so that a NaN fails.
   if (!(after.worst_scaled_jacobian >= before.worst_scaled_jacobian)) return false;
-  if (before.inverted == 0 && after.inverted == 0 &&
+  if (check_condition && before.inverted == 0 && after.inverted == 0 &&
       !(after.worst_condition <= before.worst_condition))
     return false;
   return true;
@@ -55,7 +56,7 @@ MoveOutcome smart_move(HexMesh& mesh, int v, const Vec3& target, const SmartMove
     Vec3 c = x + s * d;
     if (map) c = map(v, c);
     if (!finite(c)) continue;
-    if (!options.smart || smart_accepts(before, hex_vertex_quality(mesh, v, c))) {
+    if (!options.smart || smart_accepts(before, hex_vertex_quality(mesh, v, c), options.check_condition)) {
       mesh.points()[v] = c;
       if (moved) *moved = (c - x).norm();
       return k == 0 ? MoveOutcome::kept : MoveOutcome::shortened;

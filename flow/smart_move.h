@@ -8,7 +8,8 @@
 //   - the number of inverted hexes (a corner Jacobian <= 0) does not rise,
 //   - the worst scaled Jacobian does not drop (an inverted hex has a negative one, so a move that
 //     raises it is accepted even next to inverted hexes),
-//   - if no hex of the ring is inverted before or after, the worst condition number does not rise,
+//   - if no hex of the ring is inverted before or after (and check_condition), the worst
+//     condition number does not rise,
 //   - every coordinate is finite.
 // With `smart` off every finite candidate is kept (plain flow). Positions are in the mesh's
 // length unit; qualities are dimensionless.
@@ -30,6 +31,7 @@ namespace hexflow {
 struct SmartMoveOptions {
   bool smart = true;     // false: keep every finite move unchanged (plain flow)
   int max_halvings = 3;  // shorten a rejected move by halving at most this many times
+  bool check_condition = true;  // also require the worst condition number not to rise
   void validate() const;  // throws OptionsError
 };
 
@@ -48,7 +50,8 @@ struct MoveCounts {
 enum class MoveOutcome { kept, shortened, dropped, none };
 
 // Whether `after` passes against `before` under the rule above (smart on).
-bool smart_accepts(const LocalQuality& before, const LocalQuality& after);
+bool smart_accepts(const LocalQuality& before, const LocalQuality& after,
+                   bool check_condition = true);
 
 // Maps a candidate position of v to the position actually tried (e.g. the closest point on the
 // input surface for a boundary vertex); empty = the candidate itself.
