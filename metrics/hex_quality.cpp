@@ -37,25 +37,31 @@ inline void corner_frame(const std::array<Vec3, 8>& p, int i, V& a, V& b, V& c) 
   c = sub(p[kHexCornerNeighbors[i][2]], p[i]);
 }
 
-// Verdict's Oddy of one frame.
-inline double frame_oddy(const V& a, const V& b, const V& c, double det) {
-  if (det <= kVerdictMin) return kVerdictMax;
+// The per-frame quantities every metric needs: det[a b c], |a|^2 |b|^2 |c|^2, the Oddy numerator
+// |A^T A|^2 - |A|^4 / 3 and the condition product (|A|^2)(|adj A|^2).
+struct FrameTerms {
+  double det, prod, oddy_num, cond_prod, lmin, lmax;
+};
+
+inline FrameTerms frame_terms(const V& a, const V& b, const V& c) {
+  FrameTerms t;
+  const V bc = cross(b, c), ca = cross(c, a), ab = cross(a, b);
+  t.det = dot(a, bc);
   const double g11 = dot(a, a), g12 = dot(a, b), g13 = dot(a, c);
   const double g22 = dot(b, b), g23 = dot(b, c), g33 = dot(c, c);
+  t.prod = g11 * g22 * g33;
   const double G2 = g11 * g11 + 2 * g12 * g12 + 2 * g13 * g13 + g22 * g22 + 2 * g23 * g23 +
                     g33 * g33;
   const double J2 = g11 + g22 + g33;
-  return (G2 - J2 * J2 / 3.0) / std::pow(det, 4.0 / 3.0);
+  t.oddy_num = G2 - J2 * J2 / 3.0;
+  t.cond_prod = J2 * (dot(ab, ab) + dot(bc, bc) + dot(ca, ca));
+  t.lmin = std::min({g11, g22, g33});
+  t.lmax = std::max({g11, g22, g33});
+  return t;
 }
 
-// Verdict's condition of one corner, before the division by 3.
-inline double frame_condition(const V& a, const V& b, const V& c, double det) {
-  if (det <= kVerdictMin) return kVerdictMax;
-  const double t1 = dot(a, a) + dot(b, b) + dot(c, c);
-  const V ab = cross(a, b), bc = cross(b, c), ca = cross(c, a);
-  const double t2 = dot(ab, ab) + dot(bc, bc) + dot(ca, ca);
-  return std::sqrt(t1 * t2) / det;
-}
+// Oddy of a frame with det > kVerdictMin, as Verdict computes it.
+inline double oddy_value(const FrameTerms& t) { return t.oddy_num / std::pow(t.det, 4.0 / 3.0); }
 
 inline double clamp_verdict(double v) {
   return v > 0 ? std::min(v, kVerdictMax) : std::max(v, -kVerdictMax);
@@ -63,87 +69,99 @@ inline double clamp_verdict(double v) {
 
 constexpr double kDegenerateRel = 1e-12;
 
+// All nine frames: the 8 corners (0..7) and the centre (8).
+inline void all_frames(const std::array<Vec3, 8>& p, FrameTerms (&t)[9]) {
+  V a, b, c;
+#pragma GCC unroll 8
+  for (int f = 0; f < 8; ++f) {
+    corner_frame(p, f, a, b, c);
+    t[f] = frame_terms(a, b, c);
+  }
+  principal_axes(p, a, b, c);
+  t[8] = frame_terms(a, b, c);
+}
+
+// Element values from the frame terms. Frames are compared by keys that order them as the
+// metric does without a square or cube root per frame; the chosen frame's value is then
+// computed exactly as Verdict writes it.
+inline void element_values(const FrameTerms (&t)[9], HexQuality& q) {
+  bool zero_length = false;
+  double lmin = t[0].lmin, lmax = t[0].lmax;
+  for (const auto& f : t) {
+    zero_length |= f.lmin <= kVerdictMin;
+    lmin = std::min(lmin, f.lmin);
+    lmax = std::max(lmax, f.lmax);
+  }
+  // Scaled Jacobian: min det / sqrt(prod); key det |det| / prod has the same order.
+  int fs = 0;
+  double best_key = 0, min_abs_key = 0;
+  for (int f = 0; f < 9; ++f) {
+    const double key = t[f].prod > 0 ? t[f].det * std::abs(t[f].det) / t[f].prod : 0.0;
+    if (f == 0 || key < best_key) best_key = key, fs = f;
+    if (f == 0 || std::abs(key) < min_abs_key) min_abs_key = std::abs(key);
+  }
+  q.scaled_jacobian = zero_length ? kVerdictMax : clamp_verdict(t[fs].det / std::sqrt(t[fs].prod));
+  // Condition: corners only; any det <= 1e-30 gives Verdict's 1e30 (then divided by 3).
+  bool bad_corner = false;
+  int fc = 0;
+  double cond_key = -1, min_det = t[0].det;
+  for (int f = 0; f < 8; ++f) {
+    min_det = std::min(min_det, t[f].det);
+    if (t[f].det <= kVerdictMin) {
+      bad_corner = true;
+      continue;
+    }
+    const double key = t[f].cond_prod / (t[f].det * t[f].det);
+    if (key > cond_key) cond_key = key, fc = f;
+  }
+  q.condition = bad_corner ? kVerdictMax / 3.0
+                           : clamp_verdict(std::sqrt(t[fc].cond_prod) / t[fc].det / 3.0);
+  // Oddy: all nine frames; key (num / det)^3 / det orders like num / det^(4/3).
+  const bool bad_frame = bad_corner || t[8].det <= kVerdictMin;
+  if (bad_frame) {
+    q.oddy = kVerdictMax;
+  } else {
+    int fo = 0;
+    double oddy_key = 0;
+    for (int f = 0; f < 9; ++f) {
+      const double r = t[f].oddy_num / t[f].det;
+      const double key = r * r * r / t[f].det;
+      if (f == 0 || key > oddy_key) oddy_key = key, fo = f;
+    }
+    q.oddy = clamp_verdict(std::max(0.0, oddy_value(t[fo])));  // Verdict's max starts at 0
+  }
+  q.min_corner_jacobian = min_det;
+  q.inverted = min_det <= 0;
+  q.degenerate = zero_length || lmin <= kDegenerateRel * kDegenerateRel * lmax ||
+                 min_abs_key <= kDegenerateRel * kDegenerateRel;
+}
+
 }  // namespace
 
 HexQuality hex_quality(const std::array<Vec3, 8>& p) {
+  FrameTerms t[9];
+  all_frames(p, t);
   HexQuality q;
-  double min_sj = kVerdictMax, max_cond = 0, max_oddy = 0, min_det = kVerdictMax * kVerdictMax;
-  double min_abs_sj = 1;
-  bool zero_length = false;
-  double max_len2 = 0;
-  V a, b, c;
-  for (int f = 0; f < 9; ++f) {
-    if (f < 8)
-      corner_frame(p, f, a, b, c);
-    else
-      principal_axes(p, a, b, c);
-    const double det = det3(a, b, c);
-    const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
-    if (la <= kVerdictMin || lb <= kVerdictMin || lc <= kVerdictMin) {
-      zero_length = true;
-    } else {
-      const double sj = det / std::sqrt(la * lb * lc);
-      min_sj = std::min(min_sj, sj);
-      min_abs_sj = std::min(min_abs_sj, std::abs(sj));
-    }
-    max_len2 = std::max({max_len2, la, lb, lc});
-    max_oddy = std::max(max_oddy, frame_oddy(a, b, c, det));
-    if (f < 8) {
-      max_cond = std::max(max_cond, frame_condition(a, b, c, det));
-      min_det = std::min(min_det, det);
-    }
-  }
-  // Relative zero-length edges (a scaled copy of a collapsed hex is still collapsed).
-  for (const auto& e : kHexEdges) {
-    const V d = sub(p[e[1]], p[e[0]]);
-    if (dot(d, d) <= kDegenerateRel * kDegenerateRel * max_len2) zero_length = true;
-  }
-  q.scaled_jacobian = zero_length ? kVerdictMax : clamp_verdict(min_sj);
-  q.condition = clamp_verdict(max_cond / 3.0);
-  q.oddy = clamp_verdict(max_oddy);
-  q.min_corner_jacobian = min_det;
-  q.inverted = min_det <= 0;
-  q.degenerate = zero_length || min_abs_sj <= kDegenerateRel;
+  element_values(t, q);
   return q;
 }
 
-double hex_scaled_jacobian(const std::array<Vec3, 8>& p) {
-  double min_sj = kVerdictMax;
-  V a, b, c;
-  for (int f = 0; f < 9; ++f) {
-    if (f < 8)
-      corner_frame(p, f, a, b, c);
-    else
-      principal_axes(p, a, b, c);
-    const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
-    if (la <= kVerdictMin || lb <= kVerdictMin || lc <= kVerdictMin) return kVerdictMax;
-    min_sj = std::min(min_sj, det3(a, b, c) / std::sqrt(la * lb * lc));
-  }
-  return clamp_verdict(min_sj);
-}
+double hex_scaled_jacobian(const std::array<Vec3, 8>& p) { return hex_quality(p).scaled_jacobian; }
 
 double hex_condition(const std::array<Vec3, 8>& p) {
-  double max_cond = 0;
+  double cond_key = -1, num = 0, den = 1;
   V a, b, c;
   for (int f = 0; f < 8; ++f) {
     corner_frame(p, f, a, b, c);
-    max_cond = std::max(max_cond, frame_condition(a, b, c, det3(a, b, c)));
+    const FrameTerms t = frame_terms(a, b, c);
+    if (t.det <= kVerdictMin) return kVerdictMax / 3.0;
+    const double key = t.cond_prod / (t.det * t.det);
+    if (key > cond_key) cond_key = key, num = t.cond_prod, den = t.det;
   }
-  return clamp_verdict(max_cond / 3.0);
+  return clamp_verdict(std::sqrt(num) / den / 3.0);
 }
 
-double hex_oddy(const std::array<Vec3, 8>& p) {
-  double max_oddy = 0;
-  V a, b, c;
-  for (int f = 0; f < 9; ++f) {
-    if (f < 8)
-      corner_frame(p, f, a, b, c);
-    else
-      principal_axes(p, a, b, c);
-    max_oddy = std::max(max_oddy, frame_oddy(a, b, c, det3(a, b, c)));
-  }
-  return clamp_verdict(max_oddy);
-}
+double hex_oddy(const std::array<Vec3, 8>& p) { return hex_quality(p).oddy; }
 
 double hex_min_corner_jacobian(const std::array<Vec3, 8>& p) {
   double m = 0;
