@@ -85,196 +85,251 @@ std::vector<Vec3> tangent_grading_offsets(const QuadMesh& surface, const Feature
 
 }  // namespace
 
-HexFlowReport flow_hex(HexMesh& mesh, const HexFlowOptions& options) {
-  options.validate();
-  const auto t0 = std::chrono::steady_clock::now();
-  const HexTopology& topo = mesh.topology();
-  const std::vector<Vec3> input = mesh.points();
-
-  const QualitySummary before = summarize(hex_mesh_quality(mesh));
-  const double volume_before = boundary_volume(mesh);
-
+struct HexFlowRun::State {
+  HexMesh& mesh;
+  HexFlowOptions options;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  std::vector<Vec3> input;
+  QualitySummary before;
+  double volume_before = 0;
   SmartMoveOptions smart;
-  smart.smart = options.smart && options.surface.smart;
-  smart.max_halvings = options.surface.max_halvings;
-  smart.check_condition = options.check_condition;
-  smart.validate();
+  std::vector<int> interior;
+  Csr interior_colours, boundary_colours;
+  bool move_boundary = false;
+  int tangent_steps = 0;
+  QuadMesh surface;  // copy of the boundary: surface vertex i is mesh vertex surface_to_mesh[i]
+  Features features;
+  std::unique_ptr<SurfaceProjector> input_projector, denoised_projector;
+  const SurfaceProjector* projector = nullptr;
+  std::unique_ptr<SurfaceDiffusion> diffusion;
+  double dt = 0;
+  InteriorRelaxationOptions relax;
+  std::vector<Vec3> interior_offsets, surface_offsets;
+  bool tangent_ready = false;
+  std::vector<Vec3> targets;
+  MoveCounts normal_moves, tangent_moves, interior_moves;
+  int normal_done = 0, tangent_done = 0, interior_done = 0, full_done = 0;
+  nlohmann::json normal_log = nlohmann::json::array(), tangent_log = nlohmann::json::array(),
+                 interior_log = nlohmann::json::array();
 
-  const std::vector<int> interior = interior_vertices(mesh);
-  const Csr interior_colours = colour_vertices(mesh, interior);
-  const std::vector<int>& to_mesh = topo.surface_to_mesh;
-  const std::vector<int>& to_surface = topo.mesh_to_surface;
-  const bool move_boundary = options.move_boundary && !topo.boundary_vertices.empty();
+  State(HexMesh& m, const HexFlowOptions& o) : mesh(m), options(o) {}
 
-  // The boundary surface (a copy: surface vertex i is mesh vertex to_mesh[i]) and its features,
-  // detected on the input.
-  QuadMesh surface = mesh.boundary_surface();
-  auto sync_surface = [&] {
+  void sync_surface() {
+    const std::vector<int>& to_mesh = mesh.topology().surface_to_mesh;
     for (std::size_t i = 0; i < to_mesh.size(); ++i) surface.points()[i] = mesh.point(to_mesh[i]);
-  };
+  }
+};
+
+HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
+    : s_(std::make_unique<State>(mesh, options)) {
+  options.validate();
+  State& s = *s_;
+  const HexTopology& topo = mesh.topology();
+  s.input = mesh.points();
+  s.before = summarize(hex_mesh_quality(mesh));
+  s.volume_before = boundary_volume(mesh);
+
+  s.smart.smart = options.smart && options.surface.smart;
+  s.smart.max_halvings = options.surface.max_halvings;
+  s.smart.check_condition = options.check_condition;
+  s.smart.validate();
+
+  s.interior = interior_vertices(mesh);
+  s.interior_colours = colour_vertices(mesh, s.interior);
+  s.move_boundary = options.move_boundary && !topo.boundary_vertices.empty();
+  s.tangent_steps = (s.move_boundary && options.surface.tangent) ? options.surface.tangent_steps : 0;
+
+  // The boundary surface and its features, detected on the input.
+  s.surface = mesh.boundary_surface();
   FeatureOptions feature_options;
   feature_options.angle_deg = options.surface.feature_angle_deg;
   feature_options.corner_angle_deg = options.surface.corner_angle_deg;
-  const Features features =
-      surface.num_quads() > 0 ? detect_features(surface, feature_options) : Features{};
-  const Csr boundary_colours =
-      move_boundary ? colour_vertices(mesh, topo.boundary_vertices) : Csr{};
-  std::unique_ptr<SurfaceProjector> input_projector;
-  if (surface.num_quads() > 0) input_projector = std::make_unique<SurfaceProjector>(surface, features);
+  if (s.surface.num_quads() > 0) {
+    s.surface.topology();
+    s.features = detect_features(s.surface, feature_options);
+    s.input_projector = std::make_unique<SurfaceProjector>(s.surface, s.features);
+  }
+  s.projector = s.input_projector.get();
+  if (s.move_boundary) s.boundary_colours = colour_vertices(mesh, topo.boundary_vertices);
 
-  MoveCounts normal_moves, tangent_moves, interior_moves;
-  int normal_done = 0, tangent_done = 0, interior_done = 0;
-  nlohmann::json normal_log = nlohmann::json::array(), tangent_log = nlohmann::json::array(),
-                 interior_log = nlohmann::json::array();
-  double dt = 0;
-
-  // 1. Normal movement (denoise): surface diffusion of the boundary, feature vertices fixed;
-  //    each step's new positions are proposals judged against the hexes.
-  if (move_boundary && options.surface.denoise && options.surface.normal_steps > 0) {
-    // Feature vertices stay, except on curves of fewer than 3 edges (noise makes those).
-    std::vector<char> fixed = default_diffusion_fixed(surface);
-    {
-      const QuadTopology& st = surface.topology();
-      std::vector<int> curve_edges(features.num_curves, 0);
-      for (int c : features.edge_curve)
-        if (c >= 0) ++curve_edges[c];
-      for (std::size_t e = 0; e < st.edges.size(); ++e) {
-        const int c = features.edge_curve[e];
-        if (c >= 0 && curve_edges[c] >= 3) fixed[st.edges[e][0]] = fixed[st.edges[e][1]] = 1;
-      }
+  // Normal movement set-up: feature vertices stay, except on curves of fewer than 3 edges
+  // (noise makes those).
+  if (s.move_boundary && options.surface.denoise && options.surface.normal_steps > 0) {
+    std::vector<char> fixed = default_diffusion_fixed(s.surface);
+    const QuadTopology& st = s.surface.topology();
+    std::vector<int> curve_edges(s.features.num_curves, 0);
+    for (int c : s.features.edge_curve)
+      if (c >= 0) ++curve_edges[c];
+    for (std::size_t e = 0; e < st.edges.size(); ++e) {
+      const int c = s.features.edge_curve[e];
+      if (c >= 0 && curve_edges[c] >= 3) fixed[st.edges[e][0]] = fixed[st.edges[e][1]] = 1;
     }
-    SurfaceDiffusion diffusion(surface, fixed);
-    dt = options.surface.dt > 0 ? options.surface.dt : default_diffusion_dt(surface);
-    std::vector<Vec3> targets;
-    for (int s = 0; s < options.surface.normal_steps; ++s) {
-      sync_surface();
-      SurfaceDiffusionStep info;
-      targets = diffusion.targets(surface, dt, &info);
-      const MoveCounts m = smart_sweep(
-          mesh, boundary_colours,
-          [&](int v, Vec3& t) {
-            t = targets[to_surface[v]];
-            return true;
-          },
-          smart);
-      normal_moves += m;
-      ++normal_done;
-      nlohmann::json row = m.to_json();
-      row["solver_iterations"] = info.solver_iterations;
-      row["solver_converged"] = info.solver_converged;
-      normal_log.push_back(row);
-      if (options.progress) options.progress("normal", s + 1, options.surface.normal_steps);
-    }
+    s.diffusion = std::make_unique<SurfaceDiffusion>(s.surface, fixed);
+    s.dt = options.surface.dt > 0 ? options.surface.dt : default_diffusion_dt(s.surface);
   }
 
-  // 2. Full steps: boundary tangent step (on the boundary as it is after step 1, features kept),
-  //    then an interior relaxation step.
-  InteriorRelaxationOptions relax;
-  relax.step = options.interior_step;
-  relax.smart = smart;
-  std::vector<Vec3> offsets;
+  s.relax.step = options.interior_step;
+  s.relax.smart = s.smart;
   if (options.keep_grading && options.interior_steps > 0) {
-    offsets = grading_offsets(mesh, interior, options.grading_passes);
-    relax.offsets = &offsets;
+    s.interior_offsets = grading_offsets(mesh, s.interior, options.grading_passes);
+    s.relax.offsets = &s.interior_offsets;
   }
-  const int tangent_steps =
-      (move_boundary && options.surface.tangent) ? options.surface.tangent_steps : 0;
-  std::unique_ptr<SurfaceProjector> denoised_projector;
-  const SurfaceProjector* projector = input_projector.get();
-  if (tangent_steps > 0 && normal_done > 0) {
-    sync_surface();
-    denoised_projector = std::make_unique<SurfaceProjector>(surface, features);
-    projector = denoised_projector.get();
-  }
-  const CandidateMap onto_surface = [&](int v, const Vec3& c) {
-    return projector->project(to_surface[v], c);
-  };
-  std::vector<Vec3> surface_offsets;
-  if (tangent_steps > 0 && options.keep_grading) {
-    sync_surface();
-    surface.topology();
-    surface_offsets = tangent_grading_offsets(surface, features, *projector, options.grading_passes);
-  }
-  const double tangent_step = options.surface.tangent_step;
-  const int full_steps = std::max(tangent_steps, options.interior_steps);
-  std::vector<Vec3> targets;
-  for (int s = 0; s < full_steps; ++s) {
-    if (s < tangent_steps) {
-      sync_surface();
-      targets = tangent_targets(surface, features, *projector, tangent_step);
-      const MoveCounts m = smart_sweep(
-          mesh, boundary_colours,
-          [&](int v, Vec3& t) {
-            const int i = to_surface[v];
-            t = targets[i];
-            if (!surface_offsets.empty()) t -= tangent_step * surface_offsets[i];
-            return true;
-          },
-          smart, onto_surface);
-      tangent_moves += m;
-      tangent_log.push_back(m.to_json());
-      ++tangent_done;
-    }
-    if (s < options.interior_steps) {
-      const MoveCounts m = interior_relaxation_step(mesh, interior_colours, relax);
-      interior_moves += m;
-      interior_log.push_back(m.to_json());
-      ++interior_done;
-    }
-    if (options.progress) options.progress("flow", s + 1, full_steps);
-  }
+}
 
+HexFlowRun::~HexFlowRun() = default;
+
+int HexFlowRun::normal_steps_left() const {
+  const State& s = *s_;
+  return s.diffusion ? s.options.surface.normal_steps - s.normal_done : 0;
+}
+
+int HexFlowRun::full_steps_left() const {
+  const State& s = *s_;
+  return std::max(s.tangent_steps, s.options.interior_steps) - s.full_done;
+}
+
+void HexFlowRun::normal_step() {
+  State& s = *s_;
+  if (!s.diffusion) return;
+  const std::vector<int>& to_surface = s.mesh.topology().mesh_to_surface;
+  s.sync_surface();
+  SurfaceDiffusionStep info;
+  s.targets = s.diffusion->targets(s.surface, s.dt, &info);
+  const MoveCounts m = smart_sweep(
+      s.mesh, s.boundary_colours,
+      [&](int v, Vec3& t) {
+        t = s.targets[to_surface[v]];
+        return true;
+      },
+      s.smart);
+  s.normal_moves += m;
+  ++s.normal_done;
+  nlohmann::json row = m.to_json();
+  row["solver_iterations"] = info.solver_iterations;
+  row["solver_converged"] = info.solver_converged;
+  s.normal_log.push_back(row);
+}
+
+void HexFlowRun::full_step() {
+  State& s = *s_;
+  const std::vector<int>& to_surface = s.mesh.topology().mesh_to_surface;
+  if (s.full_done < s.tangent_steps) {
+    if (!s.tangent_ready) {
+      // Tangent movement keeps the boundary as it is now (after any denoising).
+      s.sync_surface();
+      if (s.normal_done > 0) {
+        s.denoised_projector = std::make_unique<SurfaceProjector>(s.surface, s.features);
+        s.projector = s.denoised_projector.get();
+      }
+      if (s.options.keep_grading)
+        s.surface_offsets =
+            tangent_grading_offsets(s.surface, s.features, *s.projector, s.options.grading_passes);
+      s.tangent_ready = true;
+    }
+    const double step = s.options.surface.tangent_step;
+    s.sync_surface();
+    s.targets = tangent_targets(s.surface, s.features, *s.projector, step);
+    const SurfaceProjector& projector = *s.projector;
+    const MoveCounts m = smart_sweep(
+        s.mesh, s.boundary_colours,
+        [&](int v, Vec3& t) {
+          const int i = to_surface[v];
+          t = s.targets[i];
+          if (!s.surface_offsets.empty()) t -= step * s.surface_offsets[i];
+          return true;
+        },
+        s.smart, [&](int v, const Vec3& c) { return projector.project(to_surface[v], c); });
+    s.tangent_moves += m;
+    s.tangent_log.push_back(m.to_json());
+    ++s.tangent_done;
+  }
+  if (s.full_done < s.options.interior_steps) {
+    const MoveCounts m = interior_relaxation_step(s.mesh, s.interior_colours, s.relax);
+    s.interior_moves += m;
+    s.interior_log.push_back(m.to_json());
+    ++s.interior_done;
+  }
+  ++s.full_done;
+}
+
+HexFlowReport HexFlowRun::finish() {
+  State& s = *s_;
+  HexMesh& mesh = s.mesh;
+  const HexTopology& topo = mesh.topology();
   // The guarantee: never NaN, never more inverted hexes than were read.
   const QualitySummary after = summarize(hex_mesh_quality(mesh));
   std::size_t bad = 0;
   const bool finite = all_finite(mesh.points(), &bad);
-  if (!finite || after.inverted > before.inverted) {
+  if (!finite || after.inverted > s.before.inverted) {
     const std::string why =
         !finite ? "vertex " + std::to_string(bad) + " has a non-finite coordinate"
-                : "inverted hexes rose from " + std::to_string(before.inverted) + " to " +
+                : "inverted hexes rose from " + std::to_string(s.before.inverted) + " to " +
                       std::to_string(after.inverted);
-    mesh.points() = input;
+    mesh.points() = s.input;
     throw FlowGuaranteeError("hex flow guarantee violated (" + why +
                              "); the mesh was restored to its input positions");
   }
   const double volume_after = boundary_volume(mesh);
   double max_distance = 0;
-  if (input_projector)
+  if (s.input_projector)
     for (int v : topo.boundary_vertices)
-      max_distance = std::max(max_distance, input_projector->distance(mesh.point(v)));
+      max_distance = std::max(max_distance, s.input_projector->distance(mesh.point(v)));
 
   HexFlowReport r;
   auto& d = r.data;
   d["vertices"] = mesh.num_vertices();
   d["hexes"] = mesh.num_hexes();
   d["boundary_vertices"] = topo.boundary_vertices.size();
-  d["interior_vertices"] = interior.size();
-  d["colours"] = interior_colours.rows();
-  d["features"] = {{"feature_edges", features.num_feature_edges()},
-                   {"curves", features.num_curves},
-                   {"curve_vertices", features.count(kCurve)},
-                   {"corner_vertices", features.count(kCorner)}};
-  d["dt"] = dt;
-  d["steps"] = {{"normal", normal_done}, {"tangent", tangent_done}, {"interior", interior_done}};
-  d["normal_steps"] = normal_log;
-  d["tangent_steps"] = tangent_log;
-  d["interior_steps"] = interior_log;
-  d["moves"] = {{"normal", normal_moves.to_json()},
-                {"tangent", tangent_moves.to_json()},
-                {"interior", interior_moves.to_json()}};
-  d["volume_before"] = volume_before;
+  d["interior_vertices"] = s.interior.size();
+  d["colours"] = s.interior_colours.rows();
+  d["features"] = {{"feature_edges", s.features.num_feature_edges()},
+                   {"curves", s.features.num_curves},
+                   {"curve_vertices", s.features.count(kCurve)},
+                   {"corner_vertices", s.features.count(kCorner)}};
+  d["dt"] = s.dt;
+  d["steps"] = {{"normal", s.normal_done}, {"tangent", s.tangent_done},
+                {"interior", s.interior_done}};
+  d["normal_steps"] = s.normal_log;
+  d["tangent_steps"] = s.tangent_log;
+  d["interior_steps"] = s.interior_log;
+  d["moves"] = {{"normal", s.normal_moves.to_json()},
+                {"tangent", s.tangent_moves.to_json()},
+                {"interior", s.interior_moves.to_json()}};
+  d["volume_before"] = s.volume_before;
   d["volume_after"] = volume_after;
   d["volume_change_relative"] =
-      volume_before != 0 ? (volume_after - volume_before) / volume_before : 0.0;
+      s.volume_before != 0 ? (volume_after - s.volume_before) / s.volume_before : 0.0;
   d["max_distance_to_input"] = max_distance;
-  d["bounding_box_diagonal"] = input_projector ? input_projector->diagonal() : 0.0;
-  d["inverted_before"] = before.inverted;
+  d["bounding_box_diagonal"] = s.input_projector ? s.input_projector->diagonal() : 0.0;
+  d["inverted_before"] = s.before.inverted;
   d["inverted_after"] = after.inverted;
-  d["quality_before"] = before.to_json();
+  d["quality_before"] = s.before.to_json();
   d["quality_after"] = after.to_json();
   d["seconds"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t0).count();
   return r;
+}
+
+void HexFlowRun::restore_input() { s_->mesh.points() = s_->input; }
+
+HexFlowReport flow_hex(HexMesh& mesh, const HexFlowOptions& options) {
+  HexFlowRun run(mesh, options);
+  try {
+    const int normal = run.normal_steps_left();
+    for (int k = 0; k < normal; ++k) {
+      run.normal_step();
+      if (options.progress) options.progress("normal", k + 1, normal);
+    }
+    const int full = run.full_steps_left();
+    for (int k = 0; k < full; ++k) {
+      run.full_step();
+      if (options.progress) options.progress("flow", k + 1, full);
+    }
+  } catch (...) {
+    run.restore_input();  // never hand back a half-done mesh
+    throw;
+  }
+  return run.finish();
 }
 
 }  // namespace hexflow

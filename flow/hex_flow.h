@@ -17,6 +17,8 @@
 // thrown (the CLI exits 1 and writes nothing).
 // Lengths in the mesh's unit; the enclosed volume is that of the boundary surface (cubic units).
 #pragma once
+#include <memory>
+
 #include <nlohmann/json.hpp>
 
 #include "flow/surface_flow.h"
@@ -65,6 +67,33 @@ struct HexFlowReport {
   nlohmann::json data;
 };
 
+// The whole run described above.
 HexFlowReport flow_hex(HexMesh& mesh, const HexFlowOptions& options);
+
+// flow_hex() in its parts, for benchmarks and callers that step themselves:
+//   HexFlowRun run(mesh, options);            // set-up: topology, colourings, features,
+//                                             // projector, quality before (validates options)
+//   while (run.normal_steps_left()) run.normal_step();
+//   while (run.full_steps_left()) run.full_step();
+//   report = run.finish();                    // the guarantee check (throws), then the report
+// The mesh must outlive the run and must not be changed by others in between.
+class HexFlowRun {
+ public:
+  HexFlowRun(HexMesh& mesh, const HexFlowOptions& options);
+  ~HexFlowRun();
+  HexFlowRun(const HexFlowRun&) = delete;
+  HexFlowRun& operator=(const HexFlowRun&) = delete;
+
+  int normal_steps_left() const;  // 0 unless surface.denoise
+  int full_steps_left() const;
+  void normal_step();  // one surface diffusion step of the boundary, moves accepted smartly
+  void full_step();    // one boundary tangent step (while left) and one interior step (while left)
+  HexFlowReport finish();
+  void restore_input();  // puts the input positions back
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
 
 }  // namespace hexflow
