@@ -4,3 +4,4 @@ target_link_libraries(test_flow PRIVATE HexFlow::flow HexFlow::metrics HexFlow::
 target_compile_definitions(test_flow PRIVATE HEXFLOW_DATA_DIR="${HEXFLOW_TEST_DATA}"
   HEXFLOW_EXE="$<TARGET_FILE:hexflow>")
 catch_discover_tests(test_flow)
+add_dependencies(test_flow hexflow)
