@@ -48,7 +48,7 @@ RawMesh read_vtk_legacy(const std::string& path);
 RawMesh read_vtu(const std::string& path);
 RawMesh read_gmsh(const std::string& path);
 RawMesh read_medit(const std::string& path);
-RawMesh read_openmesh(const std::string& path);  // .obj .off .ply
+RawMesh read_surface(const std::string& path);  // .obj .off .ply (own parsers: exact doubles)
 
 // What a writer gets: points, cells of one kind (8 or 4 vertices each), fields.
 struct MeshView {
@@ -73,7 +73,7 @@ void write_vtk_legacy(const std::string& path, const MeshView& m, const WriteFla
 void write_vtu(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_gmsh(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_medit(const std::string& path, const MeshView& m, const WriteFlags& f);
-void write_openmesh(const std::string& path, const MeshView& m, const WriteFlags& f);
+void write_surface(const std::string& path, const MeshView& m, const WriteFlags& f);
 
 // Text scanner over a whole file: whitespace-separated tokens, with the line of the last token
 // for messages. Numbers are parsed with std::from_chars (no locale, no iostreams).

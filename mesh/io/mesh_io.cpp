@@ -60,7 +60,7 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
   else if (format == "vtu") raw = io::read_vtu(path);
   else if (format == "gmsh") raw = io::read_gmsh(path);
   else if (format == "medit") raw = io::read_medit(path);
-  else raw = io::read_openmesh(path);
+  else raw = io::read_surface(path);
 
   ReadResult r;
   r.format = format;
@@ -156,7 +156,7 @@ void write_view(const std::string& path, const io::MeshView& view, const WriteOp
   else {
     if (view.hex())
       throw MeshError(path + ": " + format + " holds only surfaces; cannot write a hex mesh there");
-    io::write_openmesh(path, view, f);
+    io::write_surface(path, view, f);
   }
 }
 }  // namespace

@@ -506,10 +506,12 @@ void put_f64(std::string& out, bool binary, double v, char sep) {
   }
 }
 
-void put_fields(std::string& out, const Fields& fields, bool binary) {
+// Integer fields are written as 32-bit ints: "int" in 4.2, "vtktypeint32" in 5.1 (readers of
+// 5.1 files, meshio among them, may take a plain "int" as 64 bits).
+void put_fields(std::string& out, const Fields& fields, bool binary, bool v51) {
   for (const auto& [name, values] : fields) {
     const bool ints = all_integers(values);
-    out += "SCALARS " + token_name(name) + (ints ? " int 1\n" : " double 1\n");
+    out += "SCALARS " + token_name(name) + (ints ? (v51 ? " vtktypeint32 1\n" : " int 1\n") : " double 1\n");
     out += "LOOKUP_TABLE default\n";
     for (double v : values) {
       if (ints) put_i32(out, binary, static_cast<std::int64_t>(v), '\n');
@@ -560,11 +562,11 @@ void write_vtk_legacy(const std::string& path, const MeshView& m, const WriteFla
   if (bin) out.push_back('\n');
   if (f.write_fields && !m.point_fields->empty()) {
     out += "POINT_DATA " + std::to_string(np) + "\n";
-    put_fields(out, *m.point_fields, bin);
+    put_fields(out, *m.point_fields, bin, f.vtk_legacy_51);
   }
   if (f.write_fields && !m.cell_fields->empty()) {
     out += "CELL_DATA " + std::to_string(nc) + "\n";
-    put_fields(out, *m.cell_fields, bin);
+    put_fields(out, *m.cell_fields, bin, f.vtk_legacy_51);
   }
   write_atomically(path, [&](std::ostream& os) { os.write(out.data(), static_cast<std::streamsize>(out.size())); },
                    true);

@@ -1,0 +1,62 @@
+"""Helper of the interoperability tests (tests/mesh/test_io_interop.cpp); run with /usr/bin/python3.
+
+  meshio_check.py dump FILE OUT.txt
+      reads FILE with meshio and writes its points (float.hex) and its one block of hex or quad
+      cells to OUT.txt: "npoints ncells nodes_per_cell", then one point per line, then one cell
+      per line.
+  meshio_check.py write IN OUT WRITER [key=value ...]
+      reads IN with meshio and writes OUT with meshio.<WRITER>.write(OUT, mesh, **options); values
+      True/False/None and integers are converted.
+"""
+import sys
+
+import meshio
+import numpy as np
+
+
+def dump(path, out):
+    m = meshio.read(path)
+    blocks = [c for c in m.cells if c.type in ("hexahedron", "quad")]
+    if len(blocks) != 1:
+        raise SystemExit("expected one block of hexahedra or quads, got %s" % [c.type for c in m.cells])
+    cells = blocks[0].data
+    pts = np.asarray(m.points, dtype=np.float64)
+    if pts.shape[1] == 2:
+        pts = np.hstack([pts, np.zeros((pts.shape[0], 1))])
+    with open(out, "w") as f:
+        f.write("%d %d %d\n" % (pts.shape[0], cells.shape[0], cells.shape[1]))
+        for p in pts:
+            f.write(" ".join(float(x).hex() for x in p) + "\n")
+        for c in cells:
+            f.write(" ".join(str(int(v)) for v in c) + "\n")
+
+
+def value(v):
+    if v in ("True", "False"):
+        return v == "True"
+    if v == "None":
+        return None
+    try:
+        return int(v)
+    except ValueError:
+        return v
+
+
+def write(src, out, writer, opts):
+    m = meshio.read(src)
+    m.point_data = {}
+    m.cell_data = {}
+    kwargs = dict(o.split("=", 1) for o in opts)
+    kwargs = {k: value(v) for k, v in kwargs.items()}
+    module = {"vtk": meshio.vtk, "vtu": meshio.vtu, "gmsh": meshio.gmsh, "medit": meshio.medit,
+              "obj": meshio.obj, "ply": meshio.ply, "off": meshio.off}[writer]
+    module.write(out, m, **kwargs)
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "dump":
+        dump(sys.argv[2], sys.argv[3])
+    elif sys.argv[1] == "write":
+        write(sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5:])
+    else:
+        raise SystemExit("unknown mode " + sys.argv[1])

@@ -1,0 +1,196 @@
+// Every format, written and read back by HexFlow, gives bitwise the same points, the same cells
+// and (where the format holds them) the same fields.
+#include <catch2/catch.hpp>
+
+#include "io_test_util.h"
+#include "mesh/io/mesh_io.h"
+
+using namespace hexflow;
+using hexflow::test::TempDir;
+
+namespace {
+
+std::size_t differing_points(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  if (a.size() != b.size()) return std::max(a.size(), b.size());
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(a[i].x() == b[i].x() && a[i].y() == b[i].y() && a[i].z() == b[i].z())) ++n;
+  return n;
+}
+
+struct Case {
+  const char* ext;
+  WriteOptions opt;
+  bool point_fields, cell_fields;
+};
+
+std::vector<Case> hex_cases() {
+  std::vector<Case> c;
+  WriteOptions o;
+  c.push_back({".vtk", o, true, true});
+  o.binary = true;
+  c.push_back({".vtk", o, true, true});
+  o.vtk_legacy_51 = true;
+  c.push_back({".vtk", o, true, true});
+  o.binary = false;
+  c.push_back({".vtk", o, true, true});
+  o = WriteOptions{};
+  c.push_back({".vtu", o, true, true});
+  o.binary = true;
+  c.push_back({".vtu", o, true, true});
+  o = WriteOptions{};
+  c.push_back({".msh", o, false, false});
+  o.gmsh_version = "2.2";
+  c.push_back({".msh", o, false, false});
+  c.push_back({".mesh", WriteOptions{}, false, false});
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("every hex format round-trips points bitwise (0 differing doubles) and cells exactly", "[io]") {
+  TempDir tmp;
+  HexMesh m = hexflow::test::grid_hex(3, 2, 2);
+  m.point_fields()["temperature"] = std::vector<double>(m.num_vertices());
+  for (std::size_t i = 0; i < m.num_vertices(); ++i) m.point_fields()["temperature"][i] = 1.0 / (3.0 + i);
+  m.cell_fields()["material"] = std::vector<double>(m.num_hexes());
+  for (std::size_t i = 0; i < m.num_hexes(); ++i) m.cell_fields()["material"][i] = double(i % 3);
+  int n = 0;
+  for (const Case& c : hex_cases()) {
+    const std::string path = tmp.file("m" + std::to_string(n++) + c.ext);
+    INFO(path << " binary=" << c.opt.binary << " 5.1=" << c.opt.vtk_legacy_51 << " gmsh=" << c.opt.gmsh_version);
+    write_mesh(path, m, c.opt);
+    ReadResult r = read_mesh(path);
+    REQUIRE(r.kind == MeshKind::hex);
+    CHECK(differing_points(r.hex.points(), m.points()) == 0);
+    CHECK(r.hex.hexes() == m.hexes());
+    CHECK(r.warnings.empty());
+    if (c.point_fields) CHECK(r.hex.point_fields().at("temperature") == m.point_fields().at("temperature"));
+    if (c.cell_fields) CHECK(r.hex.cell_fields().at("material") == m.cell_fields().at("material"));
+  }
+}
+
+TEST_CASE("every quad format round-trips points bitwise (0 differing doubles) and quads exactly", "[io]") {
+  TempDir tmp;
+  const QuadMesh m = hexflow::test::grid_quad(4, 3);
+  std::vector<Case> cases = hex_cases();
+  WriteOptions o;
+  cases.push_back({".obj", o, false, false});
+  cases.push_back({".off", o, false, false});
+  cases.push_back({".ply", o, false, false});
+  o.binary = true;
+  cases.push_back({".ply", o, false, false});
+  int n = 0;
+  for (const Case& c : cases) {
+    const std::string path = tmp.file("q" + std::to_string(n++) + c.ext);
+    INFO(path << " binary=" << c.opt.binary);
+    write_mesh(path, m, c.opt);
+    ReadResult r = read_mesh(path);
+    REQUIRE(r.kind == MeshKind::quad);
+    CHECK(differing_points(r.quad.points(), m.points()) == 0);
+    CHECK(r.quad.quads() == m.quads());
+  }
+}
+
+TEST_CASE("gmsh physical tags and medit references survive a round trip as integer cell fields", "[io]") {
+  TempDir tmp;
+  HexMesh m = hexflow::test::grid_hex(2, 2, 1, false);
+  m.cell_fields()["gmsh:physical"] = {7, 7, 9, 9};
+  m.cell_fields()["gmsh:geometrical"] = {1, 1, 2, 2};
+  for (const char* v : {"2.2", "4.1"}) {
+    WriteOptions o;
+    o.gmsh_version = v;
+    write_mesh(tmp.file("p.msh"), m, o);
+    const HexMesh r = read_hex_mesh(tmp.file("p.msh"));
+    CHECK(r.cell_fields().at("gmsh:physical") == std::vector<double>{7, 7, 9, 9});
+    CHECK(r.cell_fields().at("gmsh:geometrical") == std::vector<double>{1, 1, 2, 2});
+  }
+  HexMesh e = hexflow::test::grid_hex(2, 1, 1, false);
+  e.cell_fields()["medit:ref"] = {3, 4};
+  e.point_fields()["medit:ref"] = std::vector<double>(e.num_vertices(), 5.0);
+  write_mesh(tmp.file("e.mesh"), e);
+  const HexMesh r = read_hex_mesh(tmp.file("e.mesh"));
+  CHECK(r.cell_fields().at("medit:ref") == std::vector<double>{3, 4});
+  CHECK(r.point_fields().at("medit:ref") == std::vector<double>(e.num_vertices(), 5.0));
+}
+
+TEST_CASE("the Mesquite sample hexes_4by2by2.vtk reads as 16 hexes on 45 vertices with its 'fixed' field", "[io]") {
+  const ReadResult r = read_mesh(hexflow::test::data_file("hexes_4by2by2.vtk"));
+  REQUIRE(r.kind == MeshKind::hex);
+  CHECK(r.hex.num_hexes() == 16);
+  CHECK(r.hex.num_vertices() == 45);
+  CHECK(r.hex.point_fields().count("fixed") == 1);
+  CHECK(r.validation.orientation.positive == 16);
+  CHECK(r.warnings.empty());
+}
+
+TEST_CASE("a mixed hex/pyramid/tet file keeps its 305 hexes and reports the 635 other cells in one warning", "[io]") {
+  const ReadResult r = read_mesh(hexflow::test::data_file("mixed-hex-pyr-tet.vtk"));
+  REQUIRE(r.kind == MeshKind::hex);
+  CHECK(r.hex.num_hexes() == 305);
+  int mentions = 0;
+  for (const auto& w : r.warnings)
+    if (w.find("dropped 635 other cells") != std::string::npos) {
+      ++mentions;
+      CHECK(w.find("190 pyramid") != std::string::npos);
+      CHECK(w.find("445 tetra") != std::string::npos);
+    }
+  CHECK(mentions == 1);
+}
+
+TEST_CASE("a MEDIT file with hexes and boundary quads keeps the hexes and reports the quads", "[io]") {
+  TempDir tmp;
+  hexflow::test::write_text(tmp.file("hq.mesh"),
+                            "MeshVersionFormatted 2\nDimension 3\nVertices\n8\n"
+                            "0 0 0 0\n1 0 0 0\n1 1 0 0\n0 1 0 0\n0 0 1 0\n1 0 1 0\n1 1 1 0\n0 1 1 0\n"
+                            "Quadrilaterals\n1\n1 4 3 2 1\nHexahedra\n1\n1 2 3 4 5 6 7 8 0\nEnd\n");
+  const ReadResult r = read_mesh(tmp.file("hq.mesh"));
+  REQUIRE(r.kind == MeshKind::hex);
+  CHECK(r.hex.num_hexes() == 1);
+  REQUIRE(r.warnings.size() == 1);
+  CHECK(r.warnings[0].find("1 quad") != std::string::npos);
+}
+
+TEST_CASE("VTK voxels and pixels are converted to hexes and quads in VTK node order", "[io]") {
+  TempDir tmp;
+  hexflow::test::write_text(tmp.file("vox.vtk"),
+                            "# vtk DataFile Version 3.0\nvoxel\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 double\n"
+                            "0 0 0 1 0 0 0 1 0 1 1 0 0 0 1 1 0 1 0 1 1 1 1 1\nCELLS 1 9\n8 0 1 2 3 4 5 6 7\n"
+                            "CELL_TYPES 1\n11\n");
+  const HexMesh m = read_hex_mesh(tmp.file("vox.vtk"));
+  CHECK(m.hex(0) == Hex{0, 1, 3, 2, 4, 5, 7, 6});
+  CHECK(hex_volume(hex_points(m, 0)) == Approx(1.0));
+}
+
+TEST_CASE("VTK POLYDATA quads and FIELD arrays are read", "[io]") {
+  TempDir tmp;
+  hexflow::test::write_text(tmp.file("pd.vtk"),
+                            "# vtk DataFile Version 4.2\npoly\nASCII\nDATASET POLYDATA\nPOINTS 5 float\n"
+                            "0 0 0 1 0 0 1 1 0 0 1 0 2 0 0\nPOLYGONS 2 9\n4 0 1 2 3\n3 1 4 2\n"
+                            "CELL_DATA 2\nFIELD FieldData 1\nid 1 2 int\n5 6\n");
+  const ReadResult r = read_mesh(tmp.file("pd.vtk"));
+  REQUIRE(r.kind == MeshKind::quad);
+  CHECK(r.quad.num_quads() == 1);
+  CHECK(r.quad.cell_fields().at("id") == std::vector<double>{5});
+  REQUIRE(!r.warnings.empty());
+  CHECK(r.warnings[0].find("1 triangle") != std::string::npos);
+}
+
+TEST_CASE("writing refuses a hex mesh in a surface-only format and leaves no file behind", "[io]") {
+  TempDir tmp;
+  const HexMesh m = hexflow::test::grid_hex(1, 1, 1, false);
+  CHECK_THROWS_AS(write_mesh(tmp.file("h.obj"), m), MeshError);
+  CHECK_FALSE(std::filesystem::exists(tmp.file("h.obj")));
+  CHECK(std::distance(std::filesystem::directory_iterator(tmp.path), std::filesystem::directory_iterator{}) == 0);
+}
+
+TEST_CASE("a failed write leaves the existing target file byte-for-byte unchanged", "[io]") {
+  TempDir tmp;
+  const std::string path = tmp.file("keep.vtk");
+  hexflow::test::write_text(path, "old contents");
+  HexMesh m = hexflow::test::grid_hex(1, 1, 1, false);
+  m.cell_fields()["bad"] = {1.0, 2.0};  // 2 values for 1 hex
+  CHECK_THROWS_AS(write_mesh(path, m), MeshError);
+  CHECK(hexflow::test::read_text(path) == "old contents");
+  CHECK(std::distance(std::filesystem::directory_iterator(tmp.path), std::filesystem::directory_iterator{}) == 1);
+}
