@@ -107,8 +107,9 @@ void run(const ImproveArgs& a) {
   if (a.json) {
     std::cout << j.dump(2) << "\n";
   } else if (!a.quiet) {
-    fmt::print("improve ({}): {} -> {}, {} {}s\n", to_string(o.mode), a.input,
-               refusal.empty() ? a.output : "(not written)", r.before.elements, r.element);
+    fmt::print("improve ({}): {} -> {}, {} {}\n", to_string(o.mode), a.input,
+               refusal.empty() ? a.output : "(not written)", r.before.elements,
+               r.element == "hex" ? "hexes" : "quads");
     print_quality_table(r);
     print_stages(r);
     if (!r.selected.empty()) fmt::print("  selected: {}\n", r.selected);

@@ -1,0 +1,375 @@
+// hexflow compare IN... [--out DIR] [flow/optimisation options]: the paper's table (its Fig. 10).
+// Runs original / optimize / flow / combined (drivers/pipeline.h) on a fresh copy of each input
+// and writes DIR/table.md, table.csv, table.json, each mode's mesh as .vtu with per-cell quality
+// fields, SVG histograms (scaled Jacobian, condition number: original against each mode) and an
+// index.html that shows it all offline.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "drivers/command.h"
+#include "drivers/html.h"
+#include "drivers/pipeline.h"
+#include "drivers/progress.h"
+#include "mesh/io/atomic_file.h"
+#include "mesh/io/mesh_io.h"
+
+namespace hexflow::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kModes[4] = {"original", "optimize", "flow", "combined"};
+const char* const kColours[4] = {"#888888", "#d62728", "#1f77b4", "#2ca02c"};
+
+struct CompareArgs {
+  std::vector<std::string> inputs;
+  std::string out = "hexflow-compare";
+  PipelineFlags flags;
+  bool quiet = false, json = false;
+};
+
+struct ModeResult {
+  std::string mode;
+  QualitySummary quality;
+  double seconds = 0;
+  std::string status = "ok";
+  std::string selected;
+  nlohmann::json stages = nlohmann::json::array();
+  std::string measure = "volume";
+  double measure_change = 0;
+  std::vector<double> sj, cond;  // per element, for the histograms
+  std::string vtu;               // file name inside DIR
+};
+
+struct MeshResult {
+  std::string input, stem, element;
+  std::size_t elements = 0;
+  std::vector<ModeResult> modes;  // in kModes order
+};
+
+std::vector<HexQuality> qualities(const HexMesh& m) { return hex_mesh_quality(m); }
+std::vector<QuadQuality> qualities(const QuadMesh& m) { return quad_mesh_quality(m); }
+
+template <class Mesh>
+void fill_values(const Mesh& m, ModeResult& r) {
+  const auto q = qualities(m);
+  r.sj.resize(q.size());
+  r.cond.resize(q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    r.sj[i] = q[i].scaled_jacobian;
+    r.cond[i] = q[i].condition;
+  }
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  write_atomically(path, [&](std::ostream& os) { os << text; });
+}
+
+template <class Mesh>
+void run_modes(const Mesh& input, const PipelineOptions& base, const std::string& dir,
+               MeshResult& res, Progress& progress) {
+  WriteOptions wo;
+  wo.binary = true;
+  for (int k = 0; k < 4; ++k) {
+    ModeResult r;
+    r.mode = kModes[k];
+    Mesh m = input;
+    if (k == 0) {
+      r.quality = summarize(qualities(m));
+    } else {
+      PipelineOptions o = base;
+      o.mode = parse_pipeline_mode(r.mode);
+      progress.set_prefix(res.stem + " " + r.mode);
+      o.progress = progress.callback();
+      const auto t0 = std::chrono::steady_clock::now();
+      const PipelineReport rep = run_pipeline(m, o);
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      progress.clear();
+      r.quality = rep.after;
+      if (!rep.failed.empty()) r.status = rep.failed;
+      r.selected = rep.selected;
+      r.measure = rep.measure;
+      r.measure_change = rep.measure_before != 0
+                             ? (rep.measure_after - rep.measure_before) / std::abs(rep.measure_before)
+                             : 0.0;
+      const nlohmann::json j = rep.to_json();
+      for (const auto& s : j["stages"]) {
+        nlohmann::json e = s;
+        e.erase("report");
+        e.erase("quality_after");
+        e["scaled_jacobian_worst"] = s["quality_after"]["scaled_jacobian"]["worst"];
+        e["inverted_after"] = s["quality_after"]["inverted"];
+        r.stages.push_back(std::move(e));
+      }
+    }
+    fill_values(m, r);
+    add_quality_fields(m);
+    r.vtu = res.stem + "-" + r.mode + ".vtu";
+    write_mesh((fs::path(dir) / r.vtu).string(), m, wo);
+    res.modes.push_back(std::move(r));
+  }
+}
+
+std::string fixed3(double v) {
+  if (std::abs(v) >= 1e29) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:.3f}", v);
+}
+std::string g3(double v) {
+  if (std::abs(v) >= 1e29) return v > 0 ? "inf" : "-inf";
+  if (std::abs(v) >= 1000) return fmt::format("{:.3g}", v);
+  return fmt::format("{:.3f}", v);
+}
+std::string full(double v) {
+  if (std::abs(v) >= 1e29) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:.6g}", v);
+}
+
+std::string triple(const MetricStats& s, bool sj) {
+  auto f = sj ? fixed3 : g3;
+  return f(s.best) + ", " + f(s.average) + ", " + f(s.worst);
+}
+
+std::string markdown_table(const std::vector<MeshResult>& meshes) {
+  std::string t =
+      "| mesh | mode | elements | inverted | degenerate | scaled Jacobian (best, avg, worst) | "
+      "condition (best, avg, worst) | Oddy (best, avg, worst) | seconds |\n"
+      "| --- | --- | ---: | ---: | ---: | --- | --- | --- | ---: |\n";
+  for (const MeshResult& m : meshes)
+    for (const ModeResult& r : m.modes) {
+      std::string mode = r.mode;
+      if (r.status != "ok") mode += " (failed)";
+      t += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {:.2f} |\n", m.stem, mode,
+                       r.quality.elements, r.quality.inverted, r.quality.degenerate,
+                       triple(r.quality.scaled_jacobian, true), triple(r.quality.condition, false),
+                       triple(r.quality.oddy, false), r.seconds);
+    }
+  return t;
+}
+
+std::string csv_quote(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string csv_table(const std::vector<MeshResult>& meshes) {
+  std::string t =
+      "mesh,mode,elements,inverted,degenerate,scaled_jacobian_best,scaled_jacobian_average,"
+      "scaled_jacobian_worst,condition_best,condition_average,condition_worst,oddy_best,"
+      "oddy_average,oddy_worst,seconds,status\n";
+  for (const MeshResult& m : meshes)
+    for (const ModeResult& r : m.modes) {
+      const QualitySummary& q = r.quality;
+      t += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3f},{}\n", csv_quote(m.stem),
+                       r.mode, q.elements, q.inverted, q.degenerate, full(q.scaled_jacobian.best),
+                       full(q.scaled_jacobian.average), full(q.scaled_jacobian.worst),
+                       full(q.condition.best), full(q.condition.average), full(q.condition.worst),
+                       full(q.oddy.best), full(q.oddy.average), full(q.oddy.worst), r.seconds,
+                       csv_quote(r.status));
+    }
+  return t;
+}
+
+nlohmann::json mesh_json(const MeshResult& m) {
+  nlohmann::json j;
+  j["input"] = m.input;
+  j["name"] = m.stem;
+  j["element"] = m.element;
+  nlohmann::json modes = nlohmann::json::object();
+  for (const ModeResult& r : m.modes) {
+    nlohmann::json row = r.quality.to_json();
+    row["seconds"] = r.seconds;
+    row["status"] = r.status;
+    row["mesh"] = r.vtu;
+    if (r.mode != "original") {
+      row[r.measure + "_change"] = r.measure_change;
+      row["stages"] = r.stages;
+    }
+    if (!r.selected.empty()) row["selected"] = r.selected;
+    modes[r.mode] = std::move(row);
+  }
+  j["modes"] = std::move(modes);
+  return j;
+}
+
+struct Plot {
+  std::string file, svg;
+};
+
+std::vector<Plot> make_plots(const MeshResult& m) {
+  std::vector<Plot> plots;
+  const std::string el = m.element == "hex" ? "hexes" : "quads";
+  for (int k = 1; k < 4; ++k) {
+    const ModeResult& o = m.modes[0];
+    const ModeResult& r = m.modes[k];
+    plots.push_back({m.stem + "-scaled_jacobian-" + r.mode + ".svg",
+                     svg_histogram(m.stem + ": scaled Jacobian, original vs " + r.mode,
+                                   "scaled Jacobian (" + el + ")", -1, 1, 40,
+                                   {{"original", kColours[0], o.sj}, {r.mode, kColours[k], r.sj}})});
+    plots.push_back({m.stem + "-condition-" + r.mode + ".svg",
+                     svg_histogram(m.stem + ": condition number, original vs " + r.mode,
+                                   "condition number (" + el + ")", 1, 6, 40,
+                                   {{"original", kColours[0], o.cond}, {r.mode, kColours[k], r.cond}})});
+  }
+  return plots;
+}
+
+std::string html_page(const std::vector<MeshResult>& meshes,
+                      const std::vector<std::vector<Plot>>& plots, const nlohmann::json& options) {
+  std::string h =
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+      "<title>hexflow compare</title>\n<style>\n"
+      "body{font-family:sans-serif;margin:1.5em;color:#222}\n"
+      "table{border-collapse:collapse;font-size:13px}\n"
+      "td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}\n"
+      "td.l,th.l{text-align:left}\ntr.first td{border-top:2px solid #666}\n"
+      ".plots{display:flex;flex-wrap:wrap;gap:8px}\ncode{background:#f3f3f3;padding:1px 3px}\n"
+      "</style></head><body>\n<h1>hexflow compare</h1>\n"
+      "<p>Quality of each mesh as read (<b>original</b>), after local optimisation alone "
+      "(<b>optimize</b>), after geometric flow alone (<b>flow</b>) and after flow with "
+      "optimisation where still needed (<b>combined</b>). Scaled Jacobian: 1 best, &le; 0 "
+      "inverted; condition number: 1 best; Oddy: 0 best. Worst values are over all elements.</p>\n";
+  h += "<p>Options: <code>" + html_escape(options.dump()) + "</code></p>\n";
+  h += "<table>\n<tr><th class=\"l\">mesh</th><th class=\"l\">mode</th><th>elements</th>"
+       "<th>inverted</th><th>degenerate</th><th>scaled Jacobian<br>best, avg, worst</th>"
+       "<th>condition<br>best, avg, worst</th><th>Oddy<br>best, avg, worst</th><th>seconds</th>"
+       "<th class=\"l\">mesh file</th></tr>\n";
+  for (const MeshResult& m : meshes)
+    for (std::size_t k = 0; k < m.modes.size(); ++k) {
+      const ModeResult& r = m.modes[k];
+      std::string mode = r.mode;
+      if (r.status != "ok") mode += " (failed: " + r.status + ")";
+      h += fmt::format(
+          "<tr{}><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td>"
+          "<td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td class=\"l\"><a href=\"{}\">{}</a></td></tr>\n",
+          k == 0 ? " class=\"first\"" : "", html_escape(m.stem), html_escape(mode),
+          r.quality.elements, r.quality.inverted, r.quality.degenerate,
+          triple(r.quality.scaled_jacobian, true), triple(r.quality.condition, false),
+          triple(r.quality.oddy, false), r.seconds, html_escape(r.vtu), html_escape(r.vtu));
+    }
+  h += "</table>\n";
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    h += "<h2>" + html_escape(meshes[i].stem) + "</h2>\n<p>" + html_escape(meshes[i].input) +
+         ", " + std::to_string(meshes[i].elements) +
+         (meshes[i].element == "hex" ? " hexes" : " quads") + "</p>\n<div class=\"plots\">\n";
+    for (const Plot& p : plots[i]) h += p.svg;
+    h += "</div>\n";
+  }
+  h += "<p>Made by hexflow compare. Meshes: open the .vtu files in ParaView (cell fields "
+       "scaled_jacobian, condition, oddy, inverted, degenerate).</p>\n</body></html>\n";
+  return h;
+}
+
+std::string unique_stem(const std::string& path, std::set<std::string>& used) {
+  std::string stem = fs::path(path).stem().string();
+  if (stem.empty()) stem = "mesh";
+  std::string s = stem;
+  for (int i = 2; used.count(s); ++i) s = stem + "-" + std::to_string(i);
+  used.insert(s);
+  return s;
+}
+
+void run(const CompareArgs& a) {
+  const PipelineOptions base = pipeline_options(a.flags);
+  std::error_code ec;
+  fs::create_directories(a.out, ec);
+  if (ec || !fs::is_directory(a.out))
+    throw WorkFailed("cannot create output folder " + a.out + ": " + ec.message());
+  // Read everything first: bad input fails before any work.
+  std::vector<ReadResult> inputs;
+  for (const std::string& in : a.inputs) {
+    ReadOptions ro;
+    ro.validation.fix_orientation = true;
+    inputs.push_back(read_mesh(in, ro));
+    if (!a.quiet)
+      for (const std::string& w : inputs.back().warnings) std::cerr << "hexflow: warning: " << w << "\n";
+  }
+  Progress progress(!a.quiet && !a.json);
+  std::vector<MeshResult> meshes;
+  std::set<std::string> used;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    MeshResult res;
+    res.input = a.inputs[i];
+    res.stem = unique_stem(a.inputs[i], used);
+    try {
+      if (inputs[i].kind == MeshKind::hex) {
+        res.element = "hex";
+        res.elements = inputs[i].hex.num_hexes();
+        run_modes(inputs[i].hex, base, a.out, res, progress);
+      } else {
+        res.element = "quad";
+        res.elements = inputs[i].quad.num_quads();
+        run_modes(inputs[i].quad, base, a.out, res, progress);
+      }
+    } catch (const IoError& e) {
+      throw WorkFailed(e.what());
+    }
+    inputs[i] = ReadResult{};  // free the input
+    meshes.push_back(std::move(res));
+  }
+  std::vector<std::vector<Plot>> plots;
+  for (const MeshResult& m : meshes) plots.push_back(make_plots(m));
+
+  nlohmann::json j;
+  j["command"] = "compare";
+  j["options"] = options_json(base);
+  j["options"].erase("mode");
+  nlohmann::json list = nlohmann::json::array();
+  for (const MeshResult& m : meshes) list.push_back(mesh_json(m));
+  if (meshes.size() == 1) {
+    j["input"] = list[0]["input"];
+    j["element"] = list[0]["element"];
+    j["modes"] = list[0]["modes"];
+  }
+  j["meshes"] = std::move(list);
+
+  const std::string md = markdown_table(meshes);
+  try {
+    const fs::path dir(a.out);
+    for (const auto& ps : plots)
+      for (const Plot& p : ps) write_text((dir / p.file).string(), p.svg);
+    write_text((dir / "table.md").string(), md);
+    write_text((dir / "table.csv").string(), csv_table(meshes));
+    write_text((dir / "table.json").string(), j.dump(2) + "\n");
+    write_text((dir / "index.html").string(), html_page(meshes, plots, j["options"]));
+  } catch (const IoError& e) {
+    throw WorkFailed(e.what());
+  }
+  if (a.json) std::cout << j.dump(2) << "\n";
+  else if (!a.quiet) std::cout << md << "\n" << "written to " << a.out << "/ (index.html, table.md, table.csv, table.json)\n";
+
+  std::string failed;
+  for (const MeshResult& m : meshes)
+    for (const ModeResult& r : m.modes)
+      if (r.status != "ok") failed += (failed.empty() ? "" : "; ") + m.stem + " " + r.mode + ": " + r.status;
+  if (!failed.empty()) throw WorkFailed("compare: " + failed);
+}
+
+void setup(CLI::App& root) {
+  auto a = std::make_shared<CompareArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "compare",
+      "Run original / optimize / flow / combined on each mesh and write the comparison table "
+      "(markdown, CSV, JSON), the meshes (.vtu) and histograms (SVG, index.html)");
+  cmd->add_option("IN", a->inputs, "input meshes (hex or quad); one block of rows per mesh")
+      ->required();
+  cmd->add_option("--out", a->out, "output folder")->capture_default_str();
+  add_pipeline_flags(*cmd, a->flags, false);
+  cmd->add_flag("--quiet", a->quiet, "print nothing but errors (no progress, no table)");
+  cmd->add_flag("--json", a->json, "print table.json on stdout instead of the markdown table");
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace
+
+HEXFLOW_COMMAND(50, setup);
+
+}  // namespace hexflow::cli
