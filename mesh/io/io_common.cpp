@@ -42,7 +42,11 @@ bool Scanner::at_end() {
 std::string_view Scanner::token(const char* what) {
   skip_blanks();
   tok_line_ = line_;
-  if (p_ >= d_.size()) fail(std::string("unexpected end of file (expected ") + what + ")");
+  if (p_ >= d_.size()) {
+    // Name the last line that holds something, not the empty one after the final newline.
+    if (line_ > 1 && !d_.empty() && d_.back() == '\n') tok_line_ = line_ - 1;
+    fail(std::string("unexpected end of file (expected ") + what + ")");
+  }
   const std::size_t b = p_;
   const std::size_t n = d_.size();
   while (p_ < n && !is_blank(d_[p_])) ++p_;

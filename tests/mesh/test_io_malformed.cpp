@@ -1,0 +1,202 @@
+// Malformed input gives a typed exception (ParseError) whose message names the file and the
+// line (text) or the byte offset (binary data). One test per kind of damage.
+#include <catch2/catch.hpp>
+
+#include "io_test_util.h"
+#include "mesh/io/mesh_io.h"
+
+using namespace hexflow;
+using hexflow::test::TempDir;
+using hexflow::test::write_text;
+
+namespace {
+
+// A valid one-hex legacy VTK file; line numbers: POINTS on line 5, points on 6..13, CELLS on 14,
+// the cell on 15, CELL_TYPES on 16, the type on 17.
+std::string vtk_hex(const std::string& point3 = "1 1 0", const std::string& cell = "8 0 1 2 3 4 5 6 7",
+                    const std::string& type = "12", const std::string& cells_header = "CELLS 1 9") {
+  return "# vtk DataFile Version 3.0\nhex\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 double\n"
+         "0 0 0\n1 0 0\n" + point3 + "\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n" + cells_header + "\n" + cell +
+         "\nCELL_TYPES 1\n" + type + "\n";
+}
+
+std::string msh22(const std::string& node3 = "3 1 1 0", const std::string& elem = "1 5 2 0 1 1 2 3 4 5 6 7 8",
+                  const std::string& nodes_count = "8") {
+  return "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" + nodes_count + "\n1 0 0 0\n2 1 0 0\n" + node3 +
+         "\n4 0 1 0\n5 0 0 1\n6 1 0 1\n7 1 1 1\n8 0 1 1\n$EndNodes\n$Elements\n1\n" + elem + "\n$EndElements\n";
+}
+
+std::string medit(const std::string& v3 = "1 1 0 0", const std::string& hex = "1 2 3 4 5 6 7 8 0") {
+  return "MeshVersionFormatted 2\nDimension 3\nVertices\n8\n0 0 0 0\n1 0 0 0\n" + v3 +
+         "\n0 1 0 0\n0 0 1 0\n1 0 1 0\n1 1 1 0\n0 1 1 0\nHexahedra\n1\n" + hex + "\nEnd\n";
+}
+
+// Reads `path` expecting a ParseError whose message contains the file name and `where`
+// (":<line>:" or "byte"); returns the message.
+std::string parse_error(const std::string& path, const std::string& where) {
+  try {
+    read_mesh(path);
+  } catch (const ParseError& e) {
+    const std::string msg = e.what();
+    INFO(msg);
+    CHECK(msg.find(path) == 0);
+    CHECK(msg.find(where) != std::string::npos);
+    return msg;
+  } catch (const std::exception& e) {
+    FAIL("not a ParseError: " << e.what());
+  }
+  FAIL("no exception for " << path);
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("an empty file of every format is a ParseError at line 1", "[io][malformed]") {
+  TempDir tmp;
+  for (const char* ext : {".vtk", ".vtu", ".msh", ".mesh", ".obj", ".off", ".ply"}) {
+    const std::string p = tmp.file(std::string("empty") + ext);
+    write_text(p, "");
+    CHECK(parse_error(p, ":1: empty file").size() > 0);
+  }
+}
+
+TEST_CASE("a file with the wrong magic is a ParseError naming the first line", "[io][malformed]") {
+  TempDir tmp;
+  const std::pair<const char*, const char*> cases[] = {
+      {".vtk", "# not a vtk file\n"}, {".vtu", "<Foo/>\n"},   {".msh", "$Mesh\n"},
+      {".mesh", "MeshVersion 1\n"},    {".off", "OFX\n0 0 0\n"}, {".ply", "plx\n"},
+      {".obj", "hello world\n"}};
+  for (const auto& [ext, text] : cases) {
+    const std::string p = tmp.file(std::string("magic") + ext);
+    write_text(p, text);
+    const std::string msg = parse_error(p, ":1:");
+    CHECK((msg.find("magic") != std::string::npos || msg.find("not a") != std::string::npos));
+  }
+}
+
+TEST_CASE("a truncated text file is a ParseError at its last line", "[io][malformed]") {
+  TempDir tmp;
+  const std::string vtk = vtk_hex();
+  write_text(tmp.file("t.vtk"), vtk.substr(0, vtk.find("0 0 1\n")));  // cut after line 9
+  CHECK(parse_error(tmp.file("t.vtk"), ":9: unexpected end of file").size());
+  const std::string msh = msh22();
+  write_text(tmp.file("t.msh"), msh.substr(0, msh.find("$EndNodes")));
+  CHECK(parse_error(tmp.file("t.msh"), ":13:").size());
+  const std::string me = medit();
+  write_text(tmp.file("t.mesh"), me.substr(0, me.find("Hexahedra") + 12));
+  CHECK(parse_error(tmp.file("t.mesh"), ":14: unexpected end of file").size());
+  TempDir d2;
+  HexMesh m = hexflow::test::grid_hex(1, 1, 1, false);
+  write_mesh(tmp.file("full.vtu"), m);
+  const std::string vtu = hexflow::test::read_text(tmp.file("full.vtu"));
+  write_text(tmp.file("t.vtu"), vtu.substr(0, vtu.size() / 2));
+  CHECK(parse_error(tmp.file("t.vtu"), "truncated").size());
+}
+
+TEST_CASE("binary data cut short is a ParseError naming the byte offset", "[io][malformed]") {
+  TempDir tmp;
+  const HexMesh m = hexflow::test::grid_hex(2, 2, 2, false);
+  WriteOptions bin;
+  bin.binary = true;
+  for (bool v51 : {false, true}) {
+    bin.vtk_legacy_51 = v51;
+    write_mesh(tmp.file("b.vtk"), m, bin);
+    const std::string data = hexflow::test::read_text(tmp.file("b.vtk"));
+    const std::size_t cells = data.find("CELL");
+    write_text(tmp.file("cut.vtk"), data.substr(0, cells + 40));
+    const std::string msg = parse_error(tmp.file("cut.vtk"), ": byte ");
+    CHECK(msg.find("cut short") != std::string::npos);
+  }
+  write_mesh(tmp.file("b.vtu"), m, bin);
+  std::string vtu = hexflow::test::read_text(tmp.file("b.vtu"));
+  // Drop the second half of the connectivity's base64 text but keep the XML well-formed.
+  const std::size_t c = vtu.find("Name=\"connectivity\"");
+  const std::size_t b = vtu.find('\n', c) + 1, e = vtu.find("</DataArray>", b);
+  vtu.erase(b + (e - b) / 2, (e - b) / 2 - 1);
+  write_text(tmp.file("cut.vtu"), vtu);
+  CHECK(parse_error(tmp.file("cut.vtu"), ": byte ").find("cut short") != std::string::npos);
+  const QuadMesh q = hexflow::test::grid_quad(2, 2, false);
+  write_mesh(tmp.file("b.ply"), q, bin);
+  const std::string ply = hexflow::test::read_text(tmp.file("b.ply"));
+  write_text(tmp.file("cut.ply"), ply.substr(0, ply.size() - 10));
+  CHECK(parse_error(tmp.file("cut.ply"), ": byte ").find("cut short") != std::string::npos);
+}
+
+TEST_CASE("wrong counts are a ParseError naming the line", "[io][malformed]") {
+  TempDir tmp;
+  // CELLS says 2 cells but the list holds one.
+  write_text(tmp.file("c.vtk"), vtk_hex("1 1 0", "8 0 1 2 3 4 5 6 7", "12", "CELLS 2 9"));
+  CHECK(parse_error(tmp.file("c.vtk"), ":15:").find("ends after 1 of 2 cells") != std::string::npos);
+  // CELLS size larger than the values present: the next keyword is read as a number.
+  write_text(tmp.file("s.vtk"), vtk_hex("1 1 0", "8 0 1 2 3 4 5 6 7", "12", "CELLS 1 10"));
+  CHECK(parse_error(tmp.file("s.vtk"), ":16:").find("CELL_TYPES") != std::string::npos);
+  // Gmsh: 9 nodes declared, 8 listed.
+  write_text(tmp.file("n.msh"), msh22("3 1 1 0", "1 5 2 0 1 1 2 3 4 5 6 7 8", "9"));
+  CHECK(parse_error(tmp.file("n.msh"), ":14:").size());
+  // OFF: 5 vertices declared, 4 given.
+  write_text(tmp.file("o.off"), "OFF\n5 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  CHECK(parse_error(tmp.file("o.off"), ":7:").size());
+}
+
+TEST_CASE("a vertex index out of range is a ParseError naming the line of the index", "[io][malformed]") {
+  TempDir tmp;
+  write_text(tmp.file("i.vtk"), vtk_hex("1 1 0", "8 0 1 2 3 4 5 6 8"));
+  CHECK(parse_error(tmp.file("i.vtk"), ":15:").find("point index 8 out of range") != std::string::npos);
+  write_text(tmp.file("i.msh"), msh22("3 1 1 0", "1 5 2 0 1 1 2 3 4 5 6 7 9"));
+  CHECK(parse_error(tmp.file("i.msh"), ":17:").find("node 9 is not defined") != std::string::npos);
+  write_text(tmp.file("i.mesh"), medit("1 1 0 0", "1 2 3 4 5 6 7 9 0"));
+  CHECK(parse_error(tmp.file("i.mesh"), ":15:").find("out of range") != std::string::npos);
+  write_text(tmp.file("i.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3 4\n");
+  CHECK(parse_error(tmp.file("i.obj"), ":4:").find("out of range") != std::string::npos);
+}
+
+TEST_CASE("a NaN or infinite coordinate is a ParseError naming the line", "[io][malformed]") {
+  TempDir tmp;
+  write_text(tmp.file("n.vtk"), vtk_hex("1 nan 0"));
+  CHECK(parse_error(tmp.file("n.vtk"), ":8:").find("non-finite") != std::string::npos);
+  write_text(tmp.file("f.vtk"), vtk_hex("1 1 inf"));
+  CHECK(parse_error(tmp.file("f.vtk"), ":8:").find("non-finite") != std::string::npos);
+  write_text(tmp.file("n.msh"), msh22("3 1 -inf 0"));
+  CHECK(parse_error(tmp.file("n.msh"), ":8:").find("non-finite") != std::string::npos);
+  write_text(tmp.file("n.mesh"), medit("1 NaN 0 0"));
+  CHECK(parse_error(tmp.file("n.mesh"), ":7:").find("non-finite") != std::string::npos);
+  write_text(tmp.file("n.off"), "OFF\n4 1 0\n0 0 0\n1 0 nan\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  CHECK(parse_error(tmp.file("n.off"), ":4:").find("non-finite") != std::string::npos);
+}
+
+TEST_CASE("an unknown cell type is a ParseError naming the line of the type", "[io][malformed]") {
+  TempDir tmp;
+  write_text(tmp.file("u.vtk"), vtk_hex("1 1 0", "8 0 1 2 3 4 5 6 7", "99"));
+  CHECK(parse_error(tmp.file("u.vtk"), ":17:").find("unknown cell type 99") != std::string::npos);
+  write_text(tmp.file("u.msh"), msh22("3 1 1 0", "1 99 2 0 1 1 2 3 4 5 6 7 8"));
+  CHECK(parse_error(tmp.file("u.msh"), ":17:").find("unknown element type 99") != std::string::npos);
+  const HexMesh m = hexflow::test::grid_hex(1, 1, 1, false);
+  write_mesh(tmp.file("u.vtu"), m);
+  std::string vtu = hexflow::test::read_text(tmp.file("u.vtu"));
+  const std::size_t t = vtu.find("Name=\"types\"");
+  const std::size_t v = vtu.find("12", t);
+  vtu.replace(v, 2, "99");
+  write_text(tmp.file("u.vtu"), vtu);
+  CHECK(parse_error(tmp.file("u.vtu"), ":").find("unknown cell type 99") != std::string::npos);
+}
+
+TEST_CASE("a file with neither hexes nor quads is a MeshError naming the file", "[io][malformed]") {
+  TempDir tmp;
+  write_text(tmp.file("tet.vtk"),
+             "# vtk DataFile Version 3.0\ntet\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 double\n"
+             "0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n");
+  try {
+    read_mesh(tmp.file("tet.vtk"));
+    FAIL("no exception");
+  } catch (const MeshError& e) {
+    CHECK(std::string(e.what()).find(tmp.file("tet.vtk")) == 0);
+    CHECK(std::string(e.what()).find("no hexahedra or quadrilaterals") != std::string::npos);
+  }
+}
+
+TEST_CASE("a missing file is an IoError and an unknown extension is an IoError", "[io][malformed]") {
+  TempDir tmp;
+  CHECK_THROWS_AS(read_mesh(tmp.file("absent.vtk")), IoError);
+  write_text(tmp.file("x.stl"), "solid\n");
+  CHECK_THROWS_AS(read_mesh(tmp.file("x.stl")), IoError);
+}
