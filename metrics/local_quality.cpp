@@ -11,16 +11,20 @@ namespace {
 
 LocalQuality hex_ring(const HexMesh& mesh, int v, const Vec3* x) {
   LocalQuality lq;
-  const auto& pts = mesh.points();
-  std::array<Vec3, 8> p;
-  for (int h : mesh.topology().vertex_hexes.row(v)) {
-    const Hex& H = mesh.hex(h);
-    for (int k = 0; k < 8; ++k) p[k] = (x && H[k] == v) ? *x : pts[H[k]];
-    const HexQuality q = hex_quality(p);
-    const double sj = q.degenerate ? std::min(q.scaled_jacobian, 0.0) : q.scaled_jacobian;
-    lq.worst_scaled_jacobian = std::min(lq.worst_scaled_jacobian, sj);
-    lq.worst_condition = std::max(lq.worst_condition, q.condition);
-    lq.inverted += q.inverted;
+  const Csr& vh = mesh.topology().vertex_hexes;
+  const int* ids = vh.begin(v);
+  const std::size_t n = static_cast<std::size_t>(vh.size(v));
+  constexpr std::size_t kBatch = 16;  // rings are small; no allocation
+  HexQuality q[kBatch];
+  for (std::size_t s = 0; s < n; s += kBatch) {
+    const std::size_t m = std::min(kBatch, n - s);
+    hex_quality_of(mesh, ids + s, m, x ? v : -1, x ? *x : Vec3::Zero(), q);
+    for (std::size_t i = 0; i < m; ++i) {
+      const double sj = q[i].degenerate ? std::min(q[i].scaled_jacobian, 0.0) : q[i].scaled_jacobian;
+      lq.worst_scaled_jacobian = std::min(lq.worst_scaled_jacobian, sj);
+      lq.worst_condition = std::max(lq.worst_condition, q[i].condition);
+      lq.inverted += q[i].inverted;
+    }
   }
   return lq;
 }

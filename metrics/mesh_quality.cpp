@@ -8,16 +8,15 @@
 namespace hexflow {
 
 std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh) {
-  const auto& hexes = mesh.hexes();
-  const auto& pts = mesh.points();
-  const long n = static_cast<long>(hexes.size());
-  std::vector<HexQuality> out(hexes.size());
+  const std::size_t n = mesh.num_hexes();
+  std::vector<HexQuality> out(n);
+  constexpr std::size_t kChunk = 2048;
+  const long chunks = static_cast<long>((n + kChunk - 1) / kChunk);
 #pragma omp parallel for schedule(static)
-  for (long h = 0; h < n; ++h) {
-    std::array<Vec3, 8> p;
-    const Hex& H = hexes[h];
-    for (int k = 0; k < 8; ++k) p[k] = pts[H[k]];
-    out[h] = hex_quality(p);
+  for (long c = 0; c < chunks; ++c) {
+    const std::size_t b = static_cast<std::size_t>(c) * kChunk;
+    const std::size_t e = std::min(n, b + kChunk);
+    hex_quality_range(mesh, b, e, out.data() + b);
   }
   return out;
 }

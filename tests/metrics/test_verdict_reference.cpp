@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "metrics/hex_quality.h"
+#include "metrics/mesh_quality.h"
 #include "metrics/quad_quality.h"
 
 using namespace hexflow;
@@ -93,4 +94,31 @@ TEST_CASE("quad metrics equal VTK 9.1's on all 1000 reference quads within 1e-9 
   }
   INFO("largest relative difference " << worst_rel);
   CHECK(bad == 0);
+}
+
+TEST_CASE("the vectorised mesh pass gives bit-identical values to hex_quality on all 1000 reference hexes",
+          "[verdict][hex][mesh]") {
+  const auto rows = read_csv(std::string(HEXFLOW_DATA_DIR) + "/verdict-reference/hex.csv");
+  std::vector<Vec3> pts;
+  std::vector<Hex> hexes;
+  for (const auto& row : rows) {
+    Hex h;
+    for (int k = 0; k < 8; ++k) {
+      h[k] = static_cast<int>(pts.size());
+      pts.emplace_back(F(row[3 * k]), F(row[3 * k + 1]), F(row[3 * k + 2]));
+    }
+    hexes.push_back(h);
+  }
+  const HexMesh mesh(pts, hexes);
+  const std::vector<HexQuality> all = hex_mesh_quality(mesh);
+  REQUIRE(all.size() == rows.size());
+  int differ = 0;
+  for (std::size_t h = 0; h < hexes.size(); ++h) {
+    const HexQuality q = hex_quality(hex_points(mesh, static_cast<int>(h)));
+    const HexQuality& b = all[h];
+    differ += !(q.scaled_jacobian == b.scaled_jacobian && q.condition == b.condition &&
+                q.oddy == b.oddy && q.min_corner_jacobian == b.min_corner_jacobian &&
+                q.inverted == b.inverted && q.degenerate == b.degenerate);
+  }
+  CHECK(differ == 0);
 }
