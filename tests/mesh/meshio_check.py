@@ -1,12 +1,13 @@
 """Helper of the interoperability tests (tests/mesh/test_io_interop.cpp); run with /usr/bin/python3.
 
-  meshio_check.py dump FILE OUT.txt
-      reads FILE with meshio and writes its points (float.hex) and its one block of hex or quad
-      cells to OUT.txt: "npoints ncells nodes_per_cell", then one point per line, then one cell
-      per line.
-  meshio_check.py write IN OUT WRITER [key=value ...]
-      reads IN with meshio and writes OUT with meshio.<WRITER>.write(OUT, mesh, **options); values
-      True/False/None and integers are converted.
+  meshio_check.py dump FILE...
+      reads each FILE with meshio and writes its points (float.hex) and its one block of hex or
+      quad cells to FILE.txt: "npoints ncells nodes_per_cell", then one point per line, then one
+      cell per line.
+  meshio_check.py write IN OUT:WRITER[:key=value,...] ...
+      reads IN with meshio and writes each OUT with meshio.<WRITER>.write(OUT, mesh, **options)
+      (values True/False/None and integers are converted), then dumps OUT as above.
+  One python process handles many files (importing meshio takes about a second).
 """
 import sys
 
@@ -46,7 +47,7 @@ def write(src, out, writer, opts):
     m = meshio.read(src)
     m.point_data = {}
     m.cell_data = {}
-    kwargs = dict(o.split("=", 1) for o in opts)
+    kwargs = dict(o.split("=", 1) for o in opts if o)
     kwargs = {k: value(v) for k, v in kwargs.items()}
     module = {"vtk": meshio.vtk, "vtu": meshio.vtu, "gmsh": meshio.gmsh, "medit": meshio.medit,
               "obj": meshio.obj, "ply": meshio.ply, "off": meshio.off}[writer]
@@ -55,8 +56,12 @@ def write(src, out, writer, opts):
 
 if __name__ == "__main__":
     if sys.argv[1] == "dump":
-        dump(sys.argv[2], sys.argv[3])
+        for f in sys.argv[2:]:
+            dump(f, f + ".txt")
     elif sys.argv[1] == "write":
-        write(sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5:])
+        for spec in sys.argv[3:]:
+            parts = spec.split(":")
+            write(sys.argv[2], parts[0], parts[1], parts[2].split(",") if len(parts) > 2 else [])
+            dump(parts[0], parts[0] + ".txt")
     else:
         raise SystemExit("unknown mode " + sys.argv[1])

@@ -1,0 +1,236 @@
+// Interoperability with real readers: meshio (python3-meshio, run with /usr/bin/python3) reads
+// what HexFlow writes with identical points and cells; HexFlow reads what meshio writes; Gmsh
+// (/usr/bin/gmsh) opens HexFlow's .msh files. A missing tool makes these tests fail.
+#include <catch2/catch.hpp>
+#include <cstdlib>
+
+#include "io_test_util.h"
+#include "mesh/io/mesh_io.h"
+
+using namespace hexflow;
+using hexflow::test::TempDir;
+
+namespace {
+
+const std::string kPython = "/usr/bin/python3";
+
+std::string script() {
+  const std::string f = __FILE__;
+  return f.substr(0, f.find_last_of('/')) + "/meshio_check.py";
+}
+
+struct Dump {
+  std::vector<Vec3> points;
+  std::vector<std::vector<int>> cells;
+};
+
+// Runs the helper once (one python start for many files); REQUIREs exit code 0.
+void run_helper(const std::string& args, const std::string& log) {
+  const int rc = hexflow::test::run(kPython + " " + script() + " " + args, log);
+  INFO("meshio helper output: " << hexflow::test::read_text(log));
+  REQUIRE(rc == 0);
+}
+
+// What meshio read from `file` (written by the helper to file.txt).
+Dump load_dump(const std::string& file) {
+  std::istringstream in(hexflow::test::read_text(file + ".txt"));
+  std::size_t np = 0, nc = 0, k = 0;
+  in >> np >> nc >> k;
+  Dump d;
+  d.points.resize(np);
+  for (auto& p : d.points)
+    for (int j = 0; j < 3; ++j) {
+      std::string s;
+      in >> s;
+      p[j] = std::strtod(s.c_str(), nullptr);
+    }
+  d.cells.assign(nc, std::vector<int>(k));
+  for (auto& c : d.cells)
+    for (auto& v : c) in >> v;
+  return d;
+}
+
+template <class Cells>
+std::size_t cell_mismatches(const Dump& d, const Cells& cells) {
+  if (d.cells.size() != cells.size()) return std::max(d.cells.size(), cells.size());
+  std::size_t bad = 0;
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    if (!std::equal(cells[c].begin(), cells[c].end(), d.cells[c].begin(), d.cells[c].end())) ++bad;
+  return bad;
+}
+
+std::size_t point_mismatches(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  if (a.size() != b.size()) return std::max(a.size(), b.size());
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(a[i].x() == b[i].x() && a[i].y() == b[i].y() && a[i].z() == b[i].z())) ++bad;
+  return bad;
+}
+
+struct Out {
+  const char* name;
+  WriteOptions opt;
+};
+
+std::vector<Out> volume_outputs() {
+  std::vector<Out> v;
+  WriteOptions o;
+  v.push_back({"a42.vtk", o});
+  o.binary = true;
+  v.push_back({"b42.vtk", o});
+  o.vtk_legacy_51 = true;
+  v.push_back({"b51.vtk", o});
+  o.binary = false;
+  v.push_back({"a51.vtk", o});
+  o = WriteOptions{};
+  v.push_back({"a.vtu", o});
+  o.binary = true;
+  v.push_back({"b.vtu", o});
+  o = WriteOptions{};
+  v.push_back({"g41.msh", o});
+  o.gmsh_version = "2.2";
+  v.push_back({"g22.msh", o});
+  v.push_back({"m.mesh", WriteOptions{}});
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("meshio reads every hex file HexFlow writes with identical points (0 differ) and cells (0 differ)",
+          "[io][interop]") {
+  TempDir tmp;
+  HexMesh m = hexflow::test::grid_hex(3, 2, 2);
+  m.cell_fields()["material"] = std::vector<double>(m.num_hexes(), 2.0);
+  m.point_fields()["t"] = std::vector<double>(m.num_vertices(), 0.125);
+  std::string files;
+  for (const Out& o : volume_outputs()) {
+    write_mesh(tmp.file(o.name), m, o.opt);
+    files += " '" + tmp.file(o.name) + "'";
+  }
+  run_helper("dump" + files, tmp.file("dump.log"));
+  for (const Out& o : volume_outputs()) {
+    INFO(o.name);
+    const Dump d = load_dump(tmp.file(o.name));
+    CHECK(point_mismatches(d.points, m.points()) == 0);
+    CHECK(cell_mismatches(d, m.hexes()) == 0);
+  }
+}
+
+TEST_CASE("meshio reads every quad file HexFlow writes with identical points (0 differ) and quads (0 differ)",
+          "[io][interop]") {
+  TempDir tmp;
+  const QuadMesh m = hexflow::test::grid_quad(4, 3);
+  std::vector<Out> outs = volume_outputs();
+  WriteOptions o;
+  outs.push_back({"s.obj", o});
+  outs.push_back({"a.ply", o});
+  o.binary = true;
+  outs.push_back({"b.ply", o});
+  // Not .off: meshio's OFF reader reads triangles only.
+  std::string files;
+  for (const Out& x : outs) {
+    write_mesh(tmp.file(x.name), m, x.opt);
+    files += " '" + tmp.file(x.name) + "'";
+  }
+  run_helper("dump" + files, tmp.file("dump.log"));
+  for (const Out& x : outs) {
+    INFO(x.name);
+    const Dump d = load_dump(tmp.file(x.name));
+    CHECK(point_mismatches(d.points, m.points()) == 0);
+    CHECK(cell_mismatches(d, m.quads()) == 0);
+  }
+}
+
+namespace {
+struct MeshioOut {
+  const char* name;
+  const char* writer;
+  const char* options;
+};
+const MeshioOut kMeshioOutputs[] = {
+    {"m51b.vtk", "vtk", "binary=True"},
+    {"m51a.vtk", "vtk", "binary=False"},
+    {"m42b.vtk", "vtk", "binary=True,fmt_version=4.2"},
+    {"m42a.vtk", "vtk", "binary=False,fmt_version=4.2"},
+    {"mb.vtu", "vtu", "binary=True,compression=None"},
+    {"ma.vtu", "vtu", "binary=False"},
+    {"m22.msh", "gmsh", "fmt_version=2.2,binary=False"},
+    {"m41.msh", "gmsh", "fmt_version=4.1,binary=False"},
+    {"m.mesh", "medit", ""},
+};
+
+// meshio writes each output from `src`; returns nothing, REQUIREs success.
+void meshio_write_all(const TempDir& tmp, const std::string& src, const std::vector<MeshioOut>& outs) {
+  std::string specs;
+  for (const MeshioOut& o : outs) specs += " '" + tmp.file(o.name) + ":" + o.writer + ":" + o.options + "'";
+  run_helper("write '" + src + "'" + specs, tmp.file("write.log"));
+}
+}  // namespace
+
+TEST_CASE("HexFlow reads every hex file meshio writes with identical points (0 differ) and hexes (0 differ)",
+          "[io][interop]") {
+  TempDir tmp;
+  const HexMesh m = hexflow::test::grid_hex(3, 2, 2);
+  write_mesh(tmp.file("src.vtk"), m);
+  const std::vector<MeshioOut> outs(std::begin(kMeshioOutputs), std::end(kMeshioOutputs));
+  meshio_write_all(tmp, tmp.file("src.vtk"), outs);
+  for (const MeshioOut& o : outs) {
+    INFO(o.name << " " << o.options);
+    const HexMesh r = read_hex_mesh(tmp.file(o.name));
+    // Compared with what meshio itself reads from its file (its ASCII VTU writer rounds).
+    const Dump d = load_dump(tmp.file(o.name));
+    CHECK(point_mismatches(r.points(), d.points) == 0);
+    CHECK(cell_mismatches(d, r.hexes()) == 0);
+    CHECK(r.hexes() == m.hexes());
+  }
+}
+
+TEST_CASE("HexFlow reads every quad file meshio writes with identical points (0 differ) and quads (0 differ)",
+          "[io][interop]") {
+  TempDir tmp;
+  const QuadMesh m = hexflow::test::grid_quad(4, 3);
+  write_mesh(tmp.file("src.vtk"), m);
+  std::vector<MeshioOut> outs(std::begin(kMeshioOutputs), std::end(kMeshioOutputs));
+  outs.push_back({"m.obj", "obj", ""});
+  outs.push_back({"mb.ply", "ply", "binary=True"});
+  outs.push_back({"ma.ply", "ply", "binary=False"});
+  // Not .off: meshio's OFF writer skips quads.
+  meshio_write_all(tmp, tmp.file("src.vtk"), outs);
+  for (const MeshioOut& o : outs) {
+    INFO(o.name << " " << o.options);
+    const QuadMesh r = read_quad_mesh(tmp.file(o.name));
+    const Dump d = load_dump(tmp.file(o.name));
+    CHECK(point_mismatches(r.points(), d.points) == 0);
+    CHECK(cell_mismatches(d, r.quads()) == 0);
+    CHECK(r.quads() == m.quads());
+  }
+}
+
+TEST_CASE("gmsh opens HexFlow's .msh 2.2 and 4.1 files without an error (exit code 0)", "[io][interop]") {
+  TempDir tmp;
+  REQUIRE(std::filesystem::exists("/usr/bin/gmsh"));
+  HexMesh m = hexflow::test::grid_hex(3, 2, 2);
+  m.cell_fields()["gmsh:physical"] = std::vector<double>(m.num_hexes(), 4.0);
+  const QuadMesh q = hexflow::test::grid_quad(3, 3);
+  for (const char* v : {"2.2", "4.1"}) {
+    WriteOptions o;
+    o.gmsh_version = v;
+    for (int kind = 0; kind < 2; ++kind) {
+      const std::string path = tmp.file(std::string("g") + v + (kind ? "q" : "h") + ".msh");
+      if (kind) write_mesh(path, q, o);
+      else write_mesh(path, m, o);
+      const std::string log = path + ".log";
+      const int rc = hexflow::test::run("/usr/bin/gmsh -check '" + path + "' < /dev/null", log);
+      const std::string out = hexflow::test::read_text(log);
+      INFO(path << "\n" << out);
+      CHECK(rc == 0);
+      CHECK(out.find("Error") == std::string::npos);
+      // Gmsh re-writes it; HexFlow reads the result back with the same number of elements.
+      const std::string back = tmp.file(std::string("back") + v + (kind ? "q" : "h") + ".msh");
+      CHECK(hexflow::test::run("/usr/bin/gmsh '" + path + "' -0 -format msh22 -o '" + back + "' < /dev/null",
+                               log) == 0);
+      const ReadResult r = read_mesh(back);
+      CHECK((kind ? r.quad.num_quads() : r.hex.num_hexes()) == (kind ? q.num_quads() : m.num_hexes()));
+    }
+  }
+}
