@@ -153,6 +153,10 @@ QuadTopology build_quad_topology(std::size_t nv, const std::vector<Quad>& quads)
     }
     bool closed_fan = ring.size() > 2 && ring.front() == ring.back();
     if (closed_fan) ring.pop_back();
+    // The chain above runs clockwise seen from outside (from each quad's 'prev' to its 'next');
+    // reverse it to the documented counter-clockwise order. An open ring then starts at the
+    // boundary edge that its first quad traverses away from v.
+    std::reverse(ring.begin(), ring.end());
     if (visited != fan.size()) {
       t.nonmanifold_vertices.push_back(static_cast<int>(v));
       ring.clear();
