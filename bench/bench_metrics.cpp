@@ -59,7 +59,9 @@ int main(int argc, char** argv) {
   for (int threads : {1, 2}) {
     if (threads > std::max(2, max_threads)) continue;
     omp_set_num_threads(threads);
-    std::vector<double> tq, ts, cpu;
+    std::vector<double> tq, ts, cpu, treuse;
+    std::vector<HexQuality> buffer;
+    hex_mesh_quality(mesh, buffer);
     QualitySummary s;
     for (int r = 0; r < repeat; ++r) {
       const std::clock_t c0 = std::clock();
@@ -70,14 +72,22 @@ int main(int argc, char** argv) {
       s = summarize(q);
       const double t2 = now();
       tq.push_back(t1 - t0);
+      const double t3 = now();
+      hex_mesh_quality(mesh, buffer);
+      treuse.push_back(now() - t3);
       ts.push_back(t2 - t0);
     }
     std::sort(tq.begin(), tq.end());
     std::sort(ts.begin(), ts.end());
     std::sort(cpu.begin(), cpu.end());
+    std::sort(treuse.begin(), treuse.end());
     const double rate = hexes / tq[tq.size() / 2];
+    const double reuse_rate = hexes / treuse[treuse.size() / 2];
     if (threads == 1) one_thread_rate = rate;
-    fmt::print("{} thread{}: hex_mesh_quality median {:.4f} s (best {:.4f} s) = {:.2f} M hexes/s; "
+    fmt::print("{} thread{}: into a reused buffer median {:.4f} s (best {:.4f} s) = {:.2f} M hexes/s\n",
+               threads, threads > 1 ? "s" : " ", treuse[treuse.size() / 2], treuse.front(),
+               reuse_rate / 1e6);
+    fmt::print("{} thread{}: fresh vector median {:.4f} s (best {:.4f} s) = {:.2f} M hexes/s; "
                "with summarize {:.4f} s = {:.2f} M hexes/s; CPU time {:.4f} s{}\n",
                threads, threads > 1 ? "s" : " ", tq[tq.size() / 2], tq.front(), rate / 1e6,
                ts[ts.size() / 2], hexes / ts[ts.size() / 2] / 1e6, cpu[cpu.size() / 2],

@@ -7,9 +7,9 @@
 
 namespace hexflow {
 
-std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh) {
+void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out) {
   const std::size_t n = mesh.num_hexes();
-  std::vector<HexQuality> out(n);
+  if (out.size() != n) out.resize(n);
   constexpr std::size_t kChunk = 2048;
   const long chunks = static_cast<long>((n + kChunk - 1) / kChunk);
 #pragma omp parallel for schedule(static)
@@ -18,6 +18,11 @@ std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh) {
     const std::size_t e = std::min(n, b + kChunk);
     hex_quality_range(mesh, b, e, out.data() + b);
   }
+}
+
+std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh) {
+  std::vector<HexQuality> out;
+  hex_mesh_quality(mesh, out);
   return out;
 }
 

@@ -29,6 +29,9 @@ namespace hexflow {
 
 // One pass over the hexes, OpenMP-parallel, no allocation per element.
 std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh);
+// The same into `out` (resized to num_hexes()); reusing the buffer across calls (an optimiser's
+// loop) saves the allocation and first-touch of a fresh 40-byte-per-hex vector.
+void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out);
 
 // Quads of a surface: inversion judged against the surface's orientation, from
 // quad_reference_normals(). Values are Verdict's except for quads folded against the surface.
