@@ -1,0 +1,172 @@
+// End-to-end tests of `hexflow generate`, `hexflow improve` and `hexflow compare`: they run the
+// hexflow executable (HEXFLOW_EXE) and check its files and exit codes.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A fresh folder per test case.
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() /
+                     ("hexflow_test_drivers_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+// Runs hexflow with `args` (stdout and stderr to files in `dir`); returns the exit code.
+int hexflow(const fs::path& dir, const std::string& args) {
+  const std::string cmd = std::string("\"") + HEXFLOW_EXE + "\" " + args + " > \"" +
+                          (dir / "stdout.txt").string() + "\" 2> \"" +
+                          (dir / "stderr.txt").string() + "\"";
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
+
+// Fast flow settings for small meshes.
+const std::string kFast = " --tangent-steps 5 --interior-steps 5 --max-seconds 10";
+
+}  // namespace
+
+TEST_CASE("generate gives the same file for the same seed and another for another seed",
+          "[drivers]") {
+  const fs::path d = scratch("generate");
+  for (const std::string kind : {"sphere", "ball", "grid", "graded", "box-hole"}) {
+    REQUIRE(hexflow(d, "generate " + kind + " " + q(d / "a.vtu") + " --seed 3 --n 4") == 0);
+    REQUIRE(hexflow(d, "generate " + kind + " " + q(d / "b.vtu") + " --seed 3 --n 4") == 0);
+    CHECK(slurp(d / "a.vtu") == slurp(d / "b.vtu"));
+  }
+  REQUIRE(hexflow(d, "generate grid " + q(d / "c.vtu") + " --seed 4 --n 4") == 0);
+  CHECK(slurp(d / "a.vtu") != slurp(d / "c.vtu"));  // a.vtu: box-hole; c: grid, other seed
+  REQUIRE(hexflow(d, "generate grid " + q(d / "g3.vtu") + " --seed 3 --n 4") == 0);
+  CHECK(slurp(d / "g3.vtu") != slurp(d / "c.vtu"));
+  // molecule with its boundary surface
+  REQUIRE(hexflow(d, "generate molecule " + q(d / "m.vtu") + " --atom-count 4 --spacing 0.6 --surface " +
+                         q(d / "ms.vtu")) == 0);
+  CHECK(fs::file_size(d / "m.vtu") > 1000);
+  CHECK(fs::file_size(d / "ms.vtu") > 1000);
+  CHECK(hexflow(d, "generate nonsense " + q(d / "x.vtu")) == 2);
+  CHECK(hexflow(d, "generate grid " + q(d / "x.obj")) == 2);  // .obj cannot hold hexes
+  fs::remove_all(d);
+}
+
+TEST_CASE("improve writes a mesh with no more inverted elements and a report with every stage",
+          "[drivers]") {
+  const fs::path d = scratch("improve");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "in.vtu") + " --n 4 --seed 2") == 0);
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtu") + " " + q(d / "out.vtu") + " --report " +
+                         q(d / "r.json") + kFast) == 0);
+  REQUIRE(fs::exists(d / "out.vtu"));
+  const auto r = nlohmann::json::parse(slurp(d / "r.json"));
+  CHECK(r["mode"] == "combined");
+  CHECK(r["written"] == true);
+  CHECK(r["quality_after"]["inverted"].get<int>() <= r["quality_before"]["inverted"].get<int>());
+  std::vector<std::string> names;
+  for (const auto& s : r["stages"]) {
+    names.push_back(s["name"]);
+    CHECK(s.contains("seconds"));
+    CHECK(s.contains("inverted_fixed"));
+    CHECK(s["quality_after"].contains("scaled_jacobian"));
+  }
+  CHECK(names == std::vector<std::string>{"flow", "optimize", "fallback", "smart"});
+  CHECK(r.contains("volume_change"));
+  // --json prints the same report on stdout; single modes run one stage
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtu") + " " + q(d / "flow.vtu") + " --mode flow --json" +
+                         kFast) == 0);
+  const auto j = nlohmann::json::parse(slurp(d / "stdout.txt"));
+  CHECK(j["mode"] == "flow");
+  CHECK(j["stages"].size() == 1u);
+  fs::remove_all(d);
+}
+
+TEST_CASE("improve exits 2 on a missing input or a bad option and writes nothing", "[drivers]") {
+  const fs::path d = scratch("improve_bad");
+  CHECK(hexflow(d, "improve " + q(d / "missing.vtu") + " " + q(d / "out.vtu")) == 2);
+  REQUIRE(hexflow(d, "generate grid " + q(d / "in.vtu") + " --n 3") == 0);
+  CHECK(hexflow(d, "improve " + q(d / "in.vtu") + " " + q(d / "out.vtu") + " --mode bogus") == 2);
+  CHECK(hexflow(d, "improve " + q(d / "in.vtu") + " " + q(d / "out.vtu") + " --interior-steps -3") == 2);
+  CHECK_FALSE(fs::exists(d / "out.vtu"));
+  fs::remove_all(d);
+}
+
+TEST_CASE("compare writes the table of the four modes, their meshes and plots; combined is never "
+          "worse than the input, flow alone or optimize alone", "[drivers]") {
+  const fs::path d = scratch("compare");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "small.vtu") + " --n 4 --seed 4 --perturb 0.45") == 0);
+  const fs::path out = d / "cmp";
+  REQUIRE(hexflow(d, "compare " + q(d / "small.vtu") + " --out " + q(out) + kFast) == 0);
+  const auto t = nlohmann::json::parse(slurp(out / "table.json"));
+  REQUIRE(t.contains("modes"));
+  for (const char* mode : {"original", "optimize", "flow", "combined"}) {
+    INFO(mode);
+    const auto& row = t["modes"][mode];
+    for (const char* key : {"elements", "inverted", "degenerate", "seconds"}) CHECK(row.contains(key));
+    for (const char* metric : {"scaled_jacobian", "condition", "oddy"})
+      for (const char* stat : {"best", "average", "worst"}) CHECK(row[metric].contains(stat));
+    CHECK(row["elements"] == 64);
+    CHECK(fs::exists(out / ("small-" + std::string(mode) + ".vtu")));
+  }
+  const auto& m = t["modes"];
+  CHECK(m["original"]["inverted"].get<int>() > 0);  // the test mesh is tangled
+  CHECK(m["combined"]["inverted"].get<int>() <= m["original"]["inverted"].get<int>());
+  if (m["optimize"]["inverted"].get<int>() == 0) CHECK(m["combined"]["inverted"].get<int>() == 0);
+  const double sj = m["combined"]["scaled_jacobian"]["worst"];
+  CHECK(sj >= m["flow"]["scaled_jacobian"]["worst"].get<double>());
+  CHECK(sj >= m["optimize"]["scaled_jacobian"]["worst"].get<double>());
+  // CSV: header + one row per mode
+  std::istringstream csv(slurp(out / "table.csv"));
+  std::string line;
+  int rows = 0;
+  std::getline(csv, line);
+  CHECK(line.rfind("mesh,mode,elements,inverted,degenerate,", 0) == 0);
+  while (std::getline(csv, line)) ++rows;
+  CHECK(rows == 4);
+  CHECK(slurp(out / "table.md").find("| small | combined |") != std::string::npos);
+  for (const char* f : {"small-scaled_jacobian-combined.svg", "small-condition-flow.svg"})
+    CHECK(slurp(out / f).rfind("<svg", 0) == 0);
+  const std::string html = slurp(out / "index.html");
+  CHECK(html.find("<svg") != std::string::npos);
+  CHECK(html.find("http://") == html.find("http://www.w3.org/2000/svg"));  // no external links
+  fs::remove_all(d);
+}
+
+TEST_CASE("compare with two inputs gives one block of rows per mesh", "[drivers]") {
+  const fs::path d = scratch("compare2");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "g.vtu") + " --n 3 --seed 1") == 0);
+  REQUIRE(hexflow(d, "generate sphere " + q(d / "s.vtu") + " --n 4 --seed 1") == 0);
+  const fs::path out = d / "cmp";
+  REQUIRE(hexflow(d, "compare " + q(d / "g.vtu") + " " + q(d / "s.vtu") + " --out " + q(out) +
+                         " --quiet" + kFast) == 0);
+  const auto t = nlohmann::json::parse(slurp(out / "table.json"));
+  REQUIRE(t["meshes"].size() == 2u);
+  CHECK(t["meshes"][1]["element"] == "quad");
+  CHECK(t["meshes"][1]["modes"].size() == 4u);
+  std::istringstream csv(slurp(out / "table.csv"));
+  std::string line;
+  int rows = -1;
+  while (std::getline(csv, line)) ++rows;
+  CHECK(rows == 8);
+  CHECK(slurp(d / "stdout.txt").empty());  // --quiet
+  fs::remove_all(d);
+}
