@@ -30,7 +30,9 @@ nlohmann::json MoveCounts::to_json() const {
 bool smart_accepts(const LocalQuality& before, const LocalQuality& after,
                    bool check_condition) {
   if (after.inverted > before.inverted) return false;
-  // Written so that a NaN fails.
+  // Fewer inverted hexes is better whatever the rest (a tangled ring's worst may dip on the way).
+  if (after.inverted < before.inverted) return true;
+  // Same inverted count: the worst must not drop (written so that a NaN fails).
   if (!(after.worst_scaled_jacobian >= before.worst_scaled_jacobian)) return false;
   if (check_condition && before.inverted == 0 && after.inverted == 0 &&
       !(after.worst_condition <= before.worst_condition))

@@ -4,13 +4,13 @@
 // A move of vertex v from x to a target t is tried at t, then shortened by halving toward x
 // (x + s (t - x), s = 1/2, 1/4, ...) up to `max_halvings` times; the first candidate that passes
 // is kept, otherwise the vertex stays. A candidate passes when, over the hexes around v
-// (metrics/local_quality.h, Verdict values):
-//   - the number of inverted hexes (a corner Jacobian <= 0) does not rise,
-//   - the worst scaled Jacobian does not drop (an inverted hex has a negative one, so a move that
-//     raises it is accepted even next to inverted hexes),
-//   - if no hex of the ring is inverted before or after (and check_condition), the worst
-//     condition number does not rise,
-//   - every coordinate is finite.
+// (metrics/local_quality.h, Verdict values), every coordinate is finite and
+//   - the number of inverted hexes (a corner Jacobian <= 0) falls, or
+//   - it stays the same, the worst scaled Jacobian does not drop (an inverted hex has a negative
+//     one, so a move that raises it is accepted next to inverted hexes) and, if no hex of the
+//     ring is inverted (and check_condition), the worst condition number does not rise.
+// So the inverted count never rises, and on a mesh without inverted hexes neither the worst
+// scaled Jacobian nor the worst condition number of the mesh can get worse.
 // With `smart` off every finite candidate is kept (plain flow). Positions are in the mesh's
 // length unit; qualities are dimensionless.
 //

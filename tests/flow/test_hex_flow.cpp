@@ -143,8 +143,9 @@ TEST_CASE("hex flow (test 3): a box with boundary noise keeps its feature edges 
   CHECK(report.data["moves"]["tangent"]["kept"].get<std::size_t>() > 0);
 }
 
-TEST_CASE("hex flow: smart acceptance never lowers a vertex's worst scaled Jacobian nor raises "
-          "its inverted count (every interior vertex of a tangled grid, one step)",
+TEST_CASE("hex flow: smart acceptance never raises a vertex's inverted count and lowers its worst "
+          "scaled Jacobian only when the inverted count falls (every interior vertex of a tangled "
+          "grid, one move each)",
           "[flow][hex]") {
   HexMesh mesh = make_grid(8, 8, 8, Vec3(0, 0, 0), Vec3(1, 1, 1));
   perturb_interior(mesh, 0.45, 3);
@@ -159,7 +160,8 @@ TEST_CASE("hex flow: smart acceptance never lowers a vertex's worst scaled Jacob
     smart_move(m, v, target, SmartMoveOptions{});
     const LocalQuality after = hex_vertex_quality(m, v);
     REQUIRE(after.inverted <= before[i].inverted);
-    REQUIRE(after.worst_scaled_jacobian >= before[i].worst_scaled_jacobian);
+    if (after.inverted == before[i].inverted)
+      REQUIRE(after.worst_scaled_jacobian >= before[i].worst_scaled_jacobian);
   }
 }
 
@@ -261,6 +263,18 @@ TEST_CASE("hex flow: the end-of-run guarantee throws FlowGuaranteeError and rest
   smart.smart = true;
   flow_hex(mesh, smart);
   CHECK(quality(mesh).inverted <= inverted);
+}
+
+TEST_CASE("hex flow: Mesquite's hex_5_tangled-like grid (5^3, interior scrambled by 45% of the "
+          "spacing) comes out with no inverted hex and a worst scaled Jacobian above 0.5",
+          "[flow][hex]") {
+  HexMesh mesh = make_grid(5, 5, 5, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(mesh, 0.45, 9);
+  REQUIRE(quality(mesh).inverted > 0);
+  flow_hex(mesh, HexFlowOptions{});
+  const QualitySummary after = quality(mesh);
+  CHECK(after.inverted == 0);
+  CHECK(after.scaled_jacobian.worst > 0.5);
 }
 
 TEST_CASE("hex flow: invalid options throw OptionsError naming the field", "[flow][hex]") {
