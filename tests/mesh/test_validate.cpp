@@ -1,0 +1,126 @@
+// Load-time checks (mesh/validate.h): what is an error (MeshError naming the element) and what
+// is a warning (counted in the report).
+#include <catch2/catch.hpp>
+#include <limits>
+
+#include "io_test_util.h"
+#include "mesh/io/mesh_io.h"
+#include "mesh/validate.h"
+
+using namespace hexflow;
+
+namespace {
+std::string mesh_error(HexMesh m) {
+  try {
+    validate(m, ValidationOptions{false, "in.vtk"});
+  } catch (const MeshError& e) {
+    return e.what();
+  }
+  return "";
+}
+bool has(const std::vector<std::string>& w, const std::string& s) {
+  for (const auto& x : w)
+    if (x.find(s) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
+
+TEST_CASE("errors: out-of-range index, non-finite coordinate, repeated vertex, duplicate hex, no hexes", "[validate]") {
+  HexMesh m = hexflow::test::grid_hex(2, 1, 1, false);
+  {
+    std::vector<Hex> h = m.hexes();
+    h[1][3] = 99;
+    HexMesh b(m.points(), h);
+    CHECK(mesh_error(b) == "in.vtk: hex 1: vertex index 99 out of range (12 vertices)");
+  }
+  {
+    HexMesh b = m;
+    b.points()[5].y() = std::numeric_limits<double>::quiet_NaN();
+    CHECK(mesh_error(b) == "in.vtk: vertex 5 has a non-finite coordinate");
+  }
+  {
+    std::vector<Hex> h = m.hexes();
+    h[0][7] = h[0][0];
+    CHECK(mesh_error(HexMesh(m.points(), h)).find("in.vtk: hex 0: vertex 0 appears twice") == 0);
+  }
+  {
+    std::vector<Hex> h = m.hexes();
+    Hex d = h[0];
+    std::rotate(d.begin(), d.begin() + 4, d.end());  // same vertex set, other order
+    h.push_back(d);
+    CHECK(mesh_error(HexMesh(m.points(), h)) == "in.vtk: hex 2 duplicates hex 0 (same vertices)");
+  }
+  CHECK(mesh_error(HexMesh(m.points(), {})) == "in.vtk: no hexes");
+}
+
+TEST_CASE("all-negative hexes: a warning by default, flipped to all positive with fix_orientation", "[validate]") {
+  const HexMesh good = hexflow::test::grid_hex(2, 2, 1);
+  std::vector<Hex> mirrored = good.hexes();
+  for (Hex& h : mirrored) h = {h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]};
+  HexMesh a(good.points(), mirrored);
+  const ValidationReport r = validate(a);
+  CHECK(r.orientation.negative == 4);
+  CHECK_FALSE(r.flipped);
+  CHECK(has(r.warnings, "negatively oriented"));
+  HexMesh b(good.points(), mirrored);
+  const ValidationReport f = validate(b, ValidationOptions{true, ""});
+  CHECK(f.flipped);
+  CHECK(f.orientation.positive == 4);
+  CHECK(f.orientation.negative == 0);
+  CHECK(b.topology().boundary_faces.size() == 16);
+}
+
+TEST_CASE("mixed orientation is a warning with the counts and is never flipped", "[validate]") {
+  const HexMesh good = hexflow::test::grid_hex(2, 1, 1, false);
+  std::vector<Hex> h = good.hexes();
+  h[1] = {h[1][4], h[1][5], h[1][6], h[1][7], h[1][0], h[1][1], h[1][2], h[1][3]};
+  HexMesh m(good.points(), h);
+  const ValidationReport r = validate(m, ValidationOptions{true, ""});
+  CHECK_FALSE(r.flipped);
+  CHECK(r.orientation.positive == 1);
+  CHECK(r.orientation.negative == 1);
+  CHECK(has(r.warnings, "mixed: 1 positive, 1 negative, 0 tangled, 0 degenerate"));
+}
+
+TEST_CASE("Mesquite's hex_5_tangled reads with 89 positive and 36 tangled hexes as a warning", "[validate]") {
+  const ReadResult r = read_mesh(hexflow::test::data_file("hex_5_tangled.vtk"));
+  CHECK(r.validation.orientation.positive == 89);
+  CHECK(r.validation.orientation.tangled == 36);
+  CHECK(has(r.warnings, "orientation is mixed"));
+}
+
+TEST_CASE("non-manifold boundary edges are a warning listing their ids", "[validate]") {
+  // Two cubes sharing only one edge: the boundary edge is shared by four boundary faces.
+  std::vector<Vec3> p;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) p.emplace_back(i, j, k);
+  auto id = [](int i, int j, int k) { return k * 9 + j * 3 + i; };
+  std::vector<Hex> h = {{id(0, 0, 0), id(1, 0, 0), id(1, 1, 0), id(0, 1, 0), id(0, 0, 1), id(1, 0, 1), id(1, 1, 1), id(0, 1, 1)},
+                        {id(1, 1, 0), id(2, 1, 0), id(2, 2, 0), id(1, 2, 0), id(1, 1, 1), id(2, 1, 1), id(2, 2, 1), id(1, 2, 1)}};
+  HexMesh m(p, h);
+  const ValidationReport r = validate(m);
+  CHECK(r.nonmanifold_edges.size() == 1);
+  CHECK(has(r.warnings, "1 non-manifold boundary edges"));
+  CHECK(r.unused_vertices == 18 - 14);
+  CHECK(has(r.warnings, "4 vertices belong to no hex"));
+}
+
+TEST_CASE("quad surfaces: misoriented quads and an inward closed surface are warnings; fix flips it",
+          "[validate]") {
+  QuadMesh g = hexflow::test::grid_quad(3, 3, false);
+  std::vector<Quad> q = g.quads();
+  std::swap(q[4][1], q[4][3]);
+  g.set_quads(q);
+  const ValidationReport r = validate(g);
+  CHECK(has(r.warnings, "4 edges where neighbouring quads are oriented inconsistently"));
+  const HexMesh cube = hexflow::test::grid_hex(1, 1, 1, false);
+  QuadMesh s = cube.boundary_surface();
+  std::vector<Quad> inward = s.quads();
+  for (Quad& x : inward) std::swap(x[1], x[3]);
+  s.set_quads(inward);
+  CHECK(has(validate(s).warnings, "oriented inward"));
+  const ValidationReport f = validate(s, ValidationOptions{true, ""});
+  CHECK(f.flipped);
+  CHECK(enclosed_volume(s) == Approx(1.0));
+}
