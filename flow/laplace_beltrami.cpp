@@ -59,7 +59,7 @@ LaplaceBeltrami::LaplaceBeltrami(const QuadMesh& mesh) : quads_(mesh.quads()) {
   // Stencil rows: i and every vertex of the quads around i, sorted.
   stencil_.offsets.assign(nv + 1, 0);
   std::vector<std::vector<int>> rows(nv);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) {
     std::vector<int>& r = rows[i];
     r.push_back(i);
@@ -71,7 +71,7 @@ LaplaceBeltrami::LaplaceBeltrami(const QuadMesh& mesh) : quads_(mesh.quads()) {
   for (int i = 0; i < nv; ++i) stencil_.offsets[i + 1] = stencil_.offsets[i] + static_cast<int>(rows[i].size());
   stencil_.indices.resize(stencil_.offsets[nv]);
   diag_.resize(nv);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) {
     std::copy(rows[i].begin(), rows[i].end(), stencil_.indices.begin() + stencil_.offsets[i]);
     diag_[i] = stencil_.offsets[i] +
@@ -85,13 +85,13 @@ LaplaceBeltrami::LaplaceBeltrami(const QuadMesh& mesh) : quads_(mesh.quads()) {
     return static_cast<int>(std::lower_bound(b, e, col) - stencil_.indices.data());
   };
   quad_slots_.assign(static_cast<std::size_t>(nq) * 16, -1);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nq > kParallelMin)
   for (int q = 0; q < nq; ++q)
     for (int c = 0; c < 4; ++c)
       for (int k = 0; k < 4; ++k) quad_slots_[q * 16 + c * 4 + k] = slot(quads_[q][c], quads_[q][k]);
   vertex_quad_corner_.offsets = t.vertex_quads.offsets;
   vertex_quad_corner_.indices.resize(t.vertex_quads.indices.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i)
     for (int j = t.vertex_quads.offsets[i]; j < t.vertex_quads.offsets[i + 1]; ++j) {
       const int q = t.vertex_quads.indices[j];
@@ -113,13 +113,13 @@ void LaplaceBeltrami::update(const std::vector<Vec3>& points) {
   points_ = points;
   const int nq = static_cast<int>(quads_.size());
   const int nv = static_cast<int>(ring_area_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nq > kParallelMin)
   for (int q = 0; q < nq; ++q) {
     const Quad& Q = quads_[q];
     grad_[q] = quad_area_gradient({points[Q[0]], points[Q[1]], points[Q[2]], points[Q[3]]});
     quad_area_[q] = grad_[q].area;
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) {
     for (int s = stencil_.offsets[i]; s < stencil_.offsets[i + 1]; ++s) coef_[s] = 0;
     double a = 0;
@@ -137,7 +137,7 @@ void LaplaceBeltrami::update(const std::vector<Vec3>& points) {
 std::vector<double> LaplaceBeltrami::apply(const std::vector<double>& f) const {
   const int nv = static_cast<int>(ring_area_.size());
   std::vector<double> out(nv, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) {
     if (!(ring_area_[i] > 0)) continue;
     double s = 0;
@@ -151,7 +151,7 @@ std::vector<double> LaplaceBeltrami::apply(const std::vector<double>& f) const {
 std::vector<Vec3> LaplaceBeltrami::mean_curvature_normals() const {
   const int nv = static_cast<int>(ring_area_.size());
   std::vector<Vec3> out(nv, Vec3::Zero());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) {
     if (!(ring_area_[i] > 0)) continue;
     Vec3 s = Vec3::Zero();
@@ -169,7 +169,7 @@ Eigen::SparseMatrix<double, Eigen::RowMajor> LaplaceBeltrami::scalar_matrix() co
   std::copy(stencil_.offsets.begin(), stencil_.offsets.end(), L.outerIndexPtr());
   std::copy(stencil_.indices.begin(), stencil_.indices.end(), L.innerIndexPtr());
   double* val = L.valuePtr();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) {
     const double s = ring_area_[i] > 0 ? 4.0 / ring_area_[i] : 0.0;
     double diag = 0;

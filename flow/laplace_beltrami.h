@@ -21,6 +21,10 @@
 
 namespace hexflow {
 
+// Loops over fewer items than this run on one thread: a parallel region costs more than it saves
+// there, and far more on a loaded machine.
+inline constexpr int kParallelMin = 4096;
+
 // Area of one bilinear quad and its area-gradient coefficients (MATH.md §2, 2x2 Gauss rule).
 struct QuadAreaGradient {
   double area = 0;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <Eigen/IterativeLinearSolvers>
+#include <omp.h>
 
 #include "mesh/errors.h"
 
@@ -66,7 +67,7 @@ SurfaceDiffusion::SurfaceDiffusion(const QuadMesh& mesh, std::vector<char> fixed
   // Two-ring pattern, counted then filled; per-thread marker arrays (no allocation per row).
   std::vector<int> count(nv + 1, 0);
   std::vector<int> indices;
-#pragma omp parallel
+#pragma omp parallel if (nv > kParallelMin)
   {
     std::vector<int> mark(nv, -1);
 #pragma omp for schedule(static)
@@ -83,7 +84,7 @@ SurfaceDiffusion::SurfaceDiffusion(const QuadMesh& mesh, std::vector<char> fixed
   }
   for (int i = 0; i < nv; ++i) count[i + 1] += count[i];
   indices.resize(count[nv]);
-#pragma omp parallel
+#pragma omp parallel if (nv > kParallelMin)
   {
     std::vector<int> mark(nv, -1);
 #pragma omp for schedule(static)
@@ -136,7 +137,7 @@ SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, st
 
   // H^m, L_s and L_H on the one-ring stencil.
   Eigen::VectorXd H(nv);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) {
     H[i] = normals[i].dot(hn[i]);
     const bool ok = A[i] > 0;
@@ -158,7 +159,7 @@ SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, st
   double* val = m.M.valuePtr();
   const int* outer = m.M.outerIndexPtr();
   const int* inner = m.M.innerIndexPtr();
-#pragma omp parallel
+#pragma omp parallel if (nv > kParallelMin)
   {
     std::vector<int> pos(nv, -1);
 #pragma omp for schedule(static)
@@ -187,6 +188,11 @@ SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, st
 
   delta.assign(nv, 0.0);
   if (b.lpNorm<Eigen::Infinity>() > 0) {
+    // Eigen parallelises its row-major products with OpenMP, one parallel region per product (two
+    // per iteration); below 100000 rows their overhead outweighs the gain, by far on a loaded
+    // machine, so the solve runs on one thread there.
+    const int threads = omp_get_max_threads();
+    if (nv < 100000) omp_set_num_threads(1);
     Eigen::BiCGSTAB<RowMatrix, Eigen::DiagonalPreconditioner<double>> bicg;
     bicg.setTolerance(m.solver.tolerance);
     bicg.setMaxIterations(m.solver.max_iterations);
@@ -196,6 +202,7 @@ SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, st
     info.solver_iterations = static_cast<int>(bicg.iterations());
     info.solver_error = bicg.error();
     info.solver_converged = bicg.info() == Eigen::Success;
+    omp_set_num_threads(threads);
     for (int i = 0; i < nv; ++i) {
       delta[i] = fixed_[i] ? 0.0 : x[i];
       info.largest_move = std::max(info.largest_move, std::abs(delta[i]));
@@ -215,7 +222,7 @@ SurfaceDiffusionStep SurfaceDiffusion::step(QuadMesh& mesh, double dt) {
   SurfaceDiffusionStep info = solve(mesh, dt, delta, normals);
   auto& P = mesh.points();
   const int nv = static_cast<int>(P.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) P[i] += delta[i] * normals[i];
   info.volume = enclosed_volume(mesh);
   info.area = surface_area(mesh);

@@ -38,7 +38,7 @@ namespace {
 std::size_t count_folded(const QuadMesh& m, const std::vector<Vec3>& ref) {
   std::size_t n = 0;
   const int nq = static_cast<int>(m.num_quads());
-#pragma omp parallel for schedule(static) reduction(+ : n)
+#pragma omp parallel for schedule(static) reduction(+ : n) if (nq > kParallelMin)
   for (int q = 0; q < nq; ++q) {
     const Quad& Q = m.quad(q);
     n += quad_quality({m.point(Q[0]), m.point(Q[1]), m.point(Q[2]), m.point(Q[3])}, ref[q]).inverted;
@@ -49,7 +49,7 @@ std::size_t count_folded(const QuadMesh& m, const std::vector<Vec3>& ref) {
 double max_distance(const QuadMesh& m, const SurfaceProjector& p) {
   double d = 0;
   const int nv = static_cast<int>(m.num_vertices());
-#pragma omp parallel for schedule(static) reduction(max : d)
+#pragma omp parallel for schedule(static) reduction(max : d) if (nv > kParallelMin)
   for (int v = 0; v < nv; ++v) d = std::max(d, p.distance(m.point(v)));
   return d;
 }

@@ -95,7 +95,7 @@ std::vector<Vec3> tangent_targets(const QuadMesh& s, const Features& f,
   s.topology();
   const int nv = static_cast<int>(s.num_vertices());
   std::vector<Vec3> out(nv);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int v = 0; v < nv; ++v) out[v] = tangent_target(s, f, projector, step, v);
   return out;
 }
@@ -163,7 +163,7 @@ TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const Surf
     double largest = 0;
     for (std::size_t c = 0; c < colours.rows(); ++c) {
       const int b = colours.offsets[c], e = colours.offsets[c + 1];
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : kept, shortened, dropped) \
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : kept, shortened, dropped) if (e - b > 1024) \
     reduction(max : largest)
       for (int i = b; i < e; ++i) {
         const int v = colours.indices[i];
