@@ -1,5 +1,5 @@
-// Worst-condition-number objective of one element as a Ceres cost (templated for autodiff).
-// Internal to optimize/ (included by .cpp files and tests only).
+// Worst-condition-number objective of one element frame as a Ceres cost (templated for
+// autodiff). Internal to optimize/ (included by .cpp files and tests only).
 //
 // Corner condition number (MATH.md §7, Verdict's hex condition):
 //   hex corner  kappa = |A|_F |adj A|_F / (3 det A),  |adj A|_F^2 = |b x c|^2 + |c x a|^2 + |a x b|^2
@@ -8,9 +8,10 @@
 // Both are dimensionless (the same at every mesh unit) and 1 for a cube / square corner.
 // Smooth maximum: the residual of corner c is (kappa_c / kappa_ref)^(p/2), so Ceres minimises
 // 1/2 sum (kappa_c / kappa_ref)^p, whose p-th root tends to the worst kappa as p grows; kappa_ref
-// (the patch's worst value at the start) keeps the numbers near 1. The cost returns false where
-// any corner determinant (hex: and the centre frame's) is <= 0, so Ceres rejects every step that
-// would invert an element, and a feasible start stays feasible.
+// (the patch's worst value at the start of each solve, read through a pointer) keeps the
+// numbers near 1. The cost returns false where
+// the corner determinant is <= 0, so Ceres rejects every step that would invert a corner; the
+// HexCentreGuard does the same for a hex's centre frame. A feasible start stays feasible.
 #pragma once
 #include <ceres/ceres.h>
 
@@ -32,78 +33,102 @@ inline T dot3(const T* a, const T* b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-// Hex: 8 parameter blocks (corner positions, VTK order), 8 residuals.
-struct HexConditionCost {
-  HexConditionCost(double inv_kappa_ref, const double* half_p) : inv_ref_(inv_kappa_ref), half_p_(half_p) {}
+// kappa of the frame [a b c]; false when det <= 0.
+template <typename T>
+inline bool hex_frame_condition(const T* a, const T* b, const T* c, T* kappa) {
+  using std::sqrt;
+  const T D = det3(a, b, c);
+  if (!(D > T(0))) return false;
+  T bc[3], ca[3], ab[3];
+  cross3(b, c, bc);
+  cross3(c, a, ca);
+  cross3(a, b, ab);
+  const T frob2 = dot3(a, a) + dot3(b, b) + dot3(c, c);
+  const T adj2 = dot3(bc, bc) + dot3(ca, ca) + dot3(ab, ab);
+  *kappa = sqrt(frob2 * adj2) / (3.0 * D);
+  return true;
+}
+
+// Hex corner: 4 parameter blocks (the corner, then its edge neighbours kHexCornerNeighbors),
+// 1 residual.
+struct HexCornerConditionCost {
+  HexCornerConditionCost(const double* inv_kappa_ref, const double* half_p)
+      : inv_ref_(inv_kappa_ref), half_p_(half_p) {}
 
   template <typename T>
-  bool operator()(const T* x0, const T* x1, const T* x2, const T* x3, const T* x4, const T* x5,
-                  const T* x6, const T* x7, T* residual) const {
+  bool operator()(const T* c, const T* a, const T* b, const T* d, T* residual) const {
     using std::pow;
-    using std::sqrt;
-    const T* x[8] = {x0, x1, x2, x3, x4, x5, x6, x7};
-    T f[81];
-    hex_frames(x, f);
-    if (det3(f + 72, f + 75, f + 78) <= T(0)) return false;
-    for (int c = 0; c < 8; ++c) {
-      const T* a = f + 9 * c;
-      const T* b = a + 3;
-      const T* cc = a + 6;
-      const T D = det3(a, b, cc);
-      if (D <= T(0)) return false;
-      T bc[3], ca[3], ab[3];
-      cross3(b, cc, bc);
-      cross3(cc, a, ca);
-      cross3(a, b, ab);
-      const T frob2 = dot3(a, a) + dot3(b, b) + dot3(cc, cc);
-      const T adj2 = dot3(bc, bc) + dot3(ca, ca) + dot3(ab, ab);
-      const T kappa = sqrt(frob2 * adj2) / (3.0 * D);
-      residual[c] = pow(kappa * inv_ref_, *half_p_);
+    T e1[3], e2[3], e3[3];
+    for (int i = 0; i < 3; ++i) {
+      e1[i] = a[i] - c[i];
+      e2[i] = b[i] - c[i];
+      e3[i] = d[i] - c[i];
     }
+    T kappa;
+    if (!hex_frame_condition(e1, e2, e3, &kappa)) return false;
+    residual[0] = pow(kappa * *inv_ref_, *half_p_);
     return true;
   }
 
-  static ceres::CostFunction* create(double inv_kappa_ref, const double* half_p) {
-    return new ceres::AutoDiffCostFunction<HexConditionCost, 8, 3, 3, 3, 3, 3, 3, 3, 3>(
-        new HexConditionCost(inv_kappa_ref, half_p));
+  static ceres::CostFunction* create(const double* inv_kappa_ref, const double* half_p) {
+    return new ceres::AutoDiffCostFunction<HexCornerConditionCost, 1, 3, 3, 3, 3>(
+        new HexCornerConditionCost(inv_kappa_ref, half_p));
   }
 
-  double inv_ref_;
+  const double* inv_ref_;
   const double* half_p_;
 };
 
-// Quad on a surface: 4 parameter blocks, 4 residuals; n the unit surface normal of the quad.
-struct QuadConditionCost {
-  QuadConditionCost(double inv_kappa_ref, const double* normal, const double* half_p)
+// Hex centre frame guard: 8 parameter blocks, residual 0; false when the centre frame's
+// determinant is <= 0 (the element's scaled Jacobian would be <= 0).
+struct HexCentreGuard {
+  template <typename T>
+  bool operator()(const T* x0, const T* x1, const T* x2, const T* x3, const T* x4, const T* x5,
+                  const T* x6, const T* x7, T* residual) const {
+    const T* x[8] = {x0, x1, x2, x3, x4, x5, x6, x7};
+    T J[9];
+    hex_centre_frame(x, J);
+    residual[0] = T(0) * J[0];
+    return det3(J, J + 3, J + 6) > T(0);
+  }
+
+  static ceres::CostFunction* create() {
+    return new ceres::AutoDiffCostFunction<HexCentreGuard, 1, 3, 3, 3, 3, 3, 3, 3, 3>(
+        new HexCentreGuard);
+  }
+};
+
+// Quad corner on a surface: 3 parameter blocks (p_k, p_{k+1}, p_{k-1}), 1 residual; n the
+// quad's unit surface normal.
+struct QuadCornerConditionCost {
+  QuadCornerConditionCost(const double* inv_kappa_ref, const double* normal, const double* half_p)
       : inv_ref_(inv_kappa_ref), half_p_(half_p) {
     for (int i = 0; i < 3; ++i) n_[i] = normal[i];
   }
 
   template <typename T>
-  bool operator()(const T* x0, const T* x1, const T* x2, const T* x3, T* residual) const {
+  bool operator()(const T* c, const T* next, const T* prev, T* residual) const {
     using std::pow;
-    const T* x[4] = {x0, x1, x2, x3};
-    for (int k = 0; k < 4; ++k) {
-      T e1[3], e2[3], c[3];
-      for (int i = 0; i < 3; ++i) {
-        e1[i] = x[(k + 1) % 4][i] - x[k][i];
-        e2[i] = x[(k + 3) % 4][i] - x[k][i];
-      }
-      cross3(e1, e2, c);
-      const T D = n_[0] * c[0] + n_[1] * c[1] + n_[2] * c[2];
-      if (D <= T(0)) return false;
-      const T kappa = (dot3(e1, e1) + dot3(e2, e2)) / (2.0 * D);
-      residual[k] = pow(kappa * inv_ref_, *half_p_);
+    T e1[3], e2[3], x[3];
+    for (int i = 0; i < 3; ++i) {
+      e1[i] = next[i] - c[i];
+      e2[i] = prev[i] - c[i];
     }
+    cross3(e1, e2, x);
+    const T D = n_[0] * x[0] + n_[1] * x[1] + n_[2] * x[2];
+    if (!(D > T(0))) return false;
+    const T kappa = (dot3(e1, e1) + dot3(e2, e2)) / (2.0 * D);
+    residual[0] = pow(kappa * *inv_ref_, *half_p_);
     return true;
   }
 
-  static ceres::CostFunction* create(double inv_kappa_ref, const double* normal, const double* half_p) {
-    return new ceres::AutoDiffCostFunction<QuadConditionCost, 4, 3, 3, 3, 3>(
-        new QuadConditionCost(inv_kappa_ref, normal, half_p));
+  static ceres::CostFunction* create(const double* inv_kappa_ref, const double* normal,
+                                     const double* half_p) {
+    return new ceres::AutoDiffCostFunction<QuadCornerConditionCost, 1, 3, 3, 3>(
+        new QuadCornerConditionCost(inv_kappa_ref, normal, half_p));
   }
 
-  double inv_ref_;
+  const double* inv_ref_;
   double n_[3];
   const double* half_p_;
 };

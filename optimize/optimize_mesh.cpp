@@ -25,6 +25,8 @@ void OptimizeOptions::validate() const {
     fail("min_scaled_jacobian must be in [-1, 1], got " + std::to_string(min_scaled_jacobian));
   if (!(max_condition >= 1)) fail("max_condition must be >= 1, got " + std::to_string(max_condition));
   if (rings < 0) fail("rings must be >= 0, got " + std::to_string(rings));
+  if (max_patch_elements < 1)
+    fail("max_patch_elements must be >= 1, got " + std::to_string(max_patch_elements));
   if (max_rings < rings) fail("max_rings must be >= rings, got " + std::to_string(max_rings));
   if (!(feature_angle > 0 && feature_angle < 180))
     fail("feature_angle must be in (0, 180) degrees, got " + std::to_string(feature_angle));
@@ -131,6 +133,10 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     }
   }
 
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  auto is_bad = [&](const ElementJudgement& j) {
+    return j.broken || j.sj < options.min_scaled_jacobian || j.cond > options.max_condition;
+  };
   std::vector<int> stalled_at(ne, -1);
   int rings = options.rings;
   report.stop_reason = "converged";
@@ -151,8 +157,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     bool any_candidate = false;
     for (long e = 0; e < ne; ++e) {
       const ElementJudgement& j = judged[e];
-      const bool bad = j.broken || j.sj < options.min_scaled_jacobian || j.cond > options.max_condition;
-      if (!bad || frozen[e] || (skip[e] && j.broken)) continue;
+      if (!is_bad(j) || frozen[e] || (skip[e] && j.broken)) continue;
       any_candidate = true;
       if (stalled_at[e] < rings) seeds.push_back(static_cast<int>(e));
     }
@@ -168,30 +173,50 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     ++round;
     report.rounds = round;
     if (options.progress) options.progress("optimize", round, options.max_rounds);
-    std::vector<Patch> patches = build_patches(ev, n, vertex_elements, movable, seeds, rings);
-    std::sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) {
-      return a.elements.size() > b.elements.size();
+    // Worst first: broken elements, then by scaled Jacobian, then by condition number.
+    std::sort(seeds.begin(), seeds.end(), [&](int a, int b) {
+      const ElementJudgement &ja = judged[a], &jb = judged[b];
+      if (ja.broken != jb.broken) return ja.broken > jb.broken;
+      const bool sa = ja.sj < options.min_scaled_jacobian, sb = jb.sj < options.min_scaled_jacobian;
+      if (sa != sb) return sa;
+      if (sa && ja.sj != jb.sj) return ja.sj < jb.sj;
+      if (ja.cond != jb.cond) return ja.cond > jb.cond;
+      return a < b;
     });
-    const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-    PatchSettings settings;
-    settings.untangle = options.untangle;
-    settings.shape = options.shape;
-    settings.iterations = options.solver_iterations;
-    settings.ceres_threads = patches.size() == 1 ? threads : 1;
-    settings.seconds = options.max_seconds - seconds_since(t0);
-    std::vector<PatchOutcome> outcomes(patches.size());
-    const long np = static_cast<long>(patches.size());
+    // Batches: patches that do not overlap are solved together; seeds whose patch would
+    // overlap a full one wait for the next batch.
+    std::vector<int> pending = std::move(seeds);
+    while (!pending.empty() && seconds_since(t0) < options.max_seconds) {
+      PatchSelection sel = build_patches(ev, n, vertex_elements, movable, pending, rings,
+                                         static_cast<std::size_t>(options.max_patch_elements));
+      std::vector<Patch>& patches = sel.patches;
+      std::sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) {
+        return a.elements.size() > b.elements.size();
+      });
+      PatchSettings settings;
+      settings.untangle = options.untangle;
+      settings.shape = options.shape;
+      settings.iterations = options.solver_iterations;
+      settings.ceres_threads = patches.size() == 1 ? threads : 1;
+      std::vector<PatchOutcome> outcomes(patches.size());
+      const long np = static_cast<long>(patches.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (long i = 0; i < np; ++i) {
-      PatchSettings s = settings;
-      s.seconds = options.max_seconds - seconds_since(t0);
-      outcomes[i] = solve_patch(view, patches[i], points, skip, s);
-    }
-    for (long i = 0; i < np; ++i) {
-      ++report.patches_solved;
-      if (outcomes[i].accepted) ++report.patches_accepted;
-      if (!outcomes[i].accepted || outcomes[i].small_gain)
-        for (int s : patches[i].seeds) stalled_at[s] = rings;
+      for (long i = 0; i < np; ++i) {
+        PatchSettings s = settings;
+        s.seconds = options.max_seconds - seconds_since(t0);
+        if (s.seconds > 0) outcomes[i] = solve_patch(view, patches[i], points, skip, s);
+      }
+      for (long i = 0; i < np; ++i) {
+        ++report.patches_solved;
+        if (outcomes[i].accepted) ++report.patches_accepted;
+        if (!outcomes[i].accepted || outcomes[i].small_gain)
+          for (int s : patches[i].seeds) stalled_at[s] = rings;
+      }
+      pending.clear();
+      for (int e : sel.deferred) {
+        const ElementJudgement j = judge_element(view, points, e);
+        if (is_bad(j) && stalled_at[e] < rings) pending.push_back(e);
+      }
     }
   }
 }
@@ -263,6 +288,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   view.freedom = &freedom;
   view.surface = surface.get();
   view.surface_index = &topo.mesh_to_surface;
+  view.soft_surface = options.free_boundary;
 
   const std::vector<Vec3> input = mesh.points();
   run_rounds(view, mesh.points(), topo.vertex_hexes, options, report, t0);
@@ -315,7 +341,7 @@ OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
   for (std::size_t q = 0; q < mesh.num_quads(); ++q)
     for (int k = 0; k < 4; ++k) ev[q * 4 + k] = mesh.quad(static_cast<int>(q))[k];
   const std::size_t nv = mesh.num_vertices();
-  SurfaceConstraint surface(mesh, options.feature_angle, options.free_boundary);
+  SurfaceConstraint surface(mesh, options.feature_angle, options.free_boundary, &normals);
   std::vector<VertexFreedom> freedom(nv);
   std::vector<int> identity(nv);
   for (std::size_t v = 0; v < nv; ++v) {

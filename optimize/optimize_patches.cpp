@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,15 @@
 #include "metrics/quad_quality.h"
 #include "optimize/condition_cost.h"
 #include "optimize/untangle_cost.h"
+
+// Developer trace of the solves (off unless compiled with -DHEXFLOW_OPTIMIZE_TRACE; the library
+// never prints otherwise).
+#ifdef HEXFLOW_OPTIMIZE_TRACE
+#include <cstdio>
+#define OPT_TRACE(...) std::fprintf(stderr, __VA_ARGS__)
+#else
+#define OPT_TRACE(...) ((void)0)
+#endif
 
 namespace hexflow {
 namespace {
@@ -81,6 +91,7 @@ ElementJudgement judge_points(const ElementMeshView& view, int e, const Vec3* p)
 
 struct PatchStats {
   int broken = 0;
+  int skipped_bad_corners = 0;  // non-positive corners of the elements left out of the comparison
   double sj = std::numeric_limits<double>::infinity();
   double cond = 0;  // over elements that are not broken
 };
@@ -94,62 +105,109 @@ struct LocalPatch {
   std::vector<const double*> normal;  // quads: the element's reference normal
   std::vector<double> x;     // 3 per local vertex
   std::vector<char> is_free;
+  std::vector<unsigned> frame_var;  // bit f set: frame f of the element has a free vertex
 };
 
-// Smallest frame determinant of the patch relative to each element's size (dimensionless).
+// Vertices (local ids) of frame f of element i: hex corner f < 8: the corner and its edge
+// neighbours; hex f = 8: the centre frame (all 8); quad corner f: p_f, p_{f+1}, p_{f-1}.
+int frame_vertices(const LocalPatch& lp, std::size_t i, int f, int* out) {
+  const int n = lp.nodes;
+  const int* c = lp.conn.data() + i * n;
+  if (n == 8) {
+    if (f == 8) {
+      for (int k = 0; k < 8; ++k) out[k] = c[k];
+      return 8;
+    }
+    out[0] = c[f];
+    for (int k = 0; k < 3; ++k) out[k + 1] = c[kHexCornerNeighbors[f][k]];
+    return 4;
+  }
+  out[0] = c[f];
+  out[1] = c[(f + 1) % 4];
+  out[2] = c[(f + 3) % 4];
+  return 3;
+}
+
+int num_frames(int nodes) { return nodes == 8 ? 9 : 4; }
+
+// Determinant of frame f of element i (normalised coordinates; quad: against its normal).
+double frame_det(const LocalPatch& lp, std::size_t i, int f) {
+  int v[8];
+  const int m = frame_vertices(lp, i, f, v);
+  auto X = [&](int k) { return lp.x.data() + 3 * v[k]; };
+  if (m == 8) {
+    const double* x[8];
+    for (int k = 0; k < 8; ++k) x[k] = X(k);
+    double J[9];
+    optimize_detail::hex_centre_frame(x, J);
+    return det3(J, J + 3, J + 6);
+  }
+  double e[3][3];
+  for (int k = 1; k < m; ++k)
+    for (int d = 0; d < 3; ++d) e[k - 1][d] = X(k)[d] - X(0)[d];
+  if (m == 4) return det3(e[0], e[1], e[2]);
+  double c[3];
+  optimize_detail::cross3(e[0], e[1], c);
+  return optimize_detail::dot3(lp.normal[i], c);
+}
+
+// Smallest frame determinant over the frames that can change, relative to each element's size
+// (dimensionless).
 double min_relative_det(const LocalPatch& lp) {
   double dmin = std::numeric_limits<double>::infinity();
-  const int n = lp.nodes;
+  const int nf = num_frames(lp.nodes);
   for (std::size_t i = 0; i < lp.elems.size(); ++i) {
-    const double* x[8];
-    for (int k = 0; k < n; ++k) x[k] = lp.x.data() + 3 * lp.conn[i * n + k];
     const double s = lp.size[i];
-    if (n == 8) {
-      double f[81];
-      optimize_detail::hex_frames(x, f);
-      for (int fr = 0; fr < 9; ++fr)
-        dmin = std::min(dmin, det3(f + 9 * fr, f + 9 * fr + 3, f + 9 * fr + 6) / (s * s * s));
-    } else {
-      const double* nn = lp.normal[i];
-      for (int k = 0; k < 4; ++k) {
-        double e1[3], e2[3], c[3];
-        for (int d = 0; d < 3; ++d) {
-          e1[d] = x[(k + 1) % 4][d] - x[k][d];
-          e2[d] = x[(k + 3) % 4][d] - x[k][d];
-        }
-        optimize_detail::cross3(e1, e2, c);
-        dmin = std::min(dmin, optimize_detail::dot3(nn, c) / (s * s));
-      }
-    }
+    const double scale = lp.nodes == 8 ? s * s * s : s * s;
+    for (int f = 0; f < nf; ++f)
+      if (lp.frame_var[i] >> f & 1u) dmin = std::min(dmin, frame_det(lp, i, f) / scale);
   }
   return dmin;
 }
 
-// Worst corner condition number of the patch (hex: 8 corners; quad: 4 against the normal).
-double max_corner_condition(const LocalPatch& lp) {
+// Frames with a positive determinant, per element (bit f: frame f).
+std::vector<unsigned> positive_frames(const LocalPatch& lp) {
+  std::vector<unsigned> mask(lp.elems.size(), 0);
+  const int nf = num_frames(lp.nodes);
+  for (std::size_t i = 0; i < lp.elems.size(); ++i)
+    for (int f = 0; f < nf; ++f)
+      if (frame_det(lp, i, f) > 0) mask[i] |= 1u << f;
+  return mask;
+}
+
+// Worst corner condition number over the corners in `mask` that can change.
+double max_corner_condition(const LocalPatch& lp, const std::vector<unsigned>& mask) {
   double kmax = 1;
-  const int n = lp.nodes;
-  for (std::size_t i = 0; i < lp.elems.size(); ++i) {
-    const double* x[8];
-    for (int k = 0; k < n; ++k) x[k] = lp.x.data() + 3 * lp.conn[i * n + k];
-    double r[8];
-    bool ok;
-    const double one = 1.0;
-    if (n == 8) {
-      optimize_detail::HexConditionCost c(1.0, &one);
-      ok = c(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], r);
-    } else {
-      optimize_detail::QuadConditionCost c(1.0, lp.normal[i], &one);
-      ok = c(x[0], x[1], x[2], x[3], r);
+  const double one = 1.0;
+  const int corners = lp.nodes;
+  for (std::size_t i = 0; i < lp.elems.size(); ++i)
+    for (int f = 0; f < corners; ++f) {
+      if (!((mask[i] & lp.frame_var[i]) >> f & 1u)) continue;
+      int v[4];
+      frame_vertices(lp, i, f, v);
+      auto X = [&](int k) { return lp.x.data() + 3 * v[k]; };
+      double r = 0;
+      bool ok;
+      if (lp.nodes == 8) {
+        optimize_detail::HexCornerConditionCost c(&one, &one);
+        ok = c(X(0), X(1), X(2), X(3), &r);
+      } else {
+        optimize_detail::QuadCornerConditionCost c(&one, lp.normal[i], &one);
+        ok = c(X(0), X(1), X(2), &r);
+      }
+      if (!ok) return std::numeric_limits<double>::infinity();
+      kmax = std::max(kmax, r);
     }
-    if (!ok) return std::numeric_limits<double>::infinity();
-    for (int k = 0; k < n; ++k) kmax = std::max(kmax, r[k]);
-  }
   return kmax;
 }
 
 void add_parameter_blocks(ceres::Problem& problem, LocalPatch& lp, const ElementMeshView& view,
-                          const std::vector<int>& verts) {
+                          const std::vector<int>& verts, bool soft,
+                          std::vector<double>* normals = nullptr, std::vector<double>* x0 = nullptr) {
+  if (soft) {
+    normals->assign(3 * verts.size(), 0.0);
+    *x0 = lp.x;
+  }
   for (std::size_t l = 0; l < verts.size(); ++l) {
     double* p = lp.x.data() + 3 * l;
     if (!problem.HasParameterBlock(p)) continue;
@@ -158,41 +216,63 @@ void add_parameter_blocks(ceres::Problem& problem, LocalPatch& lp, const Element
       continue;
     }
     const VertexFreedom& f = (*view.freedom)[verts[l]];
+    if (soft && f.dofs == 2) {
+      const Vec3 n = f.a.cross(f.b).normalized();
+      for (int d = 0; d < 3; ++d) (*normals)[3 * l + d] = n[d];
+      problem.AddResidualBlock(optimize_detail::NormalOffsetCost::create(
+                                   normals->data() + 3 * l, x0->data() + 3 * l, 1.0),
+                               nullptr, p);
+      continue;
+    }
     if (f.dofs < 3) problem.SetManifold(p, new SubspaceManifold(f.dofs, f.a, f.b));
   }
 }
 
+// One residual block per frame that can change.
 void add_untangle_residuals(ceres::Problem& problem, LocalPatch& lp, const double* eps,
                             double theta) {
-  const int n = lp.nodes;
+  const int nf = num_frames(lp.nodes);
+  int v[8];
   for (std::size_t i = 0; i < lp.elems.size(); ++i) {
-    double* x[8];
-    for (int k = 0; k < n; ++k) x[k] = lp.x.data() + 3 * lp.conn[i * n + k];
-    if (n == 8)
-      problem.AddResidualBlock(
-          optimize_detail::HexUntangleCost::create(1.0 / lp.size[i], eps, theta), nullptr, x[0],
-          x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
-    else
-      problem.AddResidualBlock(
-          optimize_detail::QuadUntangleCost::create(1.0 / lp.size[i], lp.normal[i], eps, theta),
-          nullptr, x[0], x[1], x[2], x[3]);
+    const double inv = 1.0 / lp.size[i];
+    for (int f = 0; f < nf; ++f) {
+      if (!(lp.frame_var[i] >> f & 1u)) continue;
+      const int m = frame_vertices(lp, i, f, v);
+      auto X = [&](int k) { return lp.x.data() + 3 * v[k]; };
+      if (m == 8)
+        problem.AddResidualBlock(optimize_detail::HexCentreUntangleCost::create(inv, eps, theta),
+                                 nullptr, X(0), X(1), X(2), X(3), X(4), X(5), X(6), X(7));
+      else if (m == 4)
+        problem.AddResidualBlock(optimize_detail::HexCornerUntangleCost::create(inv, eps, theta),
+                                 nullptr, X(0), X(1), X(2), X(3));
+      else
+        problem.AddResidualBlock(
+            optimize_detail::QuadCornerUntangleCost::create(inv, lp.normal[i], eps, theta),
+            nullptr, X(0), X(1), X(2));
+    }
   }
 }
 
-void add_condition_residuals(ceres::Problem& problem, LocalPatch& lp, double inv_ref,
-                             const double* half_p) {
-  const int n = lp.nodes;
-  for (std::size_t i = 0; i < lp.elems.size(); ++i) {
-    double* x[8];
-    for (int k = 0; k < n; ++k) x[k] = lp.x.data() + 3 * lp.conn[i * n + k];
-    if (n == 8)
-      problem.AddResidualBlock(optimize_detail::HexConditionCost::create(inv_ref, half_p), nullptr,
-                               x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
-    else
-      problem.AddResidualBlock(
-          optimize_detail::QuadConditionCost::create(inv_ref, lp.normal[i], half_p), nullptr,
-          x[0], x[1], x[2], x[3]);
-  }
+void add_condition_residuals(ceres::Problem& problem, LocalPatch& lp, const double* inv_ref,
+                             const double* half_p, const std::vector<unsigned>& mask) {
+  const int nf = num_frames(lp.nodes);
+  int v[8];
+  for (std::size_t i = 0; i < lp.elems.size(); ++i)
+    for (int f = 0; f < nf; ++f) {
+      if (!((mask[i] & lp.frame_var[i]) >> f & 1u)) continue;
+      const int m = frame_vertices(lp, i, f, v);
+      auto X = [&](int k) { return lp.x.data() + 3 * v[k]; };
+      if (m == 8)
+        problem.AddResidualBlock(optimize_detail::HexCentreGuard::create(), nullptr, X(0), X(1),
+                                 X(2), X(3), X(4), X(5), X(6), X(7));
+      else if (m == 4)
+        problem.AddResidualBlock(optimize_detail::HexCornerConditionCost::create(inv_ref, half_p),
+                                 nullptr, X(0), X(1), X(2), X(3));
+      else
+        problem.AddResidualBlock(
+            optimize_detail::QuadCornerConditionCost::create(inv_ref, lp.normal[i], half_p),
+            nullptr, X(0), X(1), X(2));
+    }
 }
 
 ceres::Solver::Options solver_options(int free_count, const PatchSettings& settings,
@@ -205,13 +285,16 @@ ceres::Solver::Options solver_options(int free_count, const PatchSettings& setti
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   o.max_solver_time_in_seconds = std::max(0.01, seconds_left);
-  o.function_tolerance = 1e-9;
+  o.function_tolerance = 1e-4;
   o.gradient_tolerance = 1e-12;
   o.parameter_tolerance = 1e-10;
   return o;
 }
 
-double chi(double d, double eps) { return 0.5 * (d + std::sqrt(eps * eps + d * d)); }
+double chi(double d, double eps) {
+  const double root = std::sqrt(eps * eps + d * d);
+  return d >= 0 ? 0.5 * (d + root) : 0.5 * eps * eps / (root - d);
+}
 
 // Untangling: the barrier with eps lowered after each solve, so that the worst frame's chi
 // shrinks by (1 - sigma), sigma the solve's relative decrease of the energy (at least 0.1)
@@ -223,40 +306,58 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   const double theta = 0.5;
   ceres::Problem problem;
   add_untangle_residuals(problem, lp, &eps, theta);
-  add_parameter_blocks(problem, lp, view, verts);
+  std::vector<double> normals, x0;
+  add_parameter_blocks(problem, lp, view, verts, view.soft_surface, &normals, &x0);
   double dmin = min_relative_det(lp);
-  if (dmin < 0) eps = std::max(1.0, 2.0 * std::sqrt(-dmin * (1.0 - dmin)));
-  for (int outer = 0; outer < 60; ++outer) {
+  // Start so that the worst frame's chi is 0.1 (of the target's 1).
+  if (dmin < 0.1) eps = 2.0 * std::sqrt(0.1 * (0.1 - dmin));
+  double best = dmin;
+  int since_best = 0;
+  for (int outer = 0; outer < 60 && since_best < 8; ++outer) {
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) break;
     ceres::Solver::Summary summary;
-    ceres::Solve(solver_options(free_count, settings, left), &problem, &summary);
+    ceres::Solver::Options so = solver_options(free_count, settings, left);
+    so.max_num_iterations = std::min(so.max_num_iterations, 15);
+    ceres::Solve(so, &problem, &summary);
     dmin = min_relative_det(lp);
+    OPT_TRACE("TRACE  untangle outer %d eps %.3g iters %zu dmin %.3g cost %.4g -> %.4g %.3fs\n", outer, eps, summary.iterations.size(), dmin, summary.initial_cost, summary.final_cost, summary.total_time_in_seconds);
     const double e0 = summary.initial_cost, e1 = summary.final_cost;
     const double decrease = e0 > 0 ? (e0 - e1) / e0 : 0;
     if (dmin > 0 && (decrease < 1e-3 || dmin > 0.05) && outer > 0) break;
-    const double sigma = std::max(decrease, 0.1);
+    if (dmin > best + 1e-9) {
+      best = dmin;
+      since_best = 0;
+    } else {
+      ++since_best;
+    }
+    const double sigma = std::max(decrease, 0.2);
     const double mu = (1 - sigma) * chi(dmin, eps);
-    eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-12;
-    eps = std::max(eps, 1e-12);
+    eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-8;
+    eps = std::max(eps, 1e-8);
   }
 }
 
 // Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, 32.
 void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
                    int free_count, const PatchSettings& settings, Clock::time_point deadline) {
-  const double kref = max_corner_condition(lp);
+  const std::vector<unsigned> mask = positive_frames(lp);
+  double kref = max_corner_condition(lp, mask);
   if (!std::isfinite(kref)) return;
-  double half_p = 2;
+  double half_p = 2, inv_ref = 1.0 / kref;
   ceres::Problem problem;
-  add_condition_residuals(problem, lp, 1.0 / kref, &half_p);
-  add_parameter_blocks(problem, lp, view, verts);
+  add_condition_residuals(problem, lp, &inv_ref, &half_p, mask);
+  add_parameter_blocks(problem, lp, view, verts, false);
   for (double hp : {2.0, 4.0, 8.0, 16.0}) {
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) break;
     half_p = hp;
+    kref = max_corner_condition(lp, mask);
+    if (!std::isfinite(kref)) break;
+    inv_ref = 1.0 / kref;
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options(free_count, settings, left), &problem, &summary);
+    OPT_TRACE("TRACE  shape p %.0f iters %zu cost %.4g -> %.4g %.3fs %s\n", 2*hp, summary.iterations.size(), summary.initial_cost, summary.final_cost, summary.total_time_in_seconds, summary.message.c_str());
   }
 }
 
@@ -294,6 +395,17 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     for (int k = 0; k < n; ++k) any = any || lp.is_free[local(ev[e * n + k])];
     if (!any) continue;
     lp.elems.push_back(e);
+    unsigned mask = 0;
+    for (int c = 0; c < n; ++c) {
+      bool var = lp.is_free[local(ev[e * n + c])];
+      for (int k = 0; k < (n == 8 ? 3 : 2); ++k) {
+        const int w = n == 8 ? kHexCornerNeighbors[c][k] : (k == 0 ? (c + 1) % 4 : (c + 3) % 4);
+        var = var || lp.is_free[local(ev[e * n + w])];
+      }
+      if (var) mask |= 1u << c;
+    }
+    if (n == 8) mask |= 1u << 8;  // the centre frame has every vertex
+    lp.frame_var.push_back(mask);
     for (int k = 0; k < n; ++k) lp.conn.push_back(local(ev[e * n + k]));
     if (view.quad_normals) lp.normal.push_back((*view.quad_normals)[e].data());
   }
@@ -304,8 +416,21 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     Vec3 p[8];
     for (std::size_t i = 0; i < lp.elems.size(); ++i) {
       const int e = lp.elems[i];
-      if (skip[e]) continue;
       for (int k = 0; k < n; ++k) p[k] = pos[lp.conn[i * n + k]];
+      if (skip[e]) {
+        for (int cn = 0; cn < n; ++cn) {
+          const Vec3& o = p[cn];
+          if (n == 8) {
+            Eigen::Matrix3d J;
+            for (int k = 0; k < 3; ++k) J.col(k) = p[kHexCornerNeighbors[cn][k]] - o;
+            s.skipped_bad_corners += J.determinant() <= 0;
+          } else {
+            const Vec3 nn = (*view.quad_normals)[e];
+            s.skipped_bad_corners += nn.dot((p[(cn + 1) % 4] - o).cross(p[(cn + 3) % 4] - o)) <= 0;
+          }
+        }
+        continue;
+      }
       const ElementJudgement j = judge_points(view, e, p);
       s.broken += j.broken;
       s.sj = std::min(s.sj, j.sj);
@@ -343,17 +468,24 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   lp.size.resize(lp.elems.size());
   for (std::size_t i = 0; i < lp.elems.size(); ++i) lp.size[i] = std::max(elem_edge[i] / h, 0.1);
 
+  const auto tt0 = Clock::now();
   if (settings.untangle && min_relative_det(lp) <= 0)
     untangle(lp, view, verts, free_count, settings, deadline);
+  const auto tt1 = Clock::now();
   if (settings.shape && min_relative_det(lp) > 0)
     improve_shape(lp, view, verts, free_count, settings, deadline);
+  const auto tt2 = Clock::now();
+  (void)tt0, (void)tt1, (void)tt2;
+  OPT_TRACE("TRACE patch elems %zu free %d untangle %.3f shape %.3f\n", lp.elems.size(), free_count, std::chrono::duration<double>(tt1-tt0).count(), std::chrono::duration<double>(tt2-tt1).count());
 
-  // Back to mesh units; vertices on the surface go back onto it.
-  std::vector<Vec3> result = start;
+  // Back to mesh units; vertices on the surface go back onto it (with a soft surface, the
+  // unprojected result is kept when it is better).
+  std::vector<Vec3> result = start, unprojected = start;
   for (std::size_t l = 0; l < verts.size(); ++l) {
     if (!lp.is_free[l]) continue;
     Vec3 x(lp.x[3 * l], lp.x[3 * l + 1], lp.x[3 * l + 2]);
     x = c + h * x;
+    unprojected[l] = x;
     const int v = verts[l];
     const VertexFreedom& f = (*view.freedom)[v];
     if (f.dofs < 3 && view.surface) x = view.surface->project((*view.surface_index)[v], x);
@@ -361,6 +493,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   }
 
   auto better = [&](const PatchStats& a, const PatchStats& b) {  // is a better than b?
+    if (a.skipped_bad_corners > b.skipped_bad_corners) return false;
     if (a.broken != b.broken) return a.broken < b.broken;
     if (a.broken > 0) return a.sj > b.sj + 1e-9;
     const bool sj_up = a.sj > b.sj + 1e-9, sj_ok = a.sj >= b.sj - 1e-12;
@@ -368,6 +501,13 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     return (sj_up && k_ok) || (k_down && sj_ok);
   };
   PatchStats after = stats_of(result);
+  if (view.soft_surface && before.broken > 0) {
+    const PatchStats u = stats_of(unprojected);
+    if (better(u, after)) {
+      after = u;
+      result = unprojected;
+    }
+  }
   if (!better(after, before) && after.broken == before.broken) {
     // Shorter steps toward the optimiser's point.
     std::vector<Vec3> trial(verts.size());
@@ -390,6 +530,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   out.sj_before = before.sj;
   out.cond_before = before.cond;
   out.accepted = better(after, before);
+  OPT_TRACE("TRACE outcome acc %d broken %d->%d sj %.4f->%.4f cond %.3f->%.3f skipbad %d->%d\n", (int)out.accepted, before.broken, after.broken, before.sj, after.sj, before.cond, after.cond, before.skipped_bad_corners, after.skipped_bad_corners);
   if (!out.accepted) {
     out.broken_after = before.broken;
     out.sj_after = before.sj;

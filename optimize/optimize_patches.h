@@ -18,6 +18,11 @@ struct ElementMeshView {
   const std::vector<VertexFreedom>* freedom = nullptr; // per vertex (dofs 3: free interior)
   const SurfaceConstraint* surface = nullptr;          // projects vertices with dofs 1 or 2
   const std::vector<int>* surface_index = nullptr;     // mesh vertex -> surface vertex (or -1)
+  // Untangling may move surface vertices (dofs 2) off their tangent plane, held by a penalty
+  // on the offset along the normal; the result is then put back onto the surface when that
+  // does not make the patch worse (hex --free-boundary: a fold of the boundary itself can only
+  // be undone by leaving the surface a little).
+  bool soft_surface = false;
 };
 
 // Quality of one element as the judge sees it: Verdict's values; `broken` when inverted,

@@ -1,11 +1,16 @@
-// Patch selection for local optimisation (issue 6): the bad elements (seeds), grown by k vertex
-// rings, merged into connected patches. Works on any mesh whose elements have a fixed number of
-// vertices (hexes: 8, quads: 4).
+// Patch selection for local optimisation (issue 6): the bad elements (seeds), each grown by k
+// vertex rings, merged into connected patches. Works on any mesh whose elements have a fixed
+// number of vertices (hexes: 8, quads: 4).
 //
-// A patch is a set of elements closed under "shares a vertex" among the grown set; its free
-// vertices are the movable vertices all of whose elements lie in the patch, so moving them
-// changes no element outside the patch. Two different patches share no vertex, so they can be
-// solved at the same time.
+// Seeds are taken in the given order (worst first). A seed already inside a patch is covered by
+// it. Otherwise its grown region is merged with every patch it overlaps (shares an element
+// with), unless the merged patch would exceed max_elements: then the seed is deferred (returned
+// in `deferred`, to be tried once the patches it overlaps are solved). A single seed's region
+// is never cut, so a patch exceeds max_elements only when one region alone does.
+// The free vertices of a patch are the movable vertices all of whose elements lie in the patch,
+// so moving them changes no element outside the patch. Patches share no element, hence no free
+// vertex, and no element of one patch has a free vertex of another: they can be solved at the
+// same time.
 #pragma once
 #include <cstddef>
 #include <vector>
@@ -18,14 +23,21 @@ struct Patch {
   std::vector<int> elements;       // element ids, sorted
   std::vector<int> vertices;       // all vertices of the elements, sorted
   std::vector<int> free_vertices;  // movable vertices whose every element is in the patch, sorted
-  std::vector<int> seeds;          // the bad elements it was grown from, sorted
+  std::vector<int> seeds;          // the bad elements it was grown from or covers, sorted
+};
+
+struct PatchSelection {
+  std::vector<Patch> patches;
+  std::vector<int> deferred;  // seeds left for a later batch, in their original order
 };
 
 // element_vertices: element e's vertices are element_vertices[e*nodes .. e*nodes + nodes).
 // vertex_elements: elements around each vertex. movable[v] != 0 when vertex v may move.
-// seeds: bad element ids. rings >= 0: vertex rings grown around the seeds.
-std::vector<Patch> build_patches(const std::vector<int>& element_vertices, int nodes,
-                                 const Csr& vertex_elements, const std::vector<char>& movable,
-                                 const std::vector<int>& seeds, int rings);
+// seeds: bad element ids, worst first. rings >= 0: vertex rings grown around each seed.
+// max_elements > 0: size above which patches are not merged further.
+PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes,
+                             const Csr& vertex_elements, const std::vector<char>& movable,
+                             const std::vector<int>& seeds, int rings,
+                             std::size_t max_elements);
 
 }  // namespace hexflow

@@ -1,5 +1,7 @@
 #include "optimize/surface_constraint.h"
 
+#include "mesh/features.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -42,7 +44,8 @@ Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
 }  // namespace
 
 SurfaceConstraint::SurfaceConstraint(const QuadMesh& surface, double feature_angle_deg,
-                                     bool move_boundary_curve)
+                                     bool move_boundary_curve,
+                                     const std::vector<Vec3>* quad_normals)
     : input_(surface) {
   const QuadTopology& topo = input_.topology();
   const std::size_t nv = input_.num_vertices();
@@ -54,6 +57,38 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& surface, double feature_ang
     const Quad& Q = input_.quad(static_cast<int>(q));
     quad_centre_[q] = 0.25 * (pts[Q[0]] + pts[Q[1]] + pts[Q[2]] + pts[Q[3]]);
   }
+  if (!quad_normals) {
+    // Features and projection of mesh/: kFree slides in the tangent plane, kCurve along its
+    // curve, kCorner is fixed.
+    FeatureOptions fo;
+    fo.angle_deg = feature_angle_deg;
+    Features features = detect_features(input_, fo);
+    std::vector<std::vector<int>> nbrs(nv);
+    for (std::size_t e = 0; e < topo.edges.size(); ++e)
+      if (features.edge_is_feature[e]) {
+        nbrs[topo.edges[e][0]].push_back(topo.edges[e][1]);
+        nbrs[topo.edges[e][1]].push_back(topo.edges[e][0]);
+      }
+    const std::vector<Vec3> vn = vertex_normals(input_);
+    for (std::size_t v = 0; v < nv; ++v) {
+      VertexFreedom& f = freedom_[v];
+      if (topo.vertex_quads.size(v) == 0) continue;
+      if (features.vertex_kind[v] == kFree && vn[v].squaredNorm() > 0) {
+        f.dofs = 2;
+        f.a = vn[v].unitOrthogonal();
+        f.b = vn[v].cross(f.a).normalized();
+      } else if (features.vertex_kind[v] == kCurve && nbrs[v].size() == 2 &&
+                 (pts[nbrs[v][1]] - pts[nbrs[v][0]]).squaredNorm() > 0) {
+        f.dofs = 1;
+        f.a = (pts[nbrs[v][1]] - pts[nbrs[v][0]]).normalized();
+        ++num_curve_;
+      } else {
+        ++num_corner_;
+      }
+    }
+    projector_ = std::make_unique<SurfaceProjector>(input_, features);
+    return;
+  }
   const double cos_limit = std::cos(feature_angle_deg * M_PI / 180.0);
   std::vector<int> feature_count(nv, 0);
   std::vector<char> open_curve(nv, 0);
@@ -64,8 +99,9 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& surface, double feature_ang
       feature = true;
       open = true;
     } else if (topo.edge_quad_count[e] == 2) {
-      const Vec3 n0 = quad_normal(input_, topo.edge_quads[e][0]);
-      const Vec3 n1 = quad_normal(input_, topo.edge_quads[e][1]);
+      const int q0 = topo.edge_quads[e][0], q1 = topo.edge_quads[e][1];
+      const Vec3 n0 = quad_normals ? (*quad_normals)[q0] : quad_normal(input_, q0);
+      const Vec3 n1 = quad_normals ? (*quad_normals)[q1] : quad_normal(input_, q1);
       feature = n0.dot(n1) < cos_limit;
     } else {
       feature = true;  // non-manifold edge: keep it
@@ -78,7 +114,37 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& surface, double feature_ang
       if (open) open_curve[v] = 1;
     }
   }
-  const std::vector<Vec3> normals = vertex_normals(input_);
+  std::vector<Vec3> normals;
+  if (quad_normals) {
+    normals.assign(nv, Vec3::Zero());
+    for (std::size_t q = 0; q < input_.num_quads(); ++q)
+      for (int k = 0; k < 4; ++k) normals[input_.quad(static_cast<int>(q))[k]] += (*quad_normals)[q];
+    for (Vec3& n : normals)
+      if (n.squaredNorm() > 0) n.normalize();
+  } else {
+    normals = vertex_normals(input_);
+  }
+  // Planar input?
+  if (nv > 0) {
+    Vec3 lo, hi;
+    bounding_box(pts, lo, hi);
+    Vec3 c = Vec3::Zero();
+    for (const Vec3& p : pts) c += p;
+    c /= static_cast<double>(nv);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Vec3& p : pts) cov += (p - c) * (p - c).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    const Vec3 n = eig.eigenvectors().col(0).normalized();
+    double dmax = 0;
+    for (const Vec3& p : pts) dmax = std::max(dmax, std::abs(n.dot(p - c)));
+    if (dmax <= 1e-9 * (hi - lo).norm()) {
+      planar_ = true;
+      plane_point_ = c;
+      plane_normal_ = n;
+      for (Vec3& vn : normals)
+        if (vn.squaredNorm() > 0) vn = vn.dot(n) >= 0 ? n : Vec3(-n);
+    }
+  }
   for (std::size_t v = 0; v < nv; ++v) {
     VertexFreedom& f = freedom_[v];
     if (feature_count[v] == 0) {
@@ -104,6 +170,7 @@ Vec3 SurfaceConstraint::project(int v, const Vec3& x) const {
   const VertexFreedom& f = freedom_[v];
   const auto& pts = input_.points();
   if (f.dofs == 0) return pts[v];
+  if (projector_) return projector_->project(v, x);
   if (f.dofs == 1) {
     Vec3 best = pts[v];
     double bd = std::numeric_limits<double>::infinity();
@@ -114,6 +181,7 @@ Vec3 SurfaceConstraint::project(int v, const Vec3& x) const {
     }
     return best;
   }
+  if (planar_) return x - plane_normal_.dot(x - plane_point_) * plane_normal_;
   // Plane vertex: the quads of its two-ring on the input surface.
   const QuadTopology& topo = input_.topology();
   Vec3 best = pts[v];
@@ -133,6 +201,7 @@ Vec3 SurfaceConstraint::project(int v, const Vec3& x) const {
 }
 
 double SurfaceConstraint::distance(int v, const Vec3& x) const {
+  if (projector_) return projector_->distance(x);
   if (freedom_[v].dofs == 0) return (x - input_.point(v)).norm();
   return (project(v, x) - x).norm();
 }

@@ -7,9 +7,11 @@
 // open-surface boundary edges; a vertex with two such edges is on a curve, with one or more than
 // two it is a corner (fixed).
 #pragma once
+#include <memory>
 #include <vector>
 
 #include "mesh/quad_mesh.h"
+#include "mesh/surface_projection.h"
 #include "mesh/types.h"
 
 namespace hexflow {
@@ -22,24 +24,33 @@ struct VertexFreedom {
 class SurfaceConstraint {
  public:
   // `surface`: the input surface (kept as a copy). move_boundary_curve: vertices on the open
-  // boundary of the surface slide along it (else they are fixed).
-  SurfaceConstraint(const QuadMesh& surface, double feature_angle_deg, bool move_boundary_curve);
+  // boundary of the surface slide along it (else they are fixed). quad_normals: the orientation
+  // of each quad used for dihedral angles and tangent planes (e.g. quad_reference_normals, so
+  // that the folds of a tangled surface are not taken for features); null: each quad's own
+  // normal; then features and projections are those of mesh/features.h and
+  // mesh/surface_projection.h (feature_angle_deg as FeatureOptions::angle_deg). A planar surface (all points within 1e-9 of the bounding-box diagonal from the
+  // best-fit plane) projects exactly onto its plane.
+  SurfaceConstraint(const QuadMesh& surface, double feature_angle_deg, bool move_boundary_curve,
+                    const std::vector<Vec3>* quad_normals = nullptr);
 
   const VertexFreedom& freedom(int v) const { return freedom_[v]; }
   // Closest point to x on the input surface near surface vertex v (on its curve for a curve
   // vertex; its input position for a fixed one).
   Vec3 project(int v, const Vec3& x) const;
-  // Distance from x to the input surface near surface vertex v.
+  // Distance from x to the input surface (near surface vertex v when there is no projector).
   double distance(int v, const Vec3& x) const;
   int num_feature_vertices() const { return num_curve_; }
   int num_corner_vertices() const { return num_corner_; }
 
  private:
   QuadMesh input_;
+  std::unique_ptr<SurfaceProjector> projector_;
   std::vector<VertexFreedom> freedom_;
   std::vector<std::vector<int>> curve_nbrs_;  // the two curve neighbours of a curve vertex
   std::vector<Vec3> quad_centre_;
   int num_curve_ = 0, num_corner_ = 0;
+  bool planar_ = false;
+  Vec3 plane_point_ = Vec3::Zero(), plane_normal_ = Vec3::UnitZ();
 };
 
 }  // namespace hexflow
