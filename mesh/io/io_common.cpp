@@ -142,8 +142,7 @@ const unsigned char* Scanner::bytes(std::size_t n, const char* what) {
     fail_byte(p_, std::string("binary data cut short: ") + what + " needs " + std::to_string(n) +
                       " bytes, " + std::to_string(d_.size() - std::min(p_, d_.size())) + " left");
   const unsigned char* r = reinterpret_cast<const unsigned char*>(d_.data() + p_);
-  for (std::size_t i = 0; i < n; ++i)
-    if (r[i] == '\n') ++line_;
+  line_ += static_cast<long>(std::count(r, r + n, static_cast<unsigned char>('\n')));
   p_ += n;
   return r;
 }

@@ -194,3 +194,19 @@ TEST_CASE("a failed write leaves the existing target file byte-for-byte unchange
   CHECK(hexflow::test::read_text(path) == "old contents");
   CHECK(std::distance(std::filesystem::directory_iterator(tmp.path), std::filesystem::directory_iterator{}) == 1);
 }
+
+TEST_CASE("a VTK 9 style 5.1 file with METADATA blocks and FIELD cell data reads as 1 hex with its field", "[io]") {
+  TempDir tmp;
+  hexflow::test::write_text(tmp.file("v9.vtk"),
+                            "# vtk DataFile Version 5.1\nvtk output\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+                            "POINTS 8 float\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\n"
+                            "METADATA\nINFORMATION 0\n\n"
+                            "CELLS 2 8\nOFFSETS vtktypeint64\n0 8\nCONNECTIVITY vtktypeint64\n0 1 2 3 4 5 6 7\n"
+                            "CELL_TYPES 1\n12\n\nCELL_DATA 1\nFIELD FieldData 1\nid 1 1 vtktypeint64\n7\n"
+                            "METADATA\nINFORMATION 0\n\n");
+  const ReadResult r = read_mesh(tmp.file("v9.vtk"));
+  REQUIRE(r.kind == MeshKind::hex);
+  CHECK(r.hex.num_hexes() == 1);
+  CHECK(r.hex.cell_fields().at("id") == std::vector<double>{7});
+  CHECK(r.warnings.empty());
+}

@@ -170,3 +170,19 @@ TEST_CASE("the boundary of a Mesquite hex mesh and a Mesquite quad mesh match Op
   INFO(why);
   CHECK(openmesh_round_trip_matches(q));
 }
+
+#include "mesh/io/openmesh_detail.h"
+
+TEST_CASE("an OpenMesh surface with a triangle is a MeshError naming the face when made a QuadMesh", "[topology]") {
+  io::OmMesh om;
+  std::vector<io::OmMesh::VertexHandle> v;
+  for (int i = 0; i < 5; ++i) v.push_back(om.add_vertex(io::OmMesh::Point(i % 2, i / 2, 0)));
+  om.add_face(std::vector<io::OmMesh::VertexHandle>{v[0], v[1], v[3], v[2]});
+  om.add_face(std::vector<io::OmMesh::VertexHandle>{v[2], v[3], v[4]});
+  try {
+    io::from_openmesh(om, "s.obj");
+    FAIL("no exception");
+  } catch (const MeshError& e) {
+    CHECK(std::string(e.what()) == "s.obj: face 1 has 3 vertices: quad surfaces hold quads only (a triangle)");
+  }
+}
