@@ -1,10 +1,11 @@
 // VTK XML .vtu (UnstructuredGrid) reader and writer: ASCII, inline base64 binary, appended
-// (raw or base64) data; no compression.
+// (raw or base64) data, uncompressed or zlib-compressed (read only).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "mesh/io/atomic_file.h"
+#include "mesh/io/inflate.h"
 #include "mesh/io/io_detail.h"
 
 namespace hexflow::io {
@@ -221,6 +222,7 @@ struct VtuReader {
   DataType header = DataType::u32;
   std::size_t appended_begin = std::string::npos;  // first byte after '_'
   bool appended_raw = false;
+  bool compressed = false;  // vtkZLibDataCompressor
 
   template <class T>
   void values(const Array& a, std::size_t n, std::vector<T>& out) {
@@ -246,57 +248,84 @@ struct VtuReader {
       }
       return;
     }
+    if (format != "binary" && format != "appended")
+      doc.fail(a.tag.begin, "DataArray '" + name + "' has unknown format '" + format + "'");
     const std::size_t hs = static_cast<std::size_t>(type_size(header));
     const std::size_t need = n * static_cast<std::size_t>(type_size(t));
-    std::string bytes;
-    std::size_t where = 0;
-    if (format == "binary" || (format == "appended" && !appended_raw)) {
-      std::size_t pos = a.content_begin, end = a.content_end;
-      if (format == "appended") {
-        if (appended_begin == std::string::npos) doc.fail(a.tag.begin, "appended DataArray but no <AppendedData>");
-        std::int64_t off = 0;
-        if (!parse_int(a.tag.attr("offset"), off) || off < 0) doc.fail(a.tag.begin, "DataArray without a valid offset");
-        pos = appended_begin + static_cast<std::size_t>(off);
-        end = doc.d.size();
-        if (pos > end) throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos), "appended offset past the end of the file");
-      }
-      where = pos;
-      std::size_t bad = 0;
-      if (!b64_decode(doc.d, pos, end, hs, bytes, bad)) doc.fail(bad, "bad base64 character in DataArray '" + name + "'");
-      if (bytes.size() < hs) throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(where), "binary data cut short: no header of DataArray '" + name + "'");
-      std::int64_t nbytes = 0;
-      decode(reinterpret_cast<const unsigned char*>(bytes.data()), 1, header, big, &nbytes);
-      if (static_cast<std::size_t>(nbytes) != need)
-        throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(where),
-                                  "DataArray '" + name + "' holds " + std::to_string(nbytes) + " bytes, expected " +
-                                      std::to_string(need));
-      if (!b64_decode(doc.d, pos, end, hs + need, bytes, bad)) doc.fail(bad, "bad base64 character in DataArray '" + name + "'");
-      if (bytes.size() < hs + need)
-        throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
-                                  "binary data cut short in DataArray '" + name + "': " +
-                                      std::to_string(bytes.size() - hs) + " of " + std::to_string(need) + " bytes");
-      decode(reinterpret_cast<const unsigned char*>(bytes.data()) + hs, n, t, big, out.data());
-      return;
-    }
+    // Where the bytes come from: base64 text (inline, or appended base64) or raw appended bytes.
+    const bool b64 = format == "binary" || !appended_raw;
+    std::size_t pos = a.content_begin, end = a.content_end;
     if (format == "appended") {
       if (appended_begin == std::string::npos) doc.fail(a.tag.begin, "appended DataArray but no <AppendedData>");
       std::int64_t off = 0;
       if (!parse_int(a.tag.attr("offset"), off) || off < 0) doc.fail(a.tag.begin, "DataArray without a valid offset");
-      const std::size_t pos = appended_begin + static_cast<std::size_t>(off);
-      if (pos + hs > doc.d.size())
-        throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos), "binary data cut short: no header of DataArray '" + name + "'");
-      std::int64_t nbytes = 0;
-      decode(reinterpret_cast<const unsigned char*>(doc.d.data() + pos), 1, header, big, &nbytes);
+      pos = appended_begin + static_cast<std::size_t>(off);
+      end = doc.d.size();
+      if (pos > end) throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos), "appended offset past the end of the file");
+    }
+    std::string buf;
+    std::size_t used = 0;
+    // The next k bytes of the array's stream.
+    auto take = [&](std::size_t k, const char* what) -> const unsigned char* {
+      if (b64) {
+        std::size_t bad = 0;
+        if (!b64_decode(doc.d, pos, end, used + k, buf, bad)) doc.fail(bad, "bad base64 character in DataArray '" + name + "'");
+        if (buf.size() < used + k)
+          throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
+                                    "binary data cut short in DataArray '" + name + "': " + what);
+        used += k;
+        return reinterpret_cast<const unsigned char*>(buf.data()) + used - k;
+      }
+      if (pos + k > end)
+        throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
+                                  "binary data cut short in DataArray '" + name + "': " + what);
+      pos += k;
+      return reinterpret_cast<const unsigned char*>(doc.d.data()) + pos - k;
+    };
+    auto header_value = [&](const char* what) {
+      std::int64_t v = 0;
+      decode(take(hs, what), 1, header, big, &v);
+      return v;
+    };
+    if (!compressed) {
+      const std::int64_t nbytes = header_value("no header");
       if (static_cast<std::size_t>(nbytes) != need)
         throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
-                                  "DataArray '" + name + "' holds " + std::to_string(nbytes) + " bytes, expected " + std::to_string(need));
-      if (pos + hs + need > doc.d.size())
-        throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos + hs),
-                                  "binary data cut short in DataArray '" + name + "'");
-      decode(reinterpret_cast<const unsigned char*>(doc.d.data() + pos + hs), n, t, big, out.data());
+                                  "DataArray '" + name + "' holds " + std::to_string(nbytes) + " bytes, expected " +
+                                      std::to_string(need));
+      decode(take(need, "values missing"), n, t, big, out.data());
       return;
     }
-    doc.fail(a.tag.begin, "DataArray '" + name + "' has unknown format '" + format + "'");
+    // Compressed: [blocks, block size, last block size, compressed size of each block], then
+    // the zlib streams of the blocks.
+    const std::int64_t nb = header_value("no compression header");
+    const std::int64_t bs = header_value("no compression header");
+    const std::int64_t lbs = header_value("no compression header");
+    if (nb < 0 || bs < 0 || lbs < 0 || nb > (std::int64_t{1} << 32))
+      throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos), "bad compression header in DataArray '" + name + "'");
+    std::vector<std::int64_t> sizes(static_cast<std::size_t>(nb));
+    for (auto& z : sizes) z = header_value("compression header cut short");
+    const std::int64_t total = nb == 0 ? 0 : (nb - 1) * bs + (lbs ? lbs : bs);
+    if (static_cast<std::size_t>(total) != need)
+      throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
+                                "DataArray '" + name + "' holds " + std::to_string(total) + " bytes, expected " +
+                                    std::to_string(need));
+    std::string raw;
+    raw.reserve(need);
+    for (std::int64_t z : sizes) {
+      const std::size_t at = pos;
+      const unsigned char* c = take(static_cast<std::size_t>(z), "compressed block missing");
+      const std::string block(reinterpret_cast<const char*>(c), static_cast<std::size_t>(z));
+      std::string why;
+      if (!zlib_inflate(reinterpret_cast<const unsigned char*>(block.data()), block.size(), raw, why))
+        throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(at), "DataArray '" + name + "': " + why);
+    }
+    if (raw.size() != need)
+      throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
+                                "DataArray '" + name + "' decompresses to " + std::to_string(raw.size()) +
+                                    " bytes, expected " + std::to_string(need));
+    decode(reinterpret_cast<const unsigned char*>(raw.data()), n, t, big, out.data());
+    return;
   }
 };
 
@@ -325,10 +354,12 @@ RawMesh read_vtu(const std::string& path) {
   if (!vtk_xml_type(t.attr("header_type", "UInt32"), r.header) ||
       (r.header != DataType::u32 && r.header != DataType::u64))
     doc.fail(t.begin, "unsupported header_type '" + t.attr("header_type") + "'");
-  if (!t.attr("compressor").empty())
-    doc.fail(t.begin, "compressed VTU (" + t.attr("compressor") +
-                          ") is not supported; write it uncompressed (ParaView: Data Mode ascii/binary, "
-                          "compressor None; meshio: compression=None)");
+  if (!t.attr("compressor").empty()) {
+    if (t.attr("compressor") != "vtkZLibDataCompressor")
+      doc.fail(t.begin, "compressor " + t.attr("compressor") +
+                            " is not supported (only vtkZLibDataCompressor; or write the file uncompressed)");
+    r.compressed = true;
+  }
 
   std::int64_t npoints = -1, ncells = -1;
   int pieces = 0;

@@ -154,6 +154,8 @@ const MeshioOut kMeshioOutputs[] = {
     {"m42a.vtk", "vtk", "binary=False,fmt_version=4.2"},
     {"mb.vtu", "vtu", "binary=True,compression=None"},
     {"ma.vtu", "vtu", "binary=False"},
+    {"mz.vtu", "vtu", "binary=True,compression=zlib"},
+    {"mz64.vtu", "vtu", "binary=True,compression=zlib,header_type=UInt64"},
     {"m22.msh", "gmsh", "fmt_version=2.2,binary=False"},
     {"m41.msh", "gmsh", "fmt_version=4.1,binary=False"},
     {"m.mesh", "medit", ""},
@@ -170,7 +172,8 @@ void meshio_write_all(const TempDir& tmp, const std::string& src, const std::vec
 TEST_CASE("HexFlow reads every hex file meshio writes with identical points (0 differ) and hexes (0 differ)",
           "[io][interop]") {
   TempDir tmp;
-  const HexMesh m = hexflow::test::grid_hex(3, 2, 2);
+  // Large enough for several 32 KiB zlib blocks with dynamic Huffman codes in the .vtu files.
+  const HexMesh m = hexflow::test::grid_hex(12, 12, 12);
   write_mesh(tmp.file("src.vtk"), m);
   const std::vector<MeshioOut> outs(std::begin(kMeshioOutputs), std::end(kMeshioOutputs));
   meshio_write_all(tmp, tmp.file("src.vtk"), outs);
