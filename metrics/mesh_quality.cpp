@@ -2,6 +2,7 @@
 #include "metrics/mesh_quality.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 

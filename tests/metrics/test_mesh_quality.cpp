@@ -1,0 +1,217 @@
+// Mesh-level quality: the summary row, quads judged against the surface orientation, and the
+// worst quality around a vertex (what smart acceptance calls).
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "mesh/generators.h"
+#include "mesh/io/mesh_io.h"
+#include "metrics/local_quality.h"
+#include "metrics/mesh_quality.h"
+
+using namespace hexflow;
+
+namespace {
+
+// Planar 4x4 grid of unit quads in z = 0, counter-clockwise seen from +z.
+QuadMesh planar_grid(int n) {
+  std::vector<Vec3> pts;
+  std::vector<Quad> quads;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) pts.emplace_back(i, j, 0);
+  auto id = [n](int i, int j) { return i + (n + 1) * j; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  return QuadMesh(pts, quads);
+}
+
+std::size_t count_inverted(const std::vector<QuadQuality>& q) {
+  std::size_t c = 0;
+  for (const auto& x : q) c += x.inverted;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("a perfect 3x3x3 grid summarises to SJ 1, condition 1, Oddy 0 everywhere, all acceptable",
+          "[summary]") {
+  const HexMesh mesh = make_grid(3, 3, 3, Vec3(0, 0, 0), Vec3(3, 3, 3));
+  const QualitySummary s = summarize(hex_mesh_quality(mesh));
+  CHECK(s.elements == 27);
+  CHECK(s.inverted == 0);
+  CHECK(s.degenerate == 0);
+  for (const MetricStats* m : {&s.scaled_jacobian, &s.condition}) {
+    CHECK(std::abs(m->best - 1) < 1e-14);
+    CHECK(std::abs(m->average - 1) < 1e-14);
+    CHECK(std::abs(m->worst - 1) < 1e-14);
+  }
+  CHECK(std::abs(s.oddy.worst) < 1e-14);
+  CHECK(s.scaled_jacobian.acceptable == 1.0);
+  CHECK(s.condition.acceptable == 1.0);
+  CHECK(s.oddy.acceptable == 1.0);
+  // Scaled Jacobian 1 falls into the last of the 20 bins over [-1, 1].
+  REQUIRE(s.scaled_jacobian.histogram.size() == 20);
+  CHECK(s.scaled_jacobian.histogram.back() == 27);
+  const nlohmann::json j = s.to_json();
+  CHECK(j["elements"] == 27);
+  CHECK(j["scaled_jacobian"]["average_over"] == "non-degenerate elements");
+  CHECK(j["condition"]["best"].get<double>() == Approx(1.0));
+}
+
+TEST_CASE("moving the centre vertex of a 2x2x2 grid past a corner inverts exactly the hexes whose corner determinant turns negative",
+          "[summary]") {
+  HexMesh mesh = make_grid(2, 2, 2, Vec3(0, 0, 0), Vec3(2, 2, 2));
+  const int centre = 1 + 3 * (1 + 3 * 1);
+  mesh.points()[centre] = Vec3(1.9, 1.9, 1.9);  // beyond the far hex's diagonal
+  std::size_t expected = 0;
+  for (int h = 0; h < 8; ++h) expected += hex_min_corner_jacobian(hex_points(mesh, h)) <= 0;
+  REQUIRE(expected > 0);
+  REQUIRE(expected < 8);
+  const auto q = hex_mesh_quality(mesh);
+  const QualitySummary s = summarize(q);
+  CHECK(s.inverted == expected);
+  CHECK(s.scaled_jacobian.worst < 0);
+  CHECK(s.condition.worst == kVerdictMax / 3.0);
+  // worst_valid: the worst over the hexes that are not inverted, all finite.
+  CHECK(s.condition.worst_valid < 1e3);
+  CHECK(s.scaled_jacobian.worst_valid > 0);
+  CHECK(s.scaled_jacobian.acceptable <= 1.0 - static_cast<double>(expected) / 8.0);
+}
+
+TEST_CASE("a degenerate hex is counted, left out of the average, and makes the worst SJ <= 0 despite Verdict's 1e30",
+          "[summary]") {
+  HexMesh mesh = make_grid(2, 1, 1, Vec3(0, 0, 0), Vec3(2, 1, 1));
+  // Collapse the edge 0-1 of hex 0 (vertices 0 and 1 at the same place).
+  mesh.points()[1] = mesh.points()[0];
+  const auto q = hex_mesh_quality(mesh);
+  REQUIRE(q[0].degenerate);
+  CHECK(q[0].scaled_jacobian == kVerdictMax);  // Verdict's value, reported as is per element
+  const QualitySummary s = summarize(q);
+  CHECK(s.degenerate == 1);
+  CHECK(s.scaled_jacobian.worst <= 0);
+  // The average is the other hex's value alone.
+  CHECK(s.scaled_jacobian.average == Approx(q[1].scaled_jacobian).epsilon(1e-14));
+  CHECK(s.scaled_jacobian.best == Approx(q[1].scaled_jacobian).epsilon(1e-14));
+  CHECK(s.scaled_jacobian.acceptable <= 0.5);
+}
+
+TEST_CASE("a convex quad folded over a planar mesh is inverted against the plane though Verdict's value calls it ideal",
+          "[quad][surface]") {
+  // q0 the unit square; q1 shares edge 1-2 and lies folded back over q0 (clockwise from +z).
+  const std::vector<Vec3> pts = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0),
+                                 Vec3(0.5, 0, 0), Vec3(0.5, 1, 0)};
+  const QuadMesh mesh(pts, {{0, 1, 2, 3}, {1, 4, 5, 2}});
+  std::array<Vec3, 4> p1 = {pts[1], pts[4], pts[5], pts[2]};
+  CHECK_FALSE(quad_quality(p1).inverted);  // Verdict: its own centre normal
+  CHECK(quad_quality(p1).scaled_jacobian == Approx(1.0));
+  const auto q = quad_mesh_quality(mesh);
+  CHECK_FALSE(q[0].inverted);
+  CHECK(q[1].inverted);
+  CHECK(q[1].scaled_jacobian == Approx(-1.0));
+  const auto n = quad_reference_normals(mesh);
+  CHECK(n[0].isApprox(Vec3(0, 0, 1)));
+}
+
+TEST_CASE("the plane normal follows the mesh orientation: a clockwise planar grid with one quad flipped has that one inverted",
+          "[quad][surface]") {
+  QuadMesh mesh = planar_grid(4);
+  std::vector<Quad> quads = mesh.quads();
+  for (Quad& q : quads) std::swap(q[1], q[3]);  // whole mesh clockwise from +z (normal -z)
+  std::swap(quads[5][1], quads[5][3]);          // quad 5 back to counter-clockwise: folded
+  mesh.set_quads(quads);
+  const auto q = quad_mesh_quality(mesh);
+  CHECK(count_inverted(q) == 1);
+  CHECK(q[5].inverted);
+  CHECK(quad_reference_normals(mesh)[0].isApprox(Vec3(0, 0, -1)));
+}
+
+TEST_CASE("on a cube-sphere one reversed quad is the only inverted one, and an inward-oriented sphere has none",
+          "[quad][surface]") {
+  QuadMesh sphere = make_cube_sphere(8, 2.0);
+  CHECK(count_inverted(quad_mesh_quality(sphere)) == 0);
+  std::vector<Quad> quads = sphere.quads();
+  std::swap(quads[100][1], quads[100][3]);
+  QuadMesh one = sphere;
+  one.set_quads(quads);
+  const auto q = quad_mesh_quality(one);
+  CHECK(count_inverted(q) == 1);
+  CHECK(q[100].inverted);
+  // Verdict alone sees nothing.
+  std::array<Vec3, 4> p;
+  for (int k = 0; k < 4; ++k) p[k] = one.point(quads[100][k]);
+  CHECK_FALSE(quad_quality(p).inverted);
+  // All quads reversed: a consistent (inward) orientation, nothing folded.
+  for (Quad& x : quads) std::swap(x[1], x[3]);
+  std::swap(quads[100][1], quads[100][3]);  // undo the double flip of quad 100
+  QuadMesh inward = sphere;
+  inward.set_quads(quads);
+  CHECK(count_inverted(quad_mesh_quality(inward)) == 0);
+}
+
+TEST_CASE("Mesquite's inverted-hole-1 (z = 0): the quads inverted against the plane are exactly those with a corner area <= 0 seen from +z",
+          "[quad][surface][data]") {
+  const QuadMesh mesh = read_quad_mesh(std::string(HEXFLOW_DATA_DIR) + "/inverted-hole-1.vtk");
+  const auto q = quad_mesh_quality(mesh);
+  std::size_t direct = 0, verdict = 0, mismatch = 0;
+  for (std::size_t i = 0; i < mesh.num_quads(); ++i) {
+    std::array<Vec3, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = mesh.point(mesh.quad(i)[k]);
+    bool folded = false;
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 a = p[k] - p[(k + 3) % 4], b = p[(k + 1) % 4] - p[k];
+      folded |= a.cross(b).z() <= 0;
+    }
+    direct += folded;
+    verdict += quad_quality(p).inverted;
+    mismatch += folded != q[i].inverted;
+  }
+  CHECK(mismatch == 0);
+  CHECK(direct == 28);
+  CHECK(verdict == 4);  // Verdict's centre normal misses 24 of the 28 folded quads
+}
+
+TEST_CASE("hex_vertex_quality equals the worst of hex_quality over the ring, with and without moving the vertex, and leaves the mesh alone",
+          "[local]") {
+  HexMesh mesh = make_grid(3, 3, 3, Vec3(0, 0, 0), Vec3(3, 3, 3));
+  perturb_interior(mesh, 0.2, 7);
+  const int v = 1 + 4 * (2 + 4 * 1);  // interior vertex (1,2,1)
+  const std::vector<Vec3> before = mesh.points();
+  for (const Vec3& x : {mesh.point(v), Vec3(mesh.point(v) + Vec3(0.3, -0.2, 0.1)),
+                        Vec3(mesh.point(v) + Vec3(1.5, 1.5, 1.5))}) {
+    HexMesh moved = mesh;
+    moved.points()[v] = x;
+    double sj = 1, cond = 1;
+    int inv = 0;
+    for (int h : mesh.topology().vertex_hexes.row(v)) {
+      const HexQuality q = hex_quality(hex_points(moved, h));
+      sj = std::min(sj, q.scaled_jacobian);
+      cond = std::max(cond, q.condition);
+      inv += q.inverted;
+    }
+    const LocalQuality lq = hex_vertex_quality(mesh, v, x);
+    CHECK(lq.worst_scaled_jacobian == sj);
+    CHECK(lq.worst_condition == cond);
+    CHECK(lq.inverted == inv);
+    const LocalQuality lm = hex_vertex_quality(moved, v);
+    CHECK(lm.worst_scaled_jacobian == sj);
+    CHECK(lm.inverted == inv);
+  }
+  CHECK(mesh.points() == before);
+  // The last move (1.5 spacings) inverts some of the eight hexes.
+  CHECK(hex_vertex_quality(mesh, v, mesh.point(v) + Vec3(1.5, 1.5, 1.5)).inverted > 0);
+}
+
+TEST_CASE("quad_vertex_quality judges the ring against the given normals: pushing a vertex across its ring inverts quads",
+          "[local][quad]") {
+  const QuadMesh mesh = planar_grid(4);
+  const std::vector<Vec3> normals(mesh.num_quads(), Vec3(0, 0, 1));
+  const int v = 1 + 5 * 1;  // interior vertex (1,1)
+  const LocalQuality here = quad_vertex_quality(mesh, v, mesh.point(v), normals);
+  CHECK(here.worst_scaled_jacobian == Approx(1.0));
+  CHECK(here.worst_condition == Approx(1.0));
+  CHECK(here.inverted == 0);
+  const LocalQuality far = quad_vertex_quality(mesh, v, Vec3(2.5, 2.5, 0), normals);
+  CHECK(far.inverted > 0);
+  CHECK(far.worst_scaled_jacobian < 0);
+}
