@@ -56,29 +56,39 @@ LaplaceBeltrami::LaplaceBeltrami(const QuadMesh& mesh) : quads_(mesh.quads()) {
   const QuadTopology& t = mesh.topology();
   const int nv = static_cast<int>(mesh.num_vertices());
   const int nq = static_cast<int>(quads_.size());
-  // Stencil rows: i and every vertex of the quads around i, sorted.
-  stencil_.offsets.assign(nv + 1, 0);
-  std::vector<std::vector<int>> rows(nv);
-#pragma omp parallel for schedule(static) if (nv > kParallelMin)
-  for (int i = 0; i < nv; ++i) {
-    std::vector<int>& r = rows[i];
-    r.push_back(i);
+  // Stencil rows: i and every vertex of the quads around i, sorted; counted, then filled.
+  auto ring_of = [&](int i, std::vector<int>& r) {
+    r.clear();
     for (int q : t.vertex_quads.row(i))
       for (int k : quads_[q]) r.push_back(k);
+    if (r.empty()) r.push_back(i);
     std::sort(r.begin(), r.end());
     r.erase(std::unique(r.begin(), r.end()), r.end());
+  };
+  stencil_.offsets.assign(nv + 1, 0);
+#pragma omp parallel if (nv > kParallelMin)
+  {
+    std::vector<int> r;
+#pragma omp for schedule(static)
+    for (int i = 0; i < nv; ++i) {
+      ring_of(i, r);
+      stencil_.offsets[i + 1] = static_cast<int>(r.size());
+    }
   }
-  for (int i = 0; i < nv; ++i) stencil_.offsets[i + 1] = stencil_.offsets[i] + static_cast<int>(rows[i].size());
+  for (int i = 0; i < nv; ++i) stencil_.offsets[i + 1] += stencil_.offsets[i];
   stencil_.indices.resize(stencil_.offsets[nv]);
   diag_.resize(nv);
-#pragma omp parallel for schedule(static) if (nv > kParallelMin)
-  for (int i = 0; i < nv; ++i) {
-    std::copy(rows[i].begin(), rows[i].end(), stencil_.indices.begin() + stencil_.offsets[i]);
-    diag_[i] = stencil_.offsets[i] +
-               static_cast<int>(std::lower_bound(rows[i].begin(), rows[i].end(), i) - rows[i].begin());
+#pragma omp parallel if (nv > kParallelMin)
+  {
+    std::vector<int> r;
+#pragma omp for schedule(static)
+    for (int i = 0; i < nv; ++i) {
+      ring_of(i, r);
+      std::copy(r.begin(), r.end(), stencil_.indices.begin() + stencil_.offsets[i]);
+      diag_[i] = stencil_.offsets[i] +
+                 static_cast<int>(std::lower_bound(r.begin(), r.end(), i) - r.begin());
+    }
   }
-  rows.clear();
-  rows.shrink_to_fit();
   auto slot = [&](int row, int col) {
     const int* b = stencil_.begin(row);
     const int* e = stencil_.end(row);

@@ -66,7 +66,6 @@ SurfaceDiffusion::SurfaceDiffusion(const QuadMesh& mesh, std::vector<char> fixed
   const Csr& S = impl_->lb.stencil();
   // Two-ring pattern, counted then filled; per-thread marker arrays (no allocation per row).
   std::vector<int> count(nv + 1, 0);
-  std::vector<int> indices;
 #pragma omp parallel if (nv > kParallelMin)
   {
     std::vector<int> mark(nv, -1);
@@ -83,13 +82,17 @@ SurfaceDiffusion::SurfaceDiffusion(const QuadMesh& mesh, std::vector<char> fixed
     }
   }
   for (int i = 0; i < nv; ++i) count[i + 1] += count[i];
-  indices.resize(count[nv]);
+  RowMatrix& M = impl_->M;
+  M.resize(nv, nv);
+  M.resizeNonZeros(static_cast<Eigen::Index>(count[nv]));
+  std::copy(count.begin(), count.end(), M.outerIndexPtr());
+  int* indices = M.innerIndexPtr();
 #pragma omp parallel if (nv > kParallelMin)
   {
     std::vector<int> mark(nv, -1);
 #pragma omp for schedule(static)
     for (int i = 0; i < nv; ++i) {
-      int* out = indices.data() + count[i];
+      int* out = indices + count[i];
       int c = 0;
       for (int k : S.row(i))
         for (int l : S.row(k))
@@ -100,12 +103,6 @@ SurfaceDiffusion::SurfaceDiffusion(const QuadMesh& mesh, std::vector<char> fixed
       std::sort(out, out + c);
     }
   }
-  RowMatrix& M = impl_->M;
-  M.resize(nv, nv);
-  M.resizeNonZeros(static_cast<Eigen::Index>(indices.size()));
-  std::copy(count.begin(), count.end(), M.outerIndexPtr());
-  std::copy(indices.begin(), indices.end(), M.innerIndexPtr());
-  std::fill(M.valuePtr(), M.valuePtr() + indices.size(), 0.0);
   impl_->ls.assign(S.indices.size(), 0.0);
   impl_->lh.assign(S.indices.size(), 0.0);
 }

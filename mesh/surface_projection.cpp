@@ -169,7 +169,7 @@ Vec3 closest_on_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
 struct SurfaceProjector::Impl {
   QuadMesh reference;
   Features features;
-  std::vector<std::array<Vec3, 3>> tri;
+  std::vector<std::array<int, 3>> tri;  // vertex ids of the reference
   std::vector<Vec3> tri_normal;
   std::vector<std::array<Vec3, 2>> seg;
   std::vector<int> seg_curve;
@@ -184,7 +184,8 @@ struct SurfaceProjector::Impl {
     bool found = false;
     tri_bvh.nearest(x, best2, [&](int t, double& b2) {
       if (!ok(t)) return;
-      const Vec3 c = closest_on_triangle(x, tri[t][0], tri[t][1], tri[t][2]);
+      const auto& P = reference.points();
+      const Vec3 c = closest_on_triangle(x, P[tri[t][0]], P[tri[t][1]], P[tri[t][2]]);
       const double d2 = (c - x).squaredNorm();
       if (d2 < b2) {
         b2 = d2;
@@ -199,7 +200,10 @@ struct SurfaceProjector::Impl {
 SurfaceProjector::SurfaceProjector(const QuadMesh& reference, const Features& features)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  m.reference = QuadMesh(reference.points(), reference.quads());
+  // A copy shares the cached topology; the fields are not needed.
+  m.reference = reference;
+  m.reference.point_fields().clear();
+  m.reference.cell_fields().clear();
   m.features = features;
   const QuadTopology& t = m.reference.topology();
   if (features.vertex_kind.size() != reference.num_vertices() ||
@@ -215,21 +219,20 @@ SurfaceProjector::SurfaceProjector(const QuadMesh& reference, const Features& fe
   m.tri_normal.resize(m.tri.size());
   for (int q = 0; q < nq; ++q) {
     const Quad& Q = m.reference.quad(q);
-    const Vec3 &a = P[Q[0]], &b = P[Q[1]], &c = P[Q[2]], &d = P[Q[3]];
-    if ((c - a).squaredNorm() <= (d - b).squaredNorm()) {
-      m.tri[2 * q] = {a, b, c};
-      m.tri[2 * q + 1] = {a, c, d};
+    if ((P[Q[2]] - P[Q[0]]).squaredNorm() <= (P[Q[3]] - P[Q[1]]).squaredNorm()) {
+      m.tri[2 * q] = {Q[0], Q[1], Q[2]};
+      m.tri[2 * q + 1] = {Q[0], Q[2], Q[3]};
     } else {
-      m.tri[2 * q] = {a, b, d};
-      m.tri[2 * q + 1] = {b, c, d};
+      m.tri[2 * q] = {Q[0], Q[1], Q[3]};
+      m.tri[2 * q + 1] = {Q[1], Q[2], Q[3]};
     }
   }
   std::vector<Vec3> lo(m.tri.size()), hi(m.tri.size());
   for (std::size_t i = 0; i < m.tri.size(); ++i) {
-    const auto& T = m.tri[i];
-    lo[i] = T[0].cwiseMin(T[1]).cwiseMin(T[2]);
-    hi[i] = T[0].cwiseMax(T[1]).cwiseMax(T[2]);
-    Vec3 n = (T[1] - T[0]).cross(T[2] - T[0]);
+    const Vec3 &a = P[m.tri[i][0]], &b = P[m.tri[i][1]], &c = P[m.tri[i][2]];
+    lo[i] = a.cwiseMin(b).cwiseMin(c);
+    hi[i] = a.cwiseMax(b).cwiseMax(c);
+    Vec3 n = (b - a).cross(c - a);
     const double l = n.norm();
     m.tri_normal[i] = l > 0 ? Vec3(n / l) : Vec3::Zero();
   }
