@@ -506,15 +506,17 @@ void put_f64(std::string& out, bool binary, double v, char sep) {
   }
 }
 
-// Integer fields are written as 32-bit ints: "int" in 4.2, "vtktypeint32" in 5.1 (readers of
-// 5.1 files, meshio among them, may take a plain "int" as 64 bits).
+// Integer fields: "int" (32 bits) in 4.2; "vtktypeint64" in 5.1, the one explicit-width integer
+// type that both VTK's reader (no vtktypeint32 for attributes in VTK 9.1) and meshio (which takes
+// a plain "int" in a 5.1 file as 64 bits) read alike.
 void put_fields(std::string& out, const Fields& fields, bool binary, bool v51) {
   for (const auto& [name, values] : fields) {
     const bool ints = all_integers(values);
-    out += "SCALARS " + token_name(name) + (ints ? (v51 ? " vtktypeint32 1\n" : " int 1\n") : " double 1\n");
+    out += "SCALARS " + token_name(name) + (ints ? (v51 ? " vtktypeint64 1\n" : " int 1\n") : " double 1\n");
     out += "LOOKUP_TABLE default\n";
     for (double v : values) {
-      if (ints) put_i32(out, binary, static_cast<std::int64_t>(v), '\n');
+      if (ints && v51) put_i64(out, binary, static_cast<std::int64_t>(v), '\n');
+      else if (ints) put_i32(out, binary, static_cast<std::int64_t>(v), '\n');
       else put_f64(out, binary, v, '\n');
     }
     if (binary) out.push_back('\n');

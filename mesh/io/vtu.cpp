@@ -384,7 +384,8 @@ RawMesh read_vtu(const std::string& path) {
         const std::size_t e = doc.d.find("</DataArray", t.end);
         if (e == std::string_view::npos) doc.fail(t.begin, "truncated file: <DataArray> not closed");
         a.content_begin = t.end;
-        a.content_end = e;
+        // Values end at the first tag: VTK may put <InformationKey> elements after them.
+        a.content_end = std::min(e, doc.d.find('<', t.end));
         pos = e;
       } else {
         a.content_begin = a.content_end = t.end;

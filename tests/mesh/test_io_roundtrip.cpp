@@ -210,3 +210,43 @@ TEST_CASE("a VTK 9 style 5.1 file with METADATA blocks and FIELD cell data reads
   CHECK(r.hex.cell_fields().at("id") == std::vector<double>{7});
   CHECK(r.warnings.empty());
 }
+
+TEST_CASE("VTU as VTK writes it: appended raw data and <InformationKey> after ASCII values", "[io]") {
+  TempDir tmp;
+  // Appended raw, UInt32 headers: points (8 x 3 Float64), connectivity (8 Int64), offsets, types.
+  std::string app;
+  auto put = [&](const void* p, std::size_t n) { app.append(static_cast<const char*>(p), n); };
+  std::vector<std::size_t> offsets;
+  auto array = [&](const void* p, std::size_t n) {
+    offsets.push_back(app.size());
+    const std::uint32_t h = static_cast<std::uint32_t>(n);
+    put(&h, 4);
+    put(p, n);
+  };
+  const double pts[24] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 0.1 + 0.2};
+  const std::int64_t conn[8] = {0, 1, 2, 3, 4, 5, 6, 7}, off[1] = {8};
+  const std::uint8_t types[1] = {12};
+  array(pts, sizeof pts);
+  array(conn, sizeof conn);
+  array(off, sizeof off);
+  array(types, sizeof types);
+  auto da = [&](const char* type, const char* name, int k, int nc) {
+    return std::string("<DataArray type=\"") + type + "\" Name=\"" + name + "\" NumberOfComponents=\"" +
+           std::to_string(nc) + "\" format=\"appended\" offset=\"" + std::to_string(offsets[k]) + "\"/>\n";
+  };
+  const std::string xml =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt32\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"8\" NumberOfCells=\"1\">\n"
+      "<CellData><DataArray type=\"Float64\" Name=\"q\" format=\"ascii\">\n0.5\n"
+      "<InformationKey name=\"L2_NORM_RANGE\" location=\"vtkDataArray\" length=\"2\"><Value index=\"0\">0.5</Value>"
+      "</InformationKey>\n</DataArray></CellData>\n<Points>" + da("Float64", "Points", 0, 3) + "</Points>\n<Cells>" +
+      da("Int64", "connectivity", 1, 1) + da("Int64", "offsets", 2, 1) + da("UInt8", "types", 3, 1) +
+      "</Cells>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_" + app + "\n</AppendedData>\n</VTKFile>\n";
+  const std::uint16_t one = 1;
+  if (*reinterpret_cast<const unsigned char*>(&one) != 1) return;  // the bytes above are little-endian
+  hexflow::test::write_text(tmp.file("app.vtu"), xml);
+  const HexMesh m = read_hex_mesh(tmp.file("app.vtu"));
+  CHECK(m.num_hexes() == 1);
+  CHECK(m.point(7).z() == 0.1 + 0.2);
+  CHECK(m.cell_fields().at("q") == std::vector<double>{0.5});
+}
