@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(g++ cmake make pkg-config
   libeigen3-dev libceres-dev libopenmesh-dev catch2 libcli11-dev nlohmann-json3-dev libfmt-dev
   # real readers that the interoperability tests check our files against
-  python3 python3-meshio gmsh)
+  python3 python3-meshio python3-vtk9 gmsh)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

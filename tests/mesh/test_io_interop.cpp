@@ -14,9 +14,9 @@ namespace {
 
 const std::string kPython = "/usr/bin/python3";
 
-std::string script() {
+std::string script(const char* name = "meshio_check.py") {
   const std::string f = __FILE__;
-  return f.substr(0, f.find_last_of('/')) + "/meshio_check.py";
+  return f.substr(0, f.find_last_of('/')) + "/" + name;
 }
 
 struct Dump {
@@ -25,8 +25,8 @@ struct Dump {
 };
 
 // Runs the helper once (one python start for many files); REQUIREs exit code 0.
-void run_helper(const std::string& args, const std::string& log) {
-  const int rc = hexflow::test::run(kPython + " " + script() + " " + args, log);
+void run_helper(const std::string& args, const std::string& log, const char* helper = "meshio_check.py") {
+  const int rc = hexflow::test::run(kPython + " " + script(helper) + " " + args, log);
   INFO("meshio helper output: " << hexflow::test::read_text(log));
   REQUIRE(rc == 0);
 }
@@ -235,5 +235,41 @@ TEST_CASE("gmsh opens HexFlow's .msh 2.2 and 4.1 files without an error (exit co
       const ReadResult r = read_mesh(back);
       CHECK((kind ? r.quad.num_quads() : r.hex.num_hexes()) == (kind ? q.num_quads() : m.num_hexes()));
     }
+  }
+}
+
+TEST_CASE("VTK 9 (ParaView's reader) reads HexFlow's .vtk and .vtu with identical points and cells, and back",
+          "[io][interop]") {
+  TempDir tmp;
+  HexMesh m = hexflow::test::grid_hex(12, 12, 12);
+  m.cell_fields()["material"] = std::vector<double>(m.num_hexes(), 3.0);
+  m.point_fields()["t"] = std::vector<double>(m.num_vertices(), 0.25);
+  std::string files;
+  std::vector<std::string> names;
+  for (const Out& o : volume_outputs()) {
+    const std::string n = o.name;
+    if (n.find(".vtk") == std::string::npos && n.find(".vtu") == std::string::npos) continue;
+    write_mesh(tmp.file(n), m, o.opt);
+    files += " '" + tmp.file(n) + "'";
+    names.push_back(n);
+  }
+  run_helper("read" + files, tmp.file("vtk.log"), "vtk_check.py");
+  for (const std::string& n : names) {
+    INFO(n);
+    const Dump d = load_dump(tmp.file(n));
+    CHECK(point_mismatches(d.points, m.points()) == 0);
+    CHECK(cell_mismatches(d, m.hexes()) == 0);
+  }
+  // VTK writes it in its own layouts (appended zlib-compressed raw VTU by default); HexFlow reads
+  // the same points and cells as VTK does.
+  run_helper("write '" + tmp.file("a42.vtk") + "' '" + tmp.path.string() + "'", tmp.file("vtkw.log"), "vtk_check.py");
+  for (const char* n : {"vtk_default.vtu", "vtk_base64.vtu", "vtk_ascii.vtu", "vtk_51b.vtk", "vtk_42a.vtk"}) {
+    INFO(n);
+    const HexMesh r = read_hex_mesh(tmp.file(n));
+    const Dump d = load_dump(tmp.file(n));
+    CHECK(point_mismatches(r.points(), d.points) == 0);
+    CHECK(cell_mismatches(d, r.hexes()) == 0);
+    CHECK(r.hexes() == m.hexes());
+    CHECK(r.cell_fields().count("material") == 1);
   }
 }
