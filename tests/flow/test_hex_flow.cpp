@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 #ifdef _OPENMP
 #include <omp.h>
@@ -13,6 +14,7 @@
 #include "flow/smart_move.h"
 #include "mesh/features.h"
 #include "mesh/generators.h"
+#include "mesh/io/mesh_io.h"
 #include "mesh/surface_projection.h"
 #include "metrics/local_quality.h"
 #include "metrics/mesh_quality.h"
@@ -275,6 +277,38 @@ TEST_CASE("hex flow: Mesquite's hex_5_tangled-like grid (5^3, interior scrambled
   const QualitySummary after = quality(mesh);
   CHECK(after.inverted == 0);
   CHECK(after.scaled_jacobian.worst > 0.5);
+}
+
+TEST_CASE("hex flow (test 5): the data meshes without inverted hexes keep none, and neither their "
+          "worst scaled Jacobian nor their worst condition number gets worse",
+          "[flow][hex]") {
+  for (const char* name : {"single_hex.vtk", "cube_hex_2.vtk", "hexes_4by2by2.vtk",
+                           "1000hex-block-internal-bias.vtk"}) {
+    INFO(name);
+    HexMesh mesh = read_hex_mesh(std::string(HEXFLOW_DATA_DIR) + "/" + name);
+    const QualitySummary before = quality(mesh);
+    REQUIRE(before.inverted == 0);
+    flow_hex(mesh, HexFlowOptions{});
+    const QualitySummary after = quality(mesh);
+    CHECK(after.inverted == 0);
+    CHECK(after.scaled_jacobian.worst >= before.scaled_jacobian.worst);
+    CHECK(after.condition.worst <= before.condition.worst);
+  }
+  // The biased block: measured min scaled Jacobian 0.126 -> 0.507, worst condition 8.45 -> 1.82.
+  HexMesh block = read_hex_mesh(std::string(HEXFLOW_DATA_DIR) + "/1000hex-block-internal-bias.vtk");
+  flow_hex(block, HexFlowOptions{});
+  CHECK(quality(block).scaled_jacobian.worst > 0.45);
+  CHECK(quality(block).condition.worst < 2.5);
+}
+
+TEST_CASE("hex flow: Mesquite's hex_5_tangled.vtk (36 inverted hexes) comes out untangled",
+          "[flow][hex]") {
+  HexMesh mesh = read_hex_mesh(std::string(HEXFLOW_DATA_DIR) + "/hex_5_tangled.vtk");
+  REQUIRE(quality(mesh).inverted == 36);
+  flow_hex(mesh, HexFlowOptions{});
+  const QualitySummary after = quality(mesh);
+  CHECK(after.inverted == 0);
+  CHECK(after.scaled_jacobian.worst > 0.9);  // measured 0.960
 }
 
 TEST_CASE("hex flow: invalid options throw OptionsError naming the field", "[flow][hex]") {
