@@ -5,12 +5,36 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace hexflow {
 
+namespace {
+// Large fresh outputs: ask for transparent huge pages before the first touch (a 1M-hex result
+// is 40 MB; in 4 KB pages its first-touch faults cost more than the metrics themselves).
+template <class T>
+void size_output(std::vector<T>& out, std::size_t n) {
+  if (out.capacity() < n) {
+    std::vector<T>().swap(out);
+    out.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const std::size_t page = 2u << 20;
+    const auto begin = reinterpret_cast<std::uintptr_t>(out.data());
+    const std::uintptr_t lo = (begin + page - 1) & ~(page - 1);
+    const std::uintptr_t hi = (begin + n * sizeof(T)) & ~(page - 1);
+    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#endif
+  }
+  out.resize(n);
+}
+}  // namespace
+
 void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out) {
   const std::size_t n = mesh.num_hexes();
-  if (out.size() != n) out.resize(n);
+  size_output(out, n);
   constexpr std::size_t kChunk = 2048;
   const long chunks = static_cast<long>((n + kChunk - 1) / kChunk);
 #pragma omp parallel for schedule(static)
