@@ -63,7 +63,7 @@ std::vector<Vec3> tangent_grading_offsets(const QuadMesh& surface, const Feature
     return k != kCurve || features.vertex_curve[a] == features.vertex_curve[b];
   };
   for (int pass = 0; pass < passes; ++pass) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 2048)
     for (int i = 0; i < n; ++i) {
       if (features.vertex_kind[i] == kCorner) {
         next[i] = Vec3::Zero();

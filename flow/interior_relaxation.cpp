@@ -57,14 +57,14 @@ std::vector<Vec3> grading_offsets(const HexMesh& mesh, const std::vector<int>& i
   std::vector<char> in(mesh.num_vertices(), 0);
   for (int v : interior) in[v] = 1;
   const int n = static_cast<int>(interior.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 2048)
   for (int i = 0; i < n; ++i) {
     const int v = interior[i];
     r[v] = hex_ring_mass_centre(mesh, v) - mesh.point(v);
   }
   std::vector<Vec3> next = r;
   for (int pass = 0; pass < passes; ++pass) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 2048)
     for (int i = 0; i < n; ++i) {
       const int v = interior[i];
       Vec3 sum = r[v];

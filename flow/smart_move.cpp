@@ -107,8 +107,9 @@ MoveCounts smart_sweep(HexMesh& mesh, const Csr& colouring,
   double largest = 0;
   for (std::size_t c = 0; c < colouring.rows(); ++c) {
     const int b = colouring.offsets[c], e = colouring.offsets[c + 1];
+    // Small colours run on one thread: a parallel region costs more than it saves there.
 #pragma omp parallel for schedule(static) reduction(+ : kept, shortened, dropped) \
-    reduction(max : largest)
+    reduction(max : largest) if (e - b > 512)
     for (int i = b; i < e; ++i) {
       const int v = colouring.indices[i];
       Vec3 t;
