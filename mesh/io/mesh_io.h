@@ -1,12 +1,16 @@
 // Reading and writing meshes; the format is chosen by the file's extension:
 //   .vtk  VTK legacy, ASCII or binary (big-endian), UNSTRUCTURED_GRID (hex 12, quad 9) or
 //         POLYDATA quads, classic CELLS layout (2.0-4.2) and 5.1 OFFSETS/CONNECTIVITY layout
-//   .vtu  VTK XML unstructured grid, ASCII or base64 binary
+//   .vtu  VTK XML unstructured grid, ASCII or base64 binary (also read: appended raw/base64 data
+//         and zlib-compressed arrays, as VTK/ParaView and meshio write by default)
 //   .msh  Gmsh 2.2 and 4.1 ASCII (hex = 5, quad = 3; physical tags -> integer cell field
 //         "gmsh:physical", elementary tags -> "gmsh:geometrical")
 //   .mesh MEDIT (Vertices, Quadrilaterals, Hexahedra; vertex refs -> point field "medit:ref",
 //         element refs -> cell field "medit:ref")
-//   .obj .off .ply quad surfaces through OpenMesh
+//   .obj .off .ply quad surfaces (parsed here, not with OpenMesh's readers, which keep only
+//         float precision; PLY ASCII or binary, any endianness)
+// ASCII output writes the shortest decimal form that reads back to the same double, so every
+// text format round-trips coordinates exactly. .vtk 5.1 writes integer fields as vtktypeint64.
 // A file with hexes gives a hex mesh (other cells are dropped with one warning giving their
 // count); a file with quads and no hexes gives a quad surface; a file with neither is an error.
 // Malformed input throws ParseError naming the file and line (or byte offset).
