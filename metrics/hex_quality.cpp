@@ -134,7 +134,7 @@ inline void finish(const Acc& s, HexQuality& q) {
   a.cond_key, a.cond_num, a.cond_det, a.bad_corner, a.oddy_key, a.oddy_num, a.oddy_det,  \
   a.bad_frame, a.min_det
 
-Acc scalar_frames(const std::array<Vec3, 8>& p) {
+inline __attribute__((always_inline)) Acc scalar_frames(const std::array<Vec3, 8>& p) {
   Acc s;
   for (int f = 0; f < 8; ++f) {
     const Vec3& o = p[f];
@@ -259,11 +259,24 @@ void hex_quality_of(const HexMesh& mesh, const int* ids, std::size_t n, int move
       [&](int v) -> const Vec3& { return v == moved_vertex ? moved_to : pts[v]; }, out);
 }
 
-double hex_scaled_jacobian(const std::array<Vec3, 8>& p) { return hex_quality(p).scaled_jacobian; }
+// The single-metric forms inline the same frame code; the compiler drops what they do not use.
+double hex_scaled_jacobian(const std::array<Vec3, 8>& p) {
+  const Acc s = scalar_frames(p);
+  return s.lmin <= kVerdictMin ? kVerdictMax : clamp_verdict(s.sj_det / std::sqrt(s.sj_prod));
+}
 
-double hex_condition(const std::array<Vec3, 8>& p) { return hex_quality(p).condition; }
+double hex_condition(const std::array<Vec3, 8>& p) {
+  const Acc s = scalar_frames(p);
+  return s.bad_corner != 0 ? kVerdictMax / 3.0
+                           : clamp_verdict(std::sqrt(s.cond_num) / s.cond_det / 3.0);
+}
 
-double hex_oddy(const std::array<Vec3, 8>& p) { return hex_quality(p).oddy; }
+double hex_oddy(const std::array<Vec3, 8>& p) {
+  const Acc s = scalar_frames(p);
+  return s.bad_frame != 0
+             ? kVerdictMax
+             : clamp_verdict(std::max(0.0, s.oddy_num / std::pow(s.oddy_det, 4.0 / 3.0)));
+}
 
 double hex_min_corner_jacobian(const std::array<Vec3, 8>& p) {
   double m = 0;
