@@ -11,7 +11,10 @@
 //                    det <= 1e-30 gives kVerdictMax / 3 (Verdict divides its 1e30 by 3);
 //   Oddy             max over the 9 frames of (|A^T A|^2 - |A|^4/3) / det(A)^{4/3}; a frame with
 //                    det <= 1e-30 gives kVerdictMax.
-// Results are clamped to [-kVerdictMax, kVerdictMax] as VTK does. All values are dimensionless
+// Results are clamped to [-kVerdictMax, kVerdictMax] as VTK does. Reference:
+// data/verdict-reference/hex.csv (VTK 9.1, computed on float32 points: rounded so, all values
+// agree to 6e-14 relative and every 1e30 / 1e30/3 exactly). No fused multiply-add (the library is
+// built with -ffp-contract=off), so the vectorised mesh pass equals hex_quality bit for bit. All values are dimensionless
 // and invariant under translation, rotation and uniform scaling; the unit cube gives 1, 1, 0.
 #pragma once
 #include <array>

@@ -5,11 +5,17 @@
 // the signed corner areas alpha_k = n_c . (L_{k-1} x L_k) against the quad's centre unit normal
 // n_c = normalise((L0 - L2) x (L1 - L3)):
 //   scaled Jacobian  min_k alpha_k / (|L_{k-1}||L_k|), 0 when an edge has zero length;
-//   condition        max_k (|L_{k-1}|^2 + |L_k|^2) / (2 alpha_k); alpha_k <= 1e-30 gives kVerdictMax;
+//   condition        max_k (|L_{k-1}|^2 + |L_k|^2) / (2 alpha_k); a corner with alpha_k < 1e-30
+//                    gives kVerdictMax / 2 = 5e29 (VTK 9.1 halves Verdict's 1e30 with the rest;
+//                    later Verdict versions return 1e30);
 //   Oddy             max_k ((g11 - g22)^2 + 4 g12^2) / (2 g), g = g11 g22 - g12^2 the unsigned Gram
 //                    determinant of the corner (so an inverted corner still has a finite Oddy);
 //                    g <= 1e-30 gives kVerdictMax.
-// A quad whose last two points coincide is treated as a triangle, as Verdict does.
+// A quad whose last two points coincide is treated as a triangle, as Verdict does (triangle
+// scaled Jacobian and condition). A degenerate quad (zero-length edge or zero corner area) is
+// also `inverted` (a corner area <= 0).
+// Reference: data/verdict-reference/quad.csv; VTK computed it on float32 points (vtkPoints'
+// default), so the test rounds the CSV coordinates to float first: then all values agree to 4e-14.
 // The unit square gives 1, 1, 0. Dimensionless; invariant under translation, rotation, scaling.
 //
 // Surface orientation: the centre normal flips with a quad that is folded over as a whole, so
