@@ -60,6 +60,13 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   options.validate();
   if (mesh.num_quads() == 0) throw MeshError("surface flow: the mesh has no quads");
   const QuadTopology& topo = mesh.topology();
+  if (options.denoise && options.normal_steps > 0 && !topo.misoriented_edges.empty()) {
+    const auto& e = topo.edges[topo.misoriented_edges.front()];
+    throw MeshError("surface flow (--denoise): the quads are not consistently oriented (" +
+                    std::to_string(topo.misoriented_edges.size()) + " edges, e.g. the edge of vertices " +
+                    std::to_string(e[0]) + " and " + std::to_string(e[1]) +
+                    " is traversed the same way by both its quads); the normal flow needs one orientation");
+  }
   const QuadMesh input(mesh.points(), mesh.quads());
   const std::vector<Vec3> input_normals = quad_reference_normals(input);
   SurfaceFlowReport report;

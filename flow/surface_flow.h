@@ -43,7 +43,7 @@ struct SurfaceFlowOptions {
   double feature_angle_deg = 30;   // --feature-angle: dihedral angle that makes a feature edge
   bool tangent = true;             // --no-tangent sets it false
   bool smart = true;               // smart acceptance of tangent moves (MATH.md §6)
-  double tangent_step = 0.5;       // fraction of the way to the tangential mass centre, (0, 1]
+  double tangent_step = 1.0;       // fraction of the way to the tangential mass centre, (0, 1]
   double corner_angle_deg = 45;    // a feature curve turning more than this has a fixed corner
   int max_halvings = 3;            // a rejected tangent move is halved this often before dropped
   // A stage stops early when a step's largest move is below stop_tolerance * mean edge length.

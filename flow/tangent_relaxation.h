@@ -58,7 +58,7 @@ Csr colour_quad_vertices(const QuadMesh& surface);
 
 struct TangentRelaxationOptions {
   int steps = 20;           // sweeps over all vertices
-  double step = 0.5;        // s, fraction of the way to the tangential mass centre, in (0, 1]
+  double step = 1.0;        // s, fraction of the way to the tangential mass centre, in (0, 1]
   bool smart = true;        // smart acceptance (MATH.md §6)
   int max_halvings = 3;     // shortening of a rejected move
   // false: the paper's Fig. 6(b) comparison: every vertex goes to its plain mass centre m

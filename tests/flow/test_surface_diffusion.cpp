@@ -7,6 +7,7 @@
 #include "flow/laplace_beltrami.h"
 #include "flow/surface_diffusion.h"
 #include "flow/surface_flow.h"
+#include "mesh/errors.h"
 #include "mesh/generators.h"
 #include "metrics/mesh_quality.h"
 
@@ -123,4 +124,26 @@ TEST_CASE("surface diffusion lowers a noisy surface's largest curvature by >= 3x
   const double after = largest_h(m);
   INFO("largest |H| " << before << " -> " << after);
   CHECK(before / after >= 3);
+}
+
+TEST_CASE("--denoise refuses a surface whose quads are not consistently oriented (MeshError naming "
+          "an edge); invalid options throw OptionsError", "[flow][diffusion]") {
+  QuadMesh m = make_cube_sphere(4, 1.0);
+  std::vector<Quad> q = m.quads();
+  std::swap(q[0][1], q[0][3]);  // flip one quad
+  m.set_quads(q);
+  SurfaceFlowOptions o;
+  o.denoise = true;
+  CHECK_THROWS_AS(flow_surface(m, o), MeshError);
+  CHECK_THROWS_WITH(flow_surface(m, o), Catch::Contains("edge of vertices"));
+  QuadMesh s = make_cube_sphere(4, 1.0);
+  SurfaceFlowOptions bad;
+  bad.dt = -1;
+  CHECK_THROWS_AS(flow_surface(s, bad), OptionsError);
+  bad = {};
+  bad.tangent_step = 0;
+  CHECK_THROWS_AS(flow_surface(s, bad), OptionsError);
+  bad = {};
+  bad.feature_angle_deg = 0;
+  CHECK_THROWS_AS(flow_surface(s, bad), OptionsError);
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <Eigen/Geometry>
+#include <omp.h>
 
 #include "flow/surface_flow.h"
 #include "flow/tangent_relaxation.h"
@@ -212,4 +213,24 @@ TEST_CASE("a graded quad mesh keeps its grading (small quads stay within 1.5x of
   CHECK(large1 / small1 > (large0 / small0) / 1.5);
   CHECK(after.scaled_jacobian.worst > before.scaled_jacobian.worst);
   for (const Vec3& p : m.points()) REQUIRE(std::abs(p.z()) < 1e-12);
+}
+
+TEST_CASE("surface flow (--denoise and tangent) gives bitwise the same surface on 1 and 2 threads",
+          "[flow][tangent]") {
+  QuadMesh base = make_cube_sphere(40, 1.0);  // 9602 vertices: above the serial thresholds
+  add_normal_noise(base, 0.01, 1.0, 21);
+  SurfaceFlowOptions o;
+  o.denoise = true;
+  o.normal_steps = 3;
+  o.tangent_steps = 3;
+  const int threads = omp_get_max_threads();
+  QuadMesh a = base, b = base;
+  omp_set_num_threads(1);
+  flow_surface(a, o);
+  omp_set_num_threads(2);
+  flow_surface(b, o);
+  omp_set_num_threads(threads);
+  std::size_t differ = 0;
+  for (std::size_t v = 0; v < a.num_vertices(); ++v) differ += a.point(v) != b.point(v);
+  CHECK(differ == 0);
 }
