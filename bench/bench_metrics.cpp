@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   for (int threads : {1, 2}) {
     if (threads > std::max(2, max_threads)) continue;
     omp_set_num_threads(threads);
-    std::vector<double> tq, ts, cpu, treuse;
+    std::vector<double> tq, ts, cpu, treuse, cpu_reuse, cpu_sum;
     std::vector<HexQuality> buffer;
     hex_mesh_quality(mesh, buffer);
     QualitySummary s;
@@ -71,26 +71,34 @@ int main(int argc, char** argv) {
       cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
       s = summarize(q);
       const double t2 = now();
+      cpu_sum.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
       tq.push_back(t1 - t0);
       const double t3 = now();
+      const std::clock_t c3 = std::clock();
       hex_mesh_quality(mesh, buffer);
       treuse.push_back(now() - t3);
+      cpu_reuse.push_back(static_cast<double>(std::clock() - c3) / CLOCKS_PER_SEC);
       ts.push_back(t2 - t0);
     }
     std::sort(tq.begin(), tq.end());
     std::sort(ts.begin(), ts.end());
     std::sort(cpu.begin(), cpu.end());
     std::sort(treuse.begin(), treuse.end());
+    std::sort(cpu_reuse.begin(), cpu_reuse.end());
+    std::sort(cpu_sum.begin(), cpu_sum.end());
     const double rate = hexes / tq[tq.size() / 2];
     const double reuse_rate = hexes / treuse[treuse.size() / 2];
     if (threads == 1) one_thread_rate = rate;
-    fmt::print("{} thread{}: into a reused buffer median {:.4f} s (best {:.4f} s) = {:.2f} M hexes/s\n",
+    fmt::print("{} thread{}: into a reused buffer median {:.4f} s (best {:.4f} s) = {:.2f} M hexes/s; "
+               "CPU time (all threads) {:.4f} s\n",
                threads, threads > 1 ? "s" : " ", treuse[treuse.size() / 2], treuse.front(),
-               reuse_rate / 1e6);
+               reuse_rate / 1e6, cpu_reuse[cpu_reuse.size() / 2]);
     fmt::print("{} thread{}: fresh vector median {:.4f} s (best {:.4f} s) = {:.2f} M hexes/s; "
-               "with summarize {:.4f} s = {:.2f} M hexes/s; CPU time {:.4f} s{}\n",
+               "with summarize {:.4f} s = {:.2f} M hexes/s; CPU time (all threads) {:.4f} s, with "
+               "summarize {:.4f} s{}\n",
                threads, threads > 1 ? "s" : " ", tq[tq.size() / 2], tq.front(), rate / 1e6,
                ts[ts.size() / 2], hexes / ts[ts.size() / 2] / 1e6, cpu[cpu.size() / 2],
+               cpu_sum[cpu_sum.size() / 2],
                threads > 1 ? fmt::format("; speed-up {:.2f}x", rate / one_thread_rate) : "");
     if (threads == 1)
       fmt::print("  quality: SJ {:.4f}/{:.4f}/{:.4f}, condition {:.4f}/{:.4f}/{:.4f}, "
@@ -99,6 +107,7 @@ int main(int argc, char** argv) {
                  s.condition.best, s.condition.average, s.condition.worst, s.oddy.best,
                  s.oddy.average, s.oddy.worst, s.inverted);
   }
+  fmt::print("Wall times need an idle machine; CPU times stay comparable under load.\n");
   fmt::print("VTK 9.1 vtkMeshQuality on the same mesh: run /usr/bin/python3 bench/vtk_quality.py "
              "MESH.vtu (with --write MESH.vtu here) and compare its hexes/s.\n");
   return 0;
