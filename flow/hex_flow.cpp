@@ -152,18 +152,24 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
   s.projector = s.input_projector.get();
   if (s.move_boundary) s.boundary_colours = colour_vertices(mesh, topo.boundary_vertices);
 
-  // Normal movement set-up: feature vertices stay, except on curves of fewer than 3 edges
-  // (noise makes those).
+  // Normal movement set-up: feature vertices stay (those of a feature edge whose curve has two
+  // or more edges, and corners with two or more feature edges); a lone feature edge is noise.
   if (s.move_boundary && options.surface.denoise && options.surface.normal_steps > 0) {
     std::vector<char> fixed = default_diffusion_fixed(s.surface);
     const QuadTopology& st = s.surface.topology();
-    std::vector<int> curve_edges(s.features.num_curves, 0);
+    std::vector<int> curve_edges(s.features.num_curves, 0), vertex_edges(s.surface.num_vertices(), 0);
     for (int c : s.features.edge_curve)
       if (c >= 0) ++curve_edges[c];
     for (std::size_t e = 0; e < st.edges.size(); ++e) {
+      if (!s.features.edge_is_feature[e]) continue;
+      ++vertex_edges[st.edges[e][0]];
+      ++vertex_edges[st.edges[e][1]];
       const int c = s.features.edge_curve[e];
-      if (c >= 0 && curve_edges[c] >= 3) fixed[st.edges[e][0]] = fixed[st.edges[e][1]] = 1;
+      if (c >= 0 && curve_edges[c] >= 2) fixed[st.edges[e][0]] = fixed[st.edges[e][1]] = 1;
     }
+    for (std::size_t i = 0; i < fixed.size(); ++i)
+      if (vertex_edges[i] >= 3 || (vertex_edges[i] >= 2 && s.features.vertex_kind[i] == kCorner))
+        fixed[i] = 1;
     s.diffusion = std::make_unique<SurfaceDiffusion>(s.surface, fixed);
     s.dt = options.surface.dt > 0 ? options.surface.dt : default_diffusion_dt(s.surface);
   }
