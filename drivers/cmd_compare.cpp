@@ -77,6 +77,8 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
                MeshResult& res, Progress& progress) {
   WriteOptions wo;
   wo.binary = true;
+  PrecomputedFallback optimized;  // the optimize mode's result, reused by combined
+  bool have_optimized = false;
   for (int k = 0; k < 4; ++k) {
     ModeResult r;
     r.mode = kModes[k];
@@ -88,10 +90,16 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
       o.mode = parse_pipeline_mode(r.mode);
       progress.set_prefix(res.stem + " " + r.mode);
       o.progress = progress.callback();
-      const auto t0 = std::chrono::steady_clock::now();
+      if (o.mode == PipelineMode::combined && have_optimized) o.precomputed_fallback = &optimized;
       const PipelineReport rep = run_pipeline(m, o);
-      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      r.seconds = rep.seconds;  // combined: includes the reused optimisation's seconds
       progress.clear();
+      if (o.mode == PipelineMode::optimize && rep.failed.empty()) {
+        optimized.points = m.points();
+        optimized.seconds = rep.seconds;
+        if (!rep.stages.empty()) optimized.report = rep.stages[0].detail;
+        have_optimized = true;
+      }
       r.quality = rep.after;
       if (!rep.failed.empty()) r.status = rep.failed;
       r.selected = rep.selected;

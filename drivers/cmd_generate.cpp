@@ -26,7 +26,7 @@ struct GenerateArgs {
   int atom_count = 20;
   double spacing = 0.35;
   double blobbiness = 2.0;
-  bool binary = false, quiet = false, json = false;
+  bool binary = false, quiet = false, json = false, pillow = false;
 };
 
 double mean_edge(const HexMesh& m) {
@@ -81,7 +81,8 @@ void run(const GenerateArgs& a) {
   double perturb = 0;
   if (a.kind == "ball") {
     const int n = a.n ? a.n : 16;
-    m = make_voxel_ball(n, a.radius);
+    m = make_voxel_ball(n, a.radius, a.pillow);
+    info["pillow"] = a.pillow;
     noise_scale = a.radius;
     info["n"] = n;
   } else if (a.kind == "molecule") {
@@ -89,6 +90,8 @@ void run(const GenerateArgs& a) {
     MoleculeOptions mo;
     mo.spacing = a.spacing;
     mo.blobbiness = a.blobbiness;
+    mo.pillow = a.pillow;
+    info["pillow"] = a.pillow;
     m = make_molecule(atoms, mo);
     noise_scale = a.spacing;
     info["atoms"] = atoms.size();
@@ -179,6 +182,9 @@ void setup(CLI::App& root) {
   cmd->add_option("--blobbiness", a->blobbiness,
                   "molecule: k of the blobby union (0 = plain union of spheres)")
       ->capture_default_str();
+  cmd->add_flag("--pillow", a->pillow,
+                "ball, molecule: keep the cells whose corners are all inside and add one buffer "
+                "layer of hexes out to the smooth surface (instead of moving the grid's boundary)");
   cmd->add_option("--surface", a->surface, "hex kinds: also write the boundary quad surface here");
   cmd->add_flag("--binary", a->binary, "binary output (.vtk binary, .vtu base64)");
   cmd->add_flag("--quiet", a->quiet, "print nothing");

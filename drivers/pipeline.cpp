@@ -113,6 +113,7 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
   rep.measure = measure_name(mesh);
   rep.measure_before = measure(mesh);
   const std::vector<Vec3> input = mesh.points();
+  double t_extra = 0;  // seconds of a reused fallback
 
   // Runs one stage on `mesh` (positions restored on failure) and records it.
   auto stage = [&](const std::string& name, auto&& work) -> PipelineStage& {
@@ -161,7 +162,27 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
     cands.push_back({"flow+optimize", mesh.points(), rep.stages.back().after});
     cands.push_back(std::move(flowed));
     // 3. optimisation alone on the input
-    if (options.fallback) {
+    double reused_seconds = 0;
+    if (options.fallback && options.precomputed_fallback &&
+        options.precomputed_fallback->points.size() == input.size()) {
+      const PrecomputedFallback& pre = *options.precomputed_fallback;
+      mesh.points() = input;
+      const auto qb = qualities(mesh);
+      const std::size_t bad_prev = count_bad(qb, options.optimize);
+      mesh.points() = pre.points;
+      const auto q = qualities(mesh);
+      PipelineStage s;
+      s.name = "fallback";
+      s.seconds = pre.seconds;
+      reused_seconds = pre.seconds;
+      s.after = summarize(q);
+      s.inverted_fixed = static_cast<long long>(rep.before.inverted) - static_cast<long long>(s.after.inverted);
+      s.bad_fixed = static_cast<long long>(bad_prev) - static_cast<long long>(count_bad(q, options.optimize));
+      s.detail = pre.report;
+      s.detail["reused"] = "the optimize mode's result on the same input and options";
+      rep.stages.push_back(std::move(s));
+      cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
+    } else if (options.fallback) {
       mesh.points() = input;
       stage("fallback", [&] { return run_optimize(mesh, p); });
       cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
@@ -173,7 +194,11 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
       if (better(cands[i].summary, cands[best].summary)) best = i;
     mesh.points() = cands[best].points;
     rep.selected = cands[best].name;
-    if (options.fallback) rep.stages.back().status = rep.selected == "optimize" ? "kept" : "discarded";
+    if (options.fallback)
+      for (PipelineStage& st : rep.stages)
+        if (st.name == "fallback" && st.status == "ok")
+          st.status = rep.selected == "optimize" ? "kept" : "discarded";
+    t_extra = reused_seconds;
     // 5. final smart pass
     if (options.final_pass_steps > 0) {
       const HexFlowOptions sp = smart_pass_options(options);
@@ -202,7 +227,7 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
     rep.selected = "input";
   }
   rep.measure_after = measure(mesh);
-  rep.seconds = since(t_all);
+  rep.seconds = since(t_all) + t_extra;
   return rep;
 }
 

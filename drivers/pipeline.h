@@ -45,12 +45,22 @@ std::string to_string(PipelineMode mode);
 // "combined", "flow" or "optimize"; throws OptionsError otherwise.
 PipelineMode parse_pipeline_mode(const std::string& name);
 
+// The optimise-alone result of the same input with the same options, already computed (as
+// `compare` does in its optimize mode): combined then uses it as its fallback candidate instead
+// of optimising the input again; its seconds are counted in the fallback stage and the total.
+struct PrecomputedFallback {
+  std::vector<Vec3> points;
+  double seconds = 0;
+  nlohmann::json report;
+};
+
 struct PipelineOptions {
   PipelineMode mode = PipelineMode::combined;
   HexFlowOptions flow;        // hex meshes; quad surfaces use flow.surface
   OptimizeOptions optimize;   // thresholds min_scaled_jacobian / max_condition define "bad"
   bool fallback = true;       // combined: also optimise the input alone (step 3)
   int final_pass_steps = 5;   // combined: steps of the final smart pass (0: none)
+  const PrecomputedFallback* precomputed_fallback = nullptr;  // combined: see above
   ProgressFn progress;        // stages "flow", "optimize", "fallback", "smart" (+ the stages'
                               // own progress); used when flow/optimize have none of their own
   void validate() const;      // throws OptionsError

@@ -155,9 +155,10 @@ bool block_connected(unsigned mask, bool value) {
   return seen == set;
 }
 
-// Adds cells until no grid edge has a diagonal (in, out, in, out) pattern around it and no grid
-// vertex has a disconnected in- or out-set: then the boundary faces form a 2-manifold.
-void make_manifold(VoxelGrid& g) {
+// Adds cells (add = true) or removes them until no grid edge has a diagonal (in, out, in, out)
+// pattern around it and no grid vertex has a disconnected in- or out-set: then the boundary faces
+// form a 2-manifold. A bad 2x2x2 block is made all-in (add) or all-out (remove).
+void make_manifold(VoxelGrid& g, bool add = true) {
   for (bool changed = true; changed;) {
     changed = false;
     for (int k = 0; k + 1 < g.nz; ++k)
@@ -182,7 +183,8 @@ void make_manifold(VoxelGrid& g) {
               if (c0 == c2 && c1 == c3 && c0 != c1) bad = true;
             }
           if (!bad) continue;
-          for (int b = 0; b < 8; ++b) g.occ[g.cell(i + (b & 1), j + (b >> 1 & 1), k + (b >> 2 & 1))] = 1;
+          for (int b = 0; b < 8; ++b)
+            g.occ[g.cell(i + (b & 1), j + (b >> 1 & 1), k + (b >> 2 & 1))] = add ? 1 : 0;
           changed = true;
         }
   }
@@ -251,7 +253,8 @@ HexMesh voxel_mesh(const VoxelGrid& g) {
 }
 
 template <class Inside>
-HexMesh voxel_solid(const Vec3& box_lo, const Vec3& box_hi, double h, Inside inside) {
+HexMesh voxel_solid(const Vec3& box_lo, const Vec3& box_hi, double h, Inside inside,
+                    bool add_cells = true) {
   VoxelGrid g;
   // Two cells of margin on each side so that cells added by make_manifold stay in the grid.
   g.lo = box_lo - Vec3::Constant(2 * h);
@@ -266,7 +269,7 @@ HexMesh voxel_solid(const Vec3& box_lo, const Vec3& box_hi, double h, Inside ins
       for (int i = 0; i < g.nx; ++i)
         g.occ[g.cell(i, j, k)] = inside(g.lo + h * Vec3(i + 0.5, j + 0.5, k + 0.5)) ? 1 : 0;
   fill_voids(g);
-  make_manifold(g);
+  make_manifold(g, add_cells);
   keep_largest_component(g);
   HexMesh mesh = voxel_mesh(g);
   if (mesh.num_hexes() == 0) throw OptionsError("the solid contains no grid cell (spacing too large?)");
@@ -438,12 +441,59 @@ void twist_about_z(HexMesh& mesh, double degrees) {
   }
 }
 
-HexMesh make_voxel_ball(int n, double radius) {
+HexMesh add_boundary_layer(const HexMesh& mesh) {
+  const HexTopology& t = mesh.topology();
+  std::vector<Vec3> pts = mesh.points();
+  std::vector<int> twin(mesh.num_vertices(), -1);
+  for (int v : t.boundary_vertices) {
+    twin[v] = static_cast<int>(pts.size());
+    pts.push_back(mesh.point(v));
+  }
+  std::vector<Hex> hexes = mesh.hexes();
+  hexes.reserve(hexes.size() + t.boundary_faces.size());
+  for (const Quad& q : t.boundary_faces)
+    hexes.push_back({q[0], q[1], q[2], q[3], twin[q[0]], twin[q[1]], twin[q[2]], twin[q[3]]});
+  return HexMesh(std::move(pts), std::move(hexes));
+}
+
+namespace {
+// Newton steps from p onto phi = 0 along the gradient (step length capped at max_step).
+Vec3 project_to_level_set(const std::vector<Atom>& atoms, double k, Vec3 p, int steps,
+                          double max_step, double tol) {
+  for (int it = 0; it < steps; ++it) {
+    Vec3 g;
+    const double f = molecule_level_set(atoms, k, p, &g);
+    const double g2 = g.squaredNorm();
+    if (g2 <= 1e-300) break;
+    Vec3 step = -f / g2 * g;
+    const double len = step.norm();
+    if (len > max_step) step *= max_step / len;
+    p += step;
+    if (len < tol) break;
+  }
+  return p;
+}
+
+// Corner test for pillowed solids: all eight corners of the cell centred at c satisfy inside().
+template <class Inside>
+bool all_corners(const Vec3& c, double h, Inside inside) {
+  for (int b = 0; b < 8; ++b) {
+    const Vec3 x = c + 0.5 * h * Vec3((b & 1) ? 1 : -1, (b & 2) ? 1 : -1, (b & 4) ? 1 : -1);
+    if (!inside(x)) return false;
+  }
+  return true;
+}
+}  // namespace
+
+HexMesh make_voxel_ball(int n, double radius, bool pillow) {
   require(n >= 2, "make_voxel_ball: n must be >= 2");
   require(radius > 0, "make_voxel_ball: radius must be > 0");
   const double h = 2 * radius / n;
-  HexMesh mesh = voxel_solid(Vec3::Constant(-radius), Vec3::Constant(radius), h,
-                             [&](const Vec3& x) { return x.norm() < radius; });
+  auto in_ball = [&](const Vec3& x) { return x.norm() < radius; };
+  HexMesh mesh = pillow ? voxel_solid(Vec3::Constant(-radius), Vec3::Constant(radius), h,
+                                      [&](const Vec3& c) { return all_corners(c, h, in_ball); }, false)
+                        : voxel_solid(Vec3::Constant(-radius), Vec3::Constant(radius), h, in_ball);
+  if (pillow) mesh = add_boundary_layer(mesh);
   const HexTopology& t = mesh.topology();
   for (int v : t.boundary_vertices) {
     Vec3& p = mesh.points()[v];
@@ -451,6 +501,8 @@ HexMesh make_voxel_ball(int n, double radius) {
   }
   return mesh;
 }
+
+HexMesh make_voxel_ball(int n, double radius) { return make_voxel_ball(n, radius, false); }
 
 HexMesh make_box_hole(int n, int m, int nz, double hole_radius, double height) {
   require(n >= 1 && m >= 1 && nz >= 1, "make_box_hole: cell counts must be >= 1");
@@ -543,26 +595,35 @@ HexMesh make_molecule(const std::vector<Atom>& atoms, const MoleculeOptions& opt
     hi = hi.cwiseMax(a.centre + Vec3::Constant(1.5 * a.radius));
   }
   const double k = options.blobbiness;
-  HexMesh mesh = voxel_solid(lo, hi, options.spacing, [&](const Vec3& x) {
-    return molecule_level_set(atoms, k, x) > 0;
-  });
+  const double h = options.spacing;
+  auto inside = [&](const Vec3& x) { return molecule_level_set(atoms, k, x) > 0; };
+  HexMesh mesh = options.pillow
+                     ? voxel_solid(lo, hi, h, [&](const Vec3& c) { return all_corners(c, h, inside); },
+                                   false)
+                     : voxel_solid(lo, hi, h, inside);
+  if (options.pillow) mesh = add_boundary_layer(mesh);
   const HexTopology& t = mesh.topology();
-  const double max_step = 2 * options.spacing;
+  // Outward normals of the grid's boundary (pillow: the twins must move outward).
+  std::vector<Vec3> normals;
+  if (options.pillow) normals = vertex_normals(mesh.boundary_surface());
   for (int v : t.boundary_vertices) {
-    Vec3 p = mesh.points()[v];
-    const Vec3 start = p;
-    for (int it = 0; it < options.newton_steps; ++it) {
-      Vec3 g;
-      const double f = molecule_level_set(atoms, k, p, &g);
-      const double g2 = g.squaredNorm();
-      if (g2 <= 1e-300) break;
-      Vec3 step = -f / g2 * g;
-      const double len = step.norm();
-      if (len > max_step) step *= max_step / len;
-      p += step;
-      if (len < 1e-12 * options.spacing) break;
+    const Vec3 start = mesh.points()[v];
+    Vec3 p = project_to_level_set(atoms, k, start, options.newton_steps, 2 * h, 1e-12 * h);
+    if (options.pillow) {
+      // Closest point not outward enough: march along the normal to phi = 0 instead (bisection).
+      const Vec3 n = normals[t.mesh_to_surface[v]];
+      if ((p - start).dot(n) < 0.05 * h && molecule_level_set(atoms, k, start) > 0) {
+        double a = 0, b = 3 * h;
+        if (molecule_level_set(atoms, k, start + b * n) < 0) {
+          for (int it = 0; it < 50; ++it) {
+            const double m = 0.5 * (a + b);
+            (molecule_level_set(atoms, k, start + m * n) > 0 ? a : b) = m;
+          }
+          p = start + 0.5 * (a + b) * n;
+        }
+      }
     }
-    if ((p - start).norm() <= 3 * options.spacing) mesh.points()[v] = p;
+    if ((p - start).norm() <= 3 * h) mesh.points()[v] = p;
   }
   return mesh;
 }

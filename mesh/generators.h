@@ -60,6 +60,17 @@ void twist_about_z(HexMesh& mesh, double degrees);
 // sphere of `radius`, boundary vertices projected radially onto the sphere. This is what
 // grid-based meshers produce: flat and inverted elements along the boundary.
 HexMesh make_voxel_ball(int n, double radius);
+// With pillow: the cells whose eight corners all lie inside the sphere, plus one buffer layer of
+// hexes from that grid boundary to its radial projection onto the sphere (every boundary hex then
+// has exactly one boundary face).
+HexMesh make_voxel_ball(int n, double radius, bool pillow);
+
+// Pillowing: a new layer of hexes on every boundary face. Each boundary vertex b gets a twin b'
+// (appended after the existing vertices, in the order of topology().boundary_vertices); the hex
+// on boundary face [q0 q1 q2 q3] is [q0 q1 q2 q3 q0' q1' q2' q3'], so the new boundary is the
+// twins' surface. The twins start at the old positions (a layer of zero thickness): move them
+// outward (e.g. onto a smooth surface) to give the layer its thickness. Fields are dropped.
+HexMesh add_boundary_layer(const HexMesh& mesh);
 
 // Box [-1,1]^2 x [0, height] with a cylindrical hole of `hole_radius` (< 1) along z: an O-grid of
 // 4 n cells around the hole, m cells from the hole to the outer square, nz layers in z. Sharp
@@ -78,10 +89,16 @@ struct Atom {
 // centres lie in the solid are kept (largest face-connected component, cells added where the
 // boundary would be non-manifold), then each boundary vertex is moved onto phi = 0 by Newton
 // steps along the gradient. Gives the bad and inverted boundary elements of grid-based meshing.
+// With pillow, the kept cells are those whose eight corners all lie in the solid (cells are
+// removed, not added, where the boundary would be non-manifold), and one buffer layer
+// (add_boundary_layer) joins their boundary to its projection onto phi = 0 (closest point, or
+// along the grid's outward normal where the closest point is not outward): the boundary hexes are
+// then mostly thin or skewed rather than folded, as in grid-based meshers that pillow.
 struct MoleculeOptions {
   double spacing = 0.4;      // grid spacing h (atom units)
   double blobbiness = 2.0;   // k; 0 = plain union of spheres
   int newton_steps = 8;      // projection steps per boundary vertex
+  bool pillow = false;       // buffer layer instead of moving the grid's boundary vertices
   void validate() const;     // throws OptionsError
 };
 HexMesh make_molecule(const std::vector<Atom>& atoms, const MoleculeOptions& options = {});

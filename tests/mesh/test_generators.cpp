@@ -320,3 +320,40 @@ TEST_CASE("read_atoms reads .xyz and .pdb and names the line of a bad record", "
   std::remove(pdb.c_str());
   std::remove(bad.c_str());
 }
+
+TEST_CASE("boundary layer adds one hex per boundary face; pushed out it is positive and the new "
+          "boundary is closed", "[generators]") {
+  const HexMesh g = make_grid(3, 3, 3, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  HexMesh p = add_boundary_layer(g);
+  CHECK(p.num_hexes() == 27u + 54u);
+  CHECK(p.num_vertices() == 64u + 56u);
+  // Push the twins outward from the centre: the layer gets positive thickness.
+  for (std::size_t v = 64; v < p.num_vertices(); ++v)
+    p.points()[v] = Vec3(0.5, 0.5, 0.5) + 1.5 * (p.point(static_cast<int>(v)) - Vec3(0.5, 0.5, 0.5));
+  CHECK(min_corner_det(p) > 0);
+  check_closed_boundary(p);
+  std::vector<int> faces(p.num_hexes(), 0);
+  for (int h : p.topology().boundary_face_hex) ++faces[h];
+  CHECK(*std::max_element(faces.begin(), faces.end()) == 1);
+}
+
+TEST_CASE("pillowed ball and molecule: every boundary hex has one boundary face, boundary on the "
+          "surface", "[generators]") {
+  const HexMesh b = make_voxel_ball(10, 1.0, true);
+  check_closed_boundary(b);
+  CHECK(count_inverted(b) == 0);
+  for (int v : b.topology().boundary_vertices) REQUIRE(std::abs(b.point(v).norm() - 1.0) < 1e-12);
+  MoleculeOptions opt;
+  opt.spacing = 0.5;
+  opt.pillow = true;
+  const auto atoms = random_atoms(5, 2);
+  const HexMesh m = make_molecule(atoms, opt);
+  check_closed_boundary(m);
+  std::vector<int> faces(m.num_hexes(), 0);
+  for (int h : m.topology().boundary_face_hex) ++faces[h];
+  CHECK(*std::max_element(faces.begin(), faces.end()) == 1);
+  int off = 0;
+  for (int v : m.topology().boundary_vertices)
+    if (std::abs(molecule_level_set(atoms, opt.blobbiness, m.point(v))) > 1e-6) ++off;
+  CHECK(off == 0);
+}
