@@ -11,7 +11,10 @@
 //      fixed) while tangent steps remain, then an interior relaxation step
 //      (flow/interior_relaxation.h) while interior steps remain.
 // Every proposal (normal, tangent, interior) goes through smart acceptance against the hexes
-// around the vertex (flow/smart_move.h): kept, shortened by halving, or dropped.
+// around the vertex (flow/smart_move.h): kept, shortened by halving, or dropped. With denoise,
+// feature curves of two or more edges and their corners stay fixed during the diffusion.
+// keep_grading (default) subtracts the smoothed offsets the input's grading implies from the
+// interior and tangent targets, so a graded mesh stays graded (an addition to the paper).
 // Guarantee, checked at the end: no coordinate is NaN or infinite and the number of inverted hexes
 // did not rise; otherwise the mesh is restored to its input positions and FlowGuaranteeError is
 // thrown (the CLI exits 1 and writes nothing).
@@ -59,10 +62,14 @@ struct HexFlowOptions {
 
 struct HexFlowReport {
   nlohmann::json to_json() const;
-  // Keys: vertices, hexes, boundary_vertices, interior_vertices, colours, features
-  // {edges, corners}, steps {normal, tangent, interior}, moves {normal, tangent, interior} each
-  // {kept, shortened, dropped, largest_move}, volume_before, volume_after, volume_change
-  // (relative), inverted_before, inverted_after, quality_before, quality_after
+  // Keys: vertices, hexes, boundary_vertices, interior_vertices, colours (of the interior
+  // colouring), features {feature_edges, curves, curve_vertices, corner_vertices}, dt (diffusion
+  // time step, length^4; 0 without denoise), steps {normal, tangent, interior},
+  // normal_steps / tangent_steps / interior_steps (one {kept, shortened, dropped, largest_move}
+  // per step; normal ones also solver_iterations, solver_converged), moves {normal, tangent,
+  // interior} (totals), volume_before, volume_after, volume_change_relative (enclosed by the
+  // boundary surface), max_distance_to_input (boundary vertices to the input boundary surface),
+  // bounding_box_diagonal, inverted_before, inverted_after, quality_before, quality_after
   // (QualitySummary::to_json), seconds.
   nlohmann::json data;
 };
