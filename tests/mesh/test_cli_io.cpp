@@ -57,7 +57,7 @@ TEST_CASE("hexflow info on a quad surface reports open/closed and its boundary l
   CHECK(j["boundary_loop_lengths"][0] == 20);
 }
 
-TEST_CASE("--help of info and convert exits 0; bad usage exits 2 with one line on stderr", "[cli]") {
+TEST_CASE("--help of info and convert exits 0, bad usage exits 2 with one line on stderr", "[cli]") {
   TempDir tmp;
   CHECK(hexflow_run("info --help", tmp.file("o"), tmp.file("e")) == 0);
   CHECK(hexflow::test::read_text(tmp.file("o")).find("--format") != std::string::npos);

@@ -93,7 +93,7 @@ TEST_CASE("a face shared by three hexes is reported as non-manifold", "[topology
   CHECK(nm.topology().nonmanifold_face_hexes.size() == 1);
 }
 
-TEST_CASE("quad ordered rings run counter-clockwise seen from outside; open rings start at the boundary",
+TEST_CASE("quad ordered rings run counter-clockwise seen from outside, open rings start at the boundary",
           "[topology]") {
   const QuadMesh m = hexflow::test::grid_quad(3, 3, false);
   const QuadTopology& t = m.topology();
@@ -148,7 +148,7 @@ TEST_CASE("a flipped quad inside a grid gives exactly its 4 edges as misoriented
   CHECK(m.topology().misoriented_edges.size() == 4);
 }
 
-TEST_CASE("three quads on one edge give 1 non-manifold edge; two quads touching at a corner give 1 non-manifold vertex",
+TEST_CASE("three quads on one edge give 1 non-manifold edge, two quads touching at a corner give 1 non-manifold vertex",
           "[topology]") {
   std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, -1, 0}, {1, -1, 0}, {0, 0, 1}, {1, 0, 1}};
   const QuadMesh fin(p, {{0, 1, 2, 3}, {0, 4, 5, 1}, {0, 1, 7, 6}});

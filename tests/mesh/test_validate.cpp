@@ -106,7 +106,7 @@ TEST_CASE("non-manifold boundary edges are a warning listing their ids", "[valid
   CHECK(has(r.warnings, "4 vertices belong to no hex"));
 }
 
-TEST_CASE("quad surfaces: misoriented quads and an inward closed surface are warnings; fix flips it",
+TEST_CASE("quad surfaces: misoriented quads and an inward closed surface are warnings, fix flips it",
           "[validate]") {
   QuadMesh g = hexflow::test::grid_quad(3, 3, false);
   std::vector<Quad> q = g.quads();
