@@ -200,3 +200,63 @@ TEST_CASE("a missing file is an IoError and an unknown extension is an IoError",
   write_text(tmp.file("x.stl"), "solid\n");
   CHECK_THROWS_AS(read_mesh(tmp.file("x.stl")), IoError);
 }
+
+namespace {
+std::string base64(const std::string& in) {
+  static const char* c = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8 | (unsigned char)in[i + 2];
+    out += {c[v >> 18 & 63], c[v >> 12 & 63], c[v >> 6 & 63], c[v & 63]};
+  }
+  if (i < in.size()) {
+    unsigned v = (unsigned char)in[i] << 16;
+    if (i + 1 < in.size()) v |= (unsigned char)in[i + 1] << 8;
+    out += {c[v >> 18 & 63], c[v >> 12 & 63], i + 1 < in.size() ? c[v >> 6 & 63] : '=', '='};
+  }
+  return out;
+}
+
+// A compressed VTU (one hex) whose point array is one zlib stream with a stored block;
+// `damage` breaks the stored block's length check.
+std::string compressed_vtu(bool damage) {
+  std::string pts;
+  const double p[24] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
+  pts.assign(reinterpret_cast<const char*>(p), sizeof p);
+  const unsigned len = static_cast<unsigned>(pts.size());
+  std::string z = "\x78\x01";
+  z += '\x01';
+  z += static_cast<char>(len & 255);
+  z += static_cast<char>(len >> 8);
+  z += static_cast<char>(~len & 255);
+  z += static_cast<char>(((~len >> 8) & 255) ^ (damage ? 1 : 0));
+  z += pts;
+  z += std::string(4, '\0');  // Adler-32 (not checked)
+  auto u32 = [](std::uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  const std::string header = u32(1) + u32(len) + u32(0) + u32(static_cast<std::uint32_t>(z.size()));
+  auto ascii = [](const char* type, const char* name, const char* values) {
+    return std::string("<DataArray type=\"") + type + "\" Name=\"" + name + "\" format=\"ascii\">" + values +
+           "</DataArray>\n";
+  };
+  return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" "
+         "header_type=\"UInt32\" compressor=\"vtkZLibDataCompressor\">\n<UnstructuredGrid>\n"
+         "<Piece NumberOfPoints=\"8\" NumberOfCells=\"1\">\n<Points>\n"
+         "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">\n" +
+         base64(header) + base64(z) + "\n</DataArray>\n</Points>\n<Cells>\n" +
+         ascii("Int64", "connectivity", "0 1 2 3 4 5 6 7") + ascii("Int64", "offsets", "8") +
+         ascii("UInt8", "types", "12") + "</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+}
+}  // namespace
+
+TEST_CASE("a zlib-compressed VTU reads, and a damaged compressed block is a ParseError naming the byte",
+          "[io][malformed]") {
+  const std::uint16_t one = 1;
+  if (*reinterpret_cast<const unsigned char*>(&one) != 1) return;  // the file is built little-endian
+  TempDir tmp;
+  write_text(tmp.file("z.vtu"), compressed_vtu(false));
+  const HexMesh m = read_hex_mesh(tmp.file("z.vtu"));
+  CHECK(m.point(6) == Vec3(1, 1, 1));
+  write_text(tmp.file("bad.vtu"), compressed_vtu(true));
+  CHECK(parse_error(tmp.file("bad.vtu"), ": byte ").find("stored block length check failed") != std::string::npos);
+}
