@@ -89,7 +89,7 @@ TEST_CASE("hexflow improve --mode flow --denoise on a noisy sphere: radius sprea
   CHECK(r["inverted_after"].get<int>() == 0);
 }
 
-TEST_CASE("hexflow improve --mode flow rejects a feature angle outside (0, 180] with exit code 2 and "
+TEST_CASE("hexflow improve --mode flow rejects a feature angle of 200 degrees with exit code 2 and "
           "writes nothing", "[flow][cli]") {
   const fs::path d = temp_dir("bad");
   write_mesh((d / "in.vtk").string(), make_cube_sphere(4, 1.0));

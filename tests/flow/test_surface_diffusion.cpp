@@ -127,7 +127,7 @@ TEST_CASE("surface diffusion lowers a noisy surface's largest curvature by >= 3x
 }
 
 TEST_CASE("--denoise refuses a surface whose quads are not consistently oriented (MeshError naming "
-          "an edge); invalid options throw OptionsError", "[flow][diffusion]") {
+          "an edge), and invalid options throw OptionsError", "[flow][diffusion]") {
   QuadMesh m = make_cube_sphere(4, 1.0);
   std::vector<Quad> q = m.quads();
   std::swap(q[0][1], q[0][3]);  // flip one quad
