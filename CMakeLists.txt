@@ -40,7 +40,8 @@ function(hexflow_module name)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hexflow/${name}
-    FILES_MATCHING PATTERN "*.h")
+    FILES_MATCHING PATTERN "*.h"
+    PATTERN "*_detail.h" EXCLUDE PATTERN "inflate.h" EXCLUDE)
 endfunction()
 
 add_subdirectory(mesh)
