@@ -135,67 +135,108 @@ struct MetricSpec {
 };
 constexpr int kBins = 20;
 
+// Partial statistics of a run of elements; runs of a fixed length (independent of the thread
+// count) are merged in order, so the summary is the same on any number of threads.
+struct Part {
+  std::size_t inverted = 0, degenerate = 0, n_ok = 0, n_valid = 0, count = 0;
+  double worst[3] = {0, 0, 0}, best[3] = {0, 0, 0}, worst_valid[3] = {0, 0, 0};
+  double sum[3] = {0, 0, 0}, sum_valid[3] = {0, 0, 0};
+  bool any_best[3] = {false, false, false}, any_valid[3] = {false, false, false};
+  std::size_t accept[3] = {0, 0, 0};
+  std::size_t hist[3][kBins] = {};
+};
+
+inline double better_of(bool hi, double a, double b) { return hi ? std::max(a, b) : std::min(a, b); }
+inline double worse_of(bool hi, double a, double b) { return hi ? std::min(a, b) : std::max(a, b); }
+
+template <class Q>
+void accumulate(const Q* qs, std::size_t n, const MetricSpec (&spec)[3], Part& p) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const Q& q = qs[i];
+    p.inverted += q.inverted;
+    p.degenerate += q.degenerate;
+    const double v[3] = {q.scaled_jacobian, q.condition, q.oddy};
+    if (!q.degenerate) ++p.n_ok;
+    if (!q.degenerate && !q.inverted) ++p.n_valid;
+    for (int m = 0; m < 3; ++m) {
+      const bool hi = spec[m].higher_is_better;
+      double w = v[m];
+      if (q.degenerate && m == 0) w = std::min(w, 0.0);
+      p.worst[m] = p.count == 0 ? w : worse_of(hi, p.worst[m], w);
+      if (q.degenerate) continue;
+      p.sum[m] += v[m];
+      p.best[m] = p.any_best[m] ? better_of(hi, p.best[m], v[m]) : v[m];
+      p.any_best[m] = true;
+      if (!q.inverted) {
+        p.sum_valid[m] += v[m];
+        p.worst_valid[m] = p.any_valid[m] ? worse_of(hi, p.worst_valid[m], v[m]) : v[m];
+        p.any_valid[m] = true;
+      }
+      if (v[m] >= spec[m].acceptable.lo && v[m] <= spec[m].acceptable.hi) ++p.accept[m];
+      const double t = (v[m] - spec[m].hist.lo) / (spec[m].hist.hi - spec[m].hist.lo);
+      int bin = static_cast<int>(std::floor(t * kBins));
+      bin = std::clamp(bin, 0, kBins - 1);
+      ++p.hist[m][bin];
+    }
+    ++p.count;
+  }
+}
+
+void merge(Part& a, const Part& b, const MetricSpec (&spec)[3]) {
+  if (b.count == 0) return;
+  for (int m = 0; m < 3; ++m) {
+    const bool hi = spec[m].higher_is_better;
+    a.worst[m] = a.count == 0 ? b.worst[m] : worse_of(hi, a.worst[m], b.worst[m]);
+    if (b.any_best[m]) a.best[m] = a.any_best[m] ? better_of(hi, a.best[m], b.best[m]) : b.best[m];
+    if (b.any_valid[m])
+      a.worst_valid[m] =
+          a.any_valid[m] ? worse_of(hi, a.worst_valid[m], b.worst_valid[m]) : b.worst_valid[m];
+    a.any_best[m] |= b.any_best[m];
+    a.any_valid[m] |= b.any_valid[m];
+    a.sum[m] += b.sum[m];
+    a.sum_valid[m] += b.sum_valid[m];
+    a.accept[m] += b.accept[m];
+    for (int k = 0; k < kBins; ++k) a.hist[m][k] += b.hist[m][k];
+  }
+  a.inverted += b.inverted;
+  a.degenerate += b.degenerate;
+  a.n_ok += b.n_ok;
+  a.n_valid += b.n_valid;
+  a.count += b.count;
+}
+
 template <class Q>
 QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
                               const MetricSpec (&spec)[3]) {
+  constexpr std::size_t kRun = 1 << 16;
+  const std::size_t runs = (qs.size() + kRun - 1) / kRun;
+  std::vector<Part> parts(std::max<std::size_t>(runs, 1));
+#pragma omp parallel for schedule(static) if (runs > 1)
+  for (long r = 0; r < static_cast<long>(runs); ++r) {
+    const std::size_t b = static_cast<std::size_t>(r) * kRun;
+    accumulate(qs.data() + b, std::min(kRun, qs.size() - b), spec, parts[r]);
+  }
+  Part all;
+  for (const Part& p : parts) merge(all, p, spec);
+
   QualitySummary s;
   s.element = element;
   s.elements = qs.size();
+  s.inverted = all.inverted;
+  s.degenerate = all.degenerate;
   MetricStats* stats[3] = {&s.scaled_jacobian, &s.condition, &s.oddy};
-  double sum[3] = {0, 0, 0}, sum_valid[3] = {0, 0, 0};
-  std::size_t n_valid = 0, n_ok = 0, accept[3] = {0, 0, 0};
-  bool any_valid[3] = {false, false, false}, any_best[3] = {false, false, false};
   for (int m = 0; m < 3; ++m) {
-    stats[m]->histogram.assign(kBins, 0);
-    stats[m]->hist_lo = spec[m].hist.lo;
-    stats[m]->hist_hi = spec[m].hist.hi;
-    stats[m]->best = stats[m]->worst = stats[m]->worst_valid = stats[m]->average = 0;
-  }
-  for (std::size_t i = 0; i < qs.size(); ++i) {
-    const Q& q = qs[i];
-    s.inverted += q.inverted;
-    s.degenerate += q.degenerate;
-    const double v[3] = {q.scaled_jacobian, q.condition, q.oddy};
-    if (!q.degenerate) ++n_ok;
-    if (!q.degenerate && !q.inverted) ++n_valid;
-    for (int m = 0; m < 3; ++m) {
-      const bool hi = spec[m].higher_is_better;
-      MetricStats& st = *stats[m];
-      double w = v[m];
-      if (q.degenerate && m == 0) w = std::min(w, 0.0);
-      if (i == 0)
-        st.worst = w;
-      else
-        st.worst = hi ? std::min(st.worst, w) : std::max(st.worst, w);
-      if (q.degenerate) continue;
-      sum[m] += v[m];
-      if (!any_best[m]) {
-        st.best = v[m];
-        any_best[m] = true;
-      } else {
-        st.best = hi ? std::max(st.best, v[m]) : std::min(st.best, v[m]);
-      }
-      if (!q.inverted) {
-        sum_valid[m] += v[m];
-        if (!any_valid[m]) {
-          st.worst_valid = v[m];
-          any_valid[m] = true;
-        } else {
-          st.worst_valid = hi ? std::min(st.worst_valid, v[m]) : std::max(st.worst_valid, v[m]);
-        }
-      }
-      if (v[m] >= spec[m].acceptable.lo && v[m] <= spec[m].acceptable.hi) ++accept[m];
-      const double t = (v[m] - spec[m].hist.lo) / (spec[m].hist.hi - spec[m].hist.lo);
-      int b = static_cast<int>(std::floor(t * kBins));
-      b = std::clamp(b, 0, kBins - 1);
-      ++st.histogram[b];
-    }
-  }
-  for (int m = 0; m < 3; ++m) {
-    stats[m]->average = n_ok ? sum[m] / static_cast<double>(n_ok) : 0.0;
-    stats[m]->average_valid = n_valid ? sum_valid[m] / static_cast<double>(n_valid) : 0.0;
-    stats[m]->acceptable =
-        qs.empty() ? 0.0 : static_cast<double>(accept[m]) / static_cast<double>(qs.size());
+    MetricStats& st = *stats[m];
+    st.hist_lo = spec[m].hist.lo;
+    st.hist_hi = spec[m].hist.hi;
+    st.histogram.assign(all.hist[m], all.hist[m] + kBins);
+    st.worst = all.worst[m];
+    st.best = all.any_best[m] ? all.best[m] : 0.0;
+    st.worst_valid = all.any_valid[m] ? all.worst_valid[m] : 0.0;
+    st.average = all.n_ok ? all.sum[m] / static_cast<double>(all.n_ok) : 0.0;
+    st.average_valid = all.n_valid ? all.sum_valid[m] / static_cast<double>(all.n_valid) : 0.0;
+    st.acceptable =
+        qs.empty() ? 0.0 : static_cast<double>(all.accept[m]) / static_cast<double>(qs.size());
   }
   return s;
 }

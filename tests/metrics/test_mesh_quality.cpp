@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include <omp.h>
+
 #include "mesh/generators.h"
 #include "mesh/io/mesh_io.h"
 #include "metrics/local_quality.h"
@@ -214,4 +216,29 @@ TEST_CASE("quad_vertex_quality judges the ring against the given normals: pushin
   const LocalQuality far = quad_vertex_quality(mesh, v, Vec3(2.5, 2.5, 0), normals);
   CHECK(far.inverted > 0);
   CHECK(far.worst_scaled_jacobian < 0);
+}
+
+TEST_CASE("the summary of 75,000 hexes is identical on 1 and 2 threads and its averages match a plain loop to 1e-12",
+          "[summary][threads]") {
+  HexMesh mesh = make_grid(50, 50, 30, Vec3(0, 0, 0), Vec3(5, 5, 3));
+  perturb_interior(mesh, 0.45, 3);  // some inverted hexes
+  const auto q = hex_mesh_quality(mesh);
+  omp_set_num_threads(1);
+  const QualitySummary a = summarize(q);
+  omp_set_num_threads(2);
+  const QualitySummary b = summarize(q);
+  CHECK(a.to_json() == b.to_json());
+  double sum = 0, worst = 1;
+  std::size_t n = 0, inv = 0;
+  for (const auto& x : q) {
+    inv += x.inverted;
+    worst = std::min(worst, x.degenerate ? std::min(x.scaled_jacobian, 0.0) : x.scaled_jacobian);
+    if (!x.degenerate) sum += x.scaled_jacobian, ++n;
+  }
+  CHECK(a.inverted == inv);
+  CHECK(a.scaled_jacobian.worst == worst);
+  CHECK(std::abs(a.scaled_jacobian.average - sum / static_cast<double>(n)) < 1e-12);
+  std::size_t in_hist = 0;
+  for (auto c : a.scaled_jacobian.histogram) in_hist += c;
+  CHECK(in_hist == n);
 }
