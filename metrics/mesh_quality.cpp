@@ -37,7 +37,7 @@ void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out) {
   size_output(out, n);
   constexpr std::size_t kChunk = 2048;
   const long chunks = static_cast<long>((n + kChunk - 1) / kChunk);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (chunks > 1)
   for (long c = 0; c < chunks; ++c) {
     const std::size_t b = static_cast<std::size_t>(c) * kChunk;
     const std::size_t e = std::min(n, b + kChunk);
@@ -114,7 +114,7 @@ std::vector<QuadQuality> quad_mesh_quality(const QuadMesh& mesh) {
   const auto& pts = mesh.points();
   const long n = static_cast<long>(quads.size());
   std::vector<QuadQuality> out(quads.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 4096)
   for (long q = 0; q < n; ++q) {
     std::array<Vec3, 4> p;
     for (int k = 0; k < 4; ++k) p[k] = pts[quads[q][k]];
