@@ -12,7 +12,7 @@
 //   2. Untangling (patches with an inverted frame): a regularised foldover-free barrier on every
 //      frame, with its regularisation eps lowered between Ceres solves until no frame
 //      determinant is <= 0 (optimize/untangle_cost.h; after Garanzha et al. 2021).
-//   3. Shape: a smooth maximum (p-norm, p = 4 .. 32) of the corner condition numbers; the cost
+//   3. Shape: a smooth maximum (p-norm, p = 4, 8, 16) of the corner condition numbers; the cost
 //      refuses any point that inverts an element (optimize/condition_cost.h).
 //   4. A patch's result is kept only when the patch's quality improves: fewer inverted
 //      elements, or as many and a better worst scaled Jacobian / worst condition number with the
@@ -43,7 +43,7 @@ struct OptimizeOptions {
   double max_condition = 8.0;        // elements above this are bad
   int rings = 2;                     // patch = bad elements grown by this many vertex rings
   int max_rings = 6;                 // rings grow up to this for seeds that do not improve
-  int max_patch_elements = 1000;     // patches are not merged beyond this size (optimize/patches.h)
+  int max_patch_elements = 500;      // patches are not merged beyond this size (optimize/patches.h)
   bool free_boundary = false;        // --free-boundary: boundary vertices slide on the surface
   double feature_angle = 40.0;       // free_boundary: dihedral angle (degrees) of a feature edge
   double max_seconds = 60;           // --max-seconds: budget for the whole run

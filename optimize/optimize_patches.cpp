@@ -94,7 +94,21 @@ struct PatchStats {
   int skipped_bad_corners = 0;  // non-positive corners of the elements left out of the comparison
   double sj = std::numeric_limits<double>::infinity();
   double cond = 0;  // over elements that are not broken
+  std::vector<double> conds;  // condition number of each element that is not broken
 };
+
+// Smooth measure of the condition numbers relative to a reference worst value k:
+// sum (kappa_e / k)^8 (dominated by the worst elements, but it still sees a gain when the worst
+// element itself cannot change).
+double condition_measure(const PatchStats& s, double k) {
+  double sum = 0;
+  for (double c : s.conds) {
+    const double r = c / k;
+    const double r2 = r * r, r4 = r2 * r2;
+    sum += r4 * r4;
+  }
+  return sum;
+}
 
 // Local problem data of one patch, in normalised coordinates.
 struct LocalPatch {
@@ -106,6 +120,8 @@ struct LocalPatch {
   std::vector<double> x;     // 3 per local vertex
   std::vector<char> is_free;
   std::vector<unsigned> frame_var;  // bit f set: frame f of the element has a free vertex
+  Vec3 centre = Vec3::Zero();        // normalisation: x_local = (x - centre) / h
+  double h = 1;
 };
 
 // Vertices (local ids) of frame f of element i: hex corner f < 8: the corner and its edge
@@ -186,17 +202,17 @@ double max_corner_condition(const LocalPatch& lp, const std::vector<unsigned>& m
       int v[4];
       frame_vertices(lp, i, f, v);
       auto X = [&](int k) { return lp.x.data() + 3 * v[k]; };
-      double r = 0;
+      double r[2] = {0, 0};
       bool ok;
       if (lp.nodes == 8) {
         optimize_detail::HexCornerConditionCost c(&one, &one);
-        ok = c(X(0), X(1), X(2), X(3), &r);
+        ok = c(X(0), X(1), X(2), X(3), r);
       } else {
         optimize_detail::QuadCornerConditionCost c(&one, lp.normal[i], &one);
-        ok = c(X(0), X(1), X(2), &r);
+        ok = c(X(0), X(1), X(2), r);
       }
       if (!ok) return std::numeric_limits<double>::infinity();
-      kmax = std::max(kmax, r);
+      kmax = std::max(kmax, r[0]);
     }
   return kmax;
 }
@@ -217,8 +233,15 @@ void add_parameter_blocks(ceres::Problem& problem, LocalPatch& lp, const Element
     }
     const VertexFreedom& f = (*view.freedom)[verts[l]];
     if (soft && f.dofs == 2) {
+      // Anchor: the closest point of the input surface, so the offset never accumulates.
       const Vec3 n = f.a.cross(f.b).normalized();
       for (int d = 0; d < 3; ++d) (*normals)[3 * l + d] = n[d];
+      if (view.surface) {
+        const Vec3 x(p[0], p[1], p[2]);
+        const Vec3 on = (view.surface->project((*view.surface_index)[verts[l]], lp.centre + lp.h * x) -
+                         lp.centre) / lp.h;
+        for (int d = 0; d < 3; ++d) (*x0)[3 * l + d] = on[d];
+      }
       problem.AddResidualBlock(optimize_detail::NormalOffsetCost::create(
                                    normals->data() + 3 * l, x0->data() + 3 * l, 1.0),
                                nullptr, p);
@@ -254,7 +277,8 @@ void add_untangle_residuals(ceres::Problem& problem, LocalPatch& lp, const doubl
 }
 
 void add_condition_residuals(ceres::Problem& problem, LocalPatch& lp, const double* inv_ref,
-                             const double* half_p, const std::vector<unsigned>& mask) {
+                             const double* half_p, const std::vector<unsigned>& mask,
+                             double sj_floor) {
   const int nf = num_frames(lp.nodes);
   int v[8];
   for (std::size_t i = 0; i < lp.elems.size(); ++i)
@@ -263,14 +287,14 @@ void add_condition_residuals(ceres::Problem& problem, LocalPatch& lp, const doub
       const int m = frame_vertices(lp, i, f, v);
       auto X = [&](int k) { return lp.x.data() + 3 * v[k]; };
       if (m == 8)
-        problem.AddResidualBlock(optimize_detail::HexCentreGuard::create(), nullptr, X(0), X(1),
+        problem.AddResidualBlock(optimize_detail::HexCentreGuard::create(sj_floor), nullptr, X(0), X(1),
                                  X(2), X(3), X(4), X(5), X(6), X(7));
       else if (m == 4)
-        problem.AddResidualBlock(optimize_detail::HexCornerConditionCost::create(inv_ref, half_p),
+        problem.AddResidualBlock(optimize_detail::HexCornerConditionCost::create(inv_ref, half_p, sj_floor),
                                  nullptr, X(0), X(1), X(2), X(3));
       else
         problem.AddResidualBlock(
-            optimize_detail::QuadCornerConditionCost::create(inv_ref, lp.normal[i], half_p),
+            optimize_detail::QuadCornerConditionCost::create(inv_ref, lp.normal[i], half_p, sj_floor),
             nullptr, X(0), X(1), X(2));
     }
 }
@@ -340,15 +364,16 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
 
 // Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, 32.
 void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
-                   int free_count, const PatchSettings& settings, Clock::time_point deadline) {
+                   int free_count, const PatchSettings& settings, Clock::time_point deadline,
+                   double sj_floor) {
   const std::vector<unsigned> mask = positive_frames(lp);
   double kref = max_corner_condition(lp, mask);
   if (!std::isfinite(kref)) return;
   double half_p = 2, inv_ref = 1.0 / kref;
   ceres::Problem problem;
-  add_condition_residuals(problem, lp, &inv_ref, &half_p, mask);
+  add_condition_residuals(problem, lp, &inv_ref, &half_p, mask, sj_floor);
   add_parameter_blocks(problem, lp, view, verts, false);
-  for (double hp : {2.0, 4.0, 8.0, 16.0}) {
+  for (double hp : {2.0, 4.0, 8.0}) {
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) break;
     half_p = hp;
@@ -356,7 +381,9 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     if (!std::isfinite(kref)) break;
     inv_ref = 1.0 / kref;
     ceres::Solver::Summary summary;
-    ceres::Solve(solver_options(free_count, settings, left), &problem, &summary);
+    ceres::Solver::Options so = solver_options(free_count, settings, left);
+    so.max_num_iterations = std::min(so.max_num_iterations, 25);
+    ceres::Solve(so, &problem, &summary);
     OPT_TRACE("TRACE  shape p %.0f iters %zu cost %.4g -> %.4g %.3fs %s\n", 2*hp, summary.iterations.size(), summary.initial_cost, summary.final_cost, summary.total_time_in_seconds, summary.message.c_str());
   }
 }
@@ -434,7 +461,10 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       const ElementJudgement j = judge_points(view, e, p);
       s.broken += j.broken;
       s.sj = std::min(s.sj, j.sj);
-      if (!j.broken) s.cond = std::max(s.cond, j.cond);
+      if (!j.broken) {
+        s.cond = std::max(s.cond, j.cond);
+        s.conds.push_back(j.cond);
+      }
     }
     return s;
   };
@@ -462,6 +492,8 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   }
   const double h = hcount ? hsum / hcount : 0;
   if (!(h > 0) || !std::isfinite(h)) return out;
+  lp.centre = c;
+  lp.h = h;
   lp.x.resize(3 * verts.size());
   for (std::size_t l = 0; l < verts.size(); ++l)
     for (int d = 0; d < 3; ++d) lp.x[3 * l + d] = (start[l][d] - c[d]) / h;
@@ -473,7 +505,8 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     untangle(lp, view, verts, free_count, settings, deadline);
   const auto tt1 = Clock::now();
   if (settings.shape && min_relative_det(lp) > 0)
-    improve_shape(lp, view, verts, free_count, settings, deadline);
+    improve_shape(lp, view, verts, free_count, settings, deadline,
+                  before.broken == 0 ? std::min(before.sj, 1.0) : -1.0);
   const auto tt2 = Clock::now();
   (void)tt0, (void)tt1, (void)tt2;
   OPT_TRACE("TRACE patch elems %zu free %d untangle %.3f shape %.3f\n", lp.elems.size(), free_count, std::chrono::duration<double>(tt1-tt0).count(), std::chrono::duration<double>(tt2-tt1).count());
@@ -496,9 +529,14 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     if (a.skipped_bad_corners > b.skipped_bad_corners) return false;
     if (a.broken != b.broken) return a.broken < b.broken;
     if (a.broken > 0) return a.sj > b.sj + 1e-9;
+    // Neither worst value gets worse, and one of them, or the smooth measure of all condition
+    // numbers, gets better.
     const bool sj_up = a.sj > b.sj + 1e-9, sj_ok = a.sj >= b.sj - 1e-12;
     const bool k_down = a.cond < b.cond * (1 - 1e-9), k_ok = a.cond <= b.cond * (1 + 1e-12);
-    return (sj_up && k_ok) || (k_down && sj_ok);
+    if (!sj_ok || !k_ok) return false;
+    if (sj_up || k_down) return true;
+    const double k = std::max(b.cond, 1.0);
+    return condition_measure(a, k) < condition_measure(b, k) * (1 - 1e-6);
   };
   PatchStats after = stats_of(result);
   if (view.soft_surface && before.broken > 0) {
@@ -540,8 +578,12 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   out.broken_after = after.broken;
   out.sj_after = after.sj;
   out.cond_after = after.cond;
-  out.small_gain = after.broken == before.broken && after.sj < before.sj + 1e-4 &&
-                   after.cond > before.cond * (1 - 1e-3);
+  {
+    const double k = std::max(before.cond, 1.0);
+    out.small_gain = after.broken == before.broken && after.sj < before.sj + 1e-4 &&
+                     after.cond > before.cond * (1 - 1e-3) &&
+                     condition_measure(after, k) > condition_measure(before, k) * (1 - 1e-2);
+  }
   for (std::size_t l = 0; l < verts.size(); ++l)
     if (lp.is_free[l] && result[l] != start[l]) {
       points[verts[l]] = result[l];

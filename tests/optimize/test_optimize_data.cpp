@@ -1,0 +1,123 @@
+// Untangling and worst-condition minimisation on the sample meshes of data/ (Mesquite's tangled
+// hexes and quads, the SOS-hex bunny, Mesquite's untangled blocks), boundary fixed unless stated.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "mesh/io/mesh_io.h"
+#include "metrics/mesh_quality.h"
+#include "optimize/optimize_mesh.h"
+
+using namespace hexflow;
+
+namespace {
+
+std::string data(const std::string& name) { return std::string(HEXFLOW_DATA_DIR) + "/" + name; }
+
+std::size_t inverted_hexes(const HexMesh& m) {
+  std::size_t n = 0;
+  for (const HexQuality& q : hex_mesh_quality(m)) n += q.inverted || q.scaled_jacobian <= 0;
+  return n;
+}
+
+std::size_t folded_quads(const QuadMesh& m, const std::vector<Vec3>& normals) {
+  std::size_t n = 0;
+  for (std::size_t q = 0; q < m.num_quads(); ++q) {
+    std::array<Vec3, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = m.point(m.quad(static_cast<int>(q))[k]);
+    const QuadQuality qq = quad_quality(p, normals[q]);
+    n += qq.inverted || qq.scaled_jacobian <= 0;
+  }
+  return n;
+}
+
+void check_boundary_fixed(const HexMesh& before, const HexMesh& after) {
+  for (int v : before.topology().boundary_vertices) REQUIRE(after.point(v) == before.point(v));
+}
+
+}  // namespace
+
+TEST_CASE("hex_5_tangled: 36 inverted hexes -> 0 with the boundary fixed", "[optimize][data]") {
+  HexMesh m = read_hex_mesh(data("hex_5_tangled.vtk"));
+  const HexMesh input = m;
+  REQUIRE(inverted_hexes(m) == 36);
+  const OptimizeReport r = optimize_hex(m, OptimizeOptions{});
+  CHECK(r.inverted_before == 36);
+  CHECK(r.inverted_after == 0);
+  CHECK(inverted_hexes(m) == 0);
+  CHECK(r.worst_scaled_jacobian_after > 0.5);
+  check_boundary_fixed(input, m);
+}
+
+TEST_CASE("pave2.e: 4 inverted hexes -> 0 with the boundary fixed, worst condition 65.8 falls below 10",
+          "[optimize][data]") {
+  HexMesh m = read_hex_mesh(data("pave2.e.vtk"));
+  const HexMesh input = m;
+  REQUIRE(inverted_hexes(m) == 4);
+  const OptimizeReport r = optimize_hex(m, OptimizeOptions{});
+  CHECK(r.inverted_after == 0);
+  CHECK(inverted_hexes(m) == 0);
+  CHECK(r.worst_scaled_jacobian_after > 0.2);
+  CHECK(r.worst_condition_after < 10);
+  check_boundary_fixed(input, m);
+}
+
+TEST_CASE("tangled planar quads (tangled_quad, inverted-hole-1, hole_in_square): 0 folded after",
+          "[optimize][data]") {
+  for (const char* name : {"tangled_quad.vtk", "inverted-hole-1.vtk", "hole_in_square.vtk"}) {
+    INFO(name);
+    QuadMesh m = read_quad_mesh(data(name));
+    const std::vector<Vec3> normals = quad_reference_normals(m);
+    const QuadMesh input = m;
+    const OptimizeReport r = optimize_quads(m, OptimizeOptions{});
+    CHECK(folded_quads(m, normals) == 0);
+    CHECK(r.inverted_after == 0);
+    CHECK(r.worst_scaled_jacobian_after > 0.2);
+    // Still in the input's plane, boundary curve fixed.
+    for (std::size_t v = 0; v < m.num_vertices(); ++v)
+      CHECK(std::abs(normals[0].dot(m.point(static_cast<int>(v)) - input.point(0))) < 1e-9);
+    for (const auto& loop : input.topology().boundary_loops)
+      for (int v : loop) CHECK(m.point(v) == input.point(v));
+  }
+}
+
+TEST_CASE("bunny, boundary fixed: the 44 inverted hexes with an all-boundary inverted corner are "
+          "reported as unfixable, the 45th is fixed",
+          "[optimize][data]") {
+  HexMesh m = read_hex_mesh(data("bunny.vtk"));
+  REQUIRE(inverted_hexes(m) == 45);
+  OptimizeOptions o;
+  o.max_seconds = 15;
+  const OptimizeReport r = optimize_hex(m, o);
+  CHECK(r.inverted_before == 45);
+  REQUIRE(r.unfixable.size() == 44);
+  for (const UnfixableElement& u : r.unfixable) {
+    CHECK(u.reason.find("fixed on the boundary") != std::string::npos);
+    CHECK(u.reason.find("--free-boundary") != std::string::npos);
+  }
+  CHECK(r.inverted_after == 44);
+  CHECK(r.to_json()["unfixable"].size() == 44);
+}
+
+TEST_CASE("1000hex-block-internal-bias: worst condition 8.45 falls below 7.5, no hex inverts",
+          "[optimize][data]") {
+  HexMesh m = read_hex_mesh(data("1000hex-block-internal-bias.vtk"));
+  const OptimizeReport r = optimize_hex(m, OptimizeOptions{});
+  CHECK(r.worst_condition_before == Approx(8.448).margin(0.01));
+  CHECK(r.worst_condition_after < 7.5);
+  CHECK(r.worst_scaled_jacobian_after >= r.worst_scaled_jacobian_before);
+  CHECK(inverted_hexes(m) == 0);
+}
+
+TEST_CASE("cub_fru: worst condition 224.9 falls within 20 s, worst scaled Jacobian not lower, no "
+          "hex inverts",
+          "[optimize][data]") {
+  HexMesh m = read_hex_mesh(data("cub_fru.vtk"));
+  OptimizeOptions o;
+  o.max_seconds = 20;
+  const OptimizeReport r = optimize_hex(m, o);
+  CHECK(r.worst_condition_before == Approx(224.9).margin(0.1));
+  CHECK(r.worst_condition_after < r.worst_condition_before - 0.5);
+  CHECK(r.worst_scaled_jacobian_after >= r.worst_scaled_jacobian_before);
+  CHECK(inverted_hexes(m) == 0);
+}
