@@ -67,7 +67,7 @@ TEST_CASE("surface diffusion keeps a clean sphere (24578 vertices): 100 default 
   CHECK(last.largest_move < 1e-6 * r);
 }
 
-TEST_CASE("--denoise on a noisy sphere (r = 1, 2 % noise): radius spread falls >= 4x, volume within "
+TEST_CASE("surface flow --denoise on a noisy sphere (r = 1, 2 % noise): radius spread falls >= 4x, volume within "
           "0.1 %, mean radius within 0.5 %, no quad folds", "[flow][diffusion]") {
   QuadMesh m = make_cube_sphere(24, 1.0);
   add_normal_noise(m, 0.02, 1.0, 42);
@@ -126,7 +126,7 @@ TEST_CASE("surface diffusion lowers a noisy surface's largest curvature by >= 3x
   CHECK(before / after >= 3);
 }
 
-TEST_CASE("--denoise refuses a surface whose quads are not consistently oriented (MeshError naming "
+TEST_CASE("surface flow --denoise refuses a surface whose quads are not consistently oriented (MeshError naming "
           "an edge), and invalid options throw OptionsError", "[flow][diffusion]") {
   QuadMesh m = make_cube_sphere(4, 1.0);
   std::vector<Quad> q = m.quads();
