@@ -69,6 +69,7 @@ Vec3 vertex_normal(const QuadMesh& s, int v) {
 Vec3 tangent_target(const QuadMesh& s, const Features& f, const SurfaceProjector& projector,
                     double step, int v) {
   const Vec3& x = s.point(v);
+  if (s.topology().vertex_quads.size(v) == 0) return x;  // unused vertex: not on the surface
   switch (f.vertex_kind[v]) {
     case kCorner:
       return x;
@@ -167,7 +168,7 @@ TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const Surf
     reduction(max : largest)
       for (int i = b; i < e; ++i) {
         const int v = colours.indices[i];
-        if (f.vertex_kind[v] == kCorner) continue;
+        if (f.vertex_kind[v] == kCorner || s.topology().vertex_quads.size(v) == 0) continue;
         const Vec3 x = P[v];
         Vec3 target;
         if (options.tangent_only) {

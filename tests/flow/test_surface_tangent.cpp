@@ -234,3 +234,14 @@ TEST_CASE("surface flow (--denoise and tangent) gives bitwise the same surface o
   for (std::size_t v = 0; v < a.num_vertices(); ++v) differ += a.point(v) != b.point(v);
   CHECK(differ == 0);
 }
+
+TEST_CASE("surface flow leaves a vertex that no quad uses exactly where it was", "[flow][tangent]") {
+  QuadMesh m = make_cube_sphere(8, 1.0);
+  add_normal_noise(m, 0.01, 1.0, 2);
+  const Vec3 lone(0.3, 0.2, 0.1);
+  m.points().push_back(lone);
+  SurfaceFlowOptions o;
+  o.denoise = true;
+  flow_surface(m, o);
+  CHECK(m.points().back() == lone);
+}
