@@ -48,15 +48,12 @@ void print_stages(const PipelineReport& r) {
 
 void run(const ImproveArgs& a) {
   const PipelineOptions base = pipeline_options(a.flags);
+  if (!is_supported_extension(a.output)) throw UsageError("unsupported output extension: " + a.output);
   ReadOptions ro;
   ro.validation.fix_orientation = true;
   ReadResult in = read_mesh(a.input, ro);
   if (!a.quiet)
     for (const std::string& w : in.warnings) std::cerr << "hexflow: warning: " << w << "\n";
-  if (in.kind == MeshKind::quad && extension_holds_hexes(a.output) == false &&
-      !is_supported_extension(a.output))
-    throw UsageError("unsupported output extension: " + a.output);
-  if (!is_supported_extension(a.output)) throw UsageError("unsupported output extension: " + a.output);
   if (in.kind == MeshKind::hex && !extension_holds_hexes(a.output))
     throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh)");
 
