@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cctype>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -584,6 +586,44 @@ double molecule_level_set(const std::vector<Atom>& atoms, double k, const Vec3& 
   return (emax + std::log(sum)) / k;
 }
 
+namespace {
+// Projection can fold boundary quads where the closest points of neighbouring grid vertices
+// cross (concave creases). A few rounds: every vertex of a folded quad (its normal against the
+// grid face it came from) moves to the mean of its surface neighbours, projected onto phi = 0.
+void unfold_boundary(HexMesh& mesh, const std::vector<Atom>& atoms, double k, double h, int steps) {
+  const HexTopology& t = mesh.topology();
+  const QuadMesh before = mesh.boundary_surface();
+  std::vector<Vec3> face_normal(t.surface_quads.size());
+  for (std::size_t q = 0; q < face_normal.size(); ++q) face_normal[q] = quad_normal(before, static_cast<int>(q));
+  const QuadTopology& st = before.topology();
+  for (int round = 0; round < 20; ++round) {
+    const QuadMesh surf = mesh.boundary_surface();
+    std::vector<char> mark(surf.num_vertices(), 0);
+    int folded = 0;
+    for (std::size_t q = 0; q < surf.num_quads(); ++q) {
+      const Quad& Q = surf.quad(static_cast<int>(q));
+      bool bad = false;
+      for (int c = 0; c < 4 && !bad; ++c) {
+        const Vec3& p0 = surf.point(Q[c]);
+        const Vec3 e1 = surf.point(Q[(c + 1) % 4]) - p0, e2 = surf.point(Q[(c + 3) % 4]) - p0;
+        if (e1.cross(e2).dot(face_normal[q]) <= 0) bad = true;
+      }
+      if (!bad) continue;
+      ++folded;
+      for (int v : Q) mark[v] = 1;
+    }
+    if (folded == 0) return;
+    for (std::size_t i = 0; i < mark.size(); ++i) {
+      if (!mark[i]) continue;
+      Vec3 avg = Vec3::Zero();
+      for (int w : st.vertex_vertices.row(i)) avg += surf.point(w);
+      avg /= static_cast<double>(st.vertex_vertices.size(i));
+      mesh.points()[t.surface_to_mesh[i]] = project_to_level_set(atoms, k, avg, steps, 2 * h, 1e-12 * h);
+    }
+  }
+}
+}  // namespace
+
 HexMesh make_molecule(const std::vector<Atom>& atoms, const MoleculeOptions& options) {
   options.validate();
   if (atoms.empty()) throw OptionsError("molecule: no atoms");
@@ -625,6 +665,7 @@ HexMesh make_molecule(const std::vector<Atom>& atoms, const MoleculeOptions& opt
     }
     if ((p - start).norm() <= 3 * h) mesh.points()[v] = p;
   }
+  if (options.pillow) unfold_boundary(mesh, atoms, k, h, options.newton_steps);
   return mesh;
 }
 

@@ -92,8 +92,10 @@ struct Atom {
 // With pillow, the kept cells are those whose eight corners all lie in the solid (cells are
 // removed, not added, where the boundary would be non-manifold), and one buffer layer
 // (add_boundary_layer) joins their boundary to its projection onto phi = 0 (closest point, or
-// along the grid's outward normal where the closest point is not outward): the boundary hexes are
-// then mostly thin or skewed rather than folded, as in grid-based meshers that pillow.
+// along the grid's outward normal where the closest point is not outward), then up to 20 rounds
+// move the vertices of folded boundary quads to the mean of their surface neighbours (projected
+// again): the boundary hexes are then mostly thin or skewed rather than folded, as in grid-based
+// meshers that pillow and smooth their surface.
 struct MoleculeOptions {
   double spacing = 0.4;      // grid spacing h (atom units)
   double blobbiness = 2.0;   // k; 0 = plain union of spheres
