@@ -287,11 +287,7 @@ std::string unique_stem(const std::string& path, std::set<std::string>& used) {
 
 void run(const CompareArgs& a) {
   const PipelineOptions base = pipeline_options(a.flags);
-  std::error_code ec;
-  fs::create_directories(a.out, ec);
-  if (ec || !fs::is_directory(a.out))
-    throw WorkFailed("cannot create output folder " + a.out + ": " + ec.message());
-  // Read everything first: bad input fails before any work.
+  // Read everything first: bad input fails before any work or output.
   std::vector<ReadResult> inputs;
   for (const std::string& in : a.inputs) {
     ReadOptions ro;
@@ -300,6 +296,10 @@ void run(const CompareArgs& a) {
     if (!a.quiet)
       for (const std::string& w : inputs.back().warnings) std::cerr << "hexflow: warning: " << w << "\n";
   }
+  std::error_code ec;
+  fs::create_directories(a.out, ec);
+  if (ec || !fs::is_directory(a.out))
+    throw WorkFailed("cannot create output folder " + a.out + ": " + ec.message());
   Progress progress(!a.quiet && !a.json);
   std::vector<MeshResult> meshes;
   std::set<std::string> used;

@@ -100,13 +100,16 @@ TEST_CASE("improve writes a mesh with no more inverted elements and a report wit
   fs::remove_all(d);
 }
 
-TEST_CASE("improve exits 2 on a missing input or a bad option and writes nothing", "[drivers]") {
+TEST_CASE("improve and compare exit 2 on a missing input or a bad option and write nothing",
+          "[drivers]") {
   const fs::path d = scratch("improve_bad");
   CHECK(hexflow(d, "improve " + q(d / "missing.vtu") + " " + q(d / "out.vtu")) == 2);
   REQUIRE(hexflow(d, "generate grid " + q(d / "in.vtu") + " --n 3") == 0);
   CHECK(hexflow(d, "improve " + q(d / "in.vtu") + " " + q(d / "out.vtu") + " --mode bogus") == 2);
   CHECK(hexflow(d, "improve " + q(d / "in.vtu") + " " + q(d / "out.vtu") + " --interior-steps -3") == 2);
   CHECK_FALSE(fs::exists(d / "out.vtu"));
+  CHECK(hexflow(d, "compare " + q(d / "missing.vtu") + " --out " + q(d / "cmp")) == 2);
+  CHECK_FALSE(fs::exists(d / "cmp"));
   fs::remove_all(d);
 }
 
