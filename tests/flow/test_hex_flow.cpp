@@ -240,7 +240,7 @@ TEST_CASE("hex flow (test 4): a graded grid (ratio 8) keeps its grading: exactly
 }
 
 TEST_CASE("hex flow: the end-of-run guarantee throws FlowGuaranteeError and restores the input "
-          "when plain (non-smart) flow inverts hexes; smart flow on the same mesh adds none",
+          "when plain (non-smart) flow inverts hexes, and smart flow on the same mesh adds none",
           "[flow][hex]") {
   // A strongly graded 4^3 grid with heavy boundary noise: plain relaxation with step 1 tangles
   // more hexes (measured: 22 -> 25 inverted).
