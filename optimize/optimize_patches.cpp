@@ -243,7 +243,7 @@ void add_parameter_blocks(ceres::Problem& problem, LocalPatch& lp, const Element
         for (int d = 0; d < 3; ++d) (*x0)[3 * l + d] = on[d];
       }
       problem.AddResidualBlock(optimize_detail::NormalOffsetCost::create(
-                                   normals->data() + 3 * l, x0->data() + 3 * l, 1.0),
+                                   normals->data() + 3 * l, x0->data() + 3 * l, 30.0),
                                nullptr, p);
       continue;
     }

@@ -150,7 +150,8 @@ struct QuadCornerUntangleCost {
 };
 
 // Penalty on a vertex's offset from its starting tangent plane: residual w n . (x - x0), n the
-// unit normal, in normalised patch units (w = 1: an offset of one mean edge length costs 1/2).
+// unit normal, in normalised patch units (the driver uses w = 30: an offset of a tenth of the
+// mean edge length costs 4.5, about what a few badly shaped frames cost).
 struct NormalOffsetCost {
   NormalOffsetCost(const double* normal, const double* x0, double weight) : w_(weight) {
     for (int i = 0; i < 3; ++i) {

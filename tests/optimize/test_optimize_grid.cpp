@@ -44,6 +44,7 @@ TEST_CASE("one inverted hex in a grid is fixed with the boundary held, no hex en
           "[optimize]") {
   HexMesh m = grid_with_one_inverted_hex();
   REQUIRE(count_inverted(m) >= 1);
+  INFO("inverted at the start: " << count_inverted(m));
   const std::vector<Vec3> before = m.points();
   const OptimizeReport r = optimize_hex(m, OptimizeOptions{});
   CHECK(r.inverted_before >= 1);
@@ -53,4 +54,30 @@ TEST_CASE("one inverted hex in a grid is fixed with the boundary held, no hex en
   // Boundary vertices did not move.
   const HexTopology& t = m.topology();
   for (int v : t.boundary_vertices) CHECK(m.point(v) == before[v]);
+}
+
+TEST_CASE("mesh-unit independence: a perturbed grid scaled by 1e-3, 0.03 and 1e3 is untangled "
+          "like the unit one (0 inverted, worst scaled Jacobian within 1e-3, worst condition "
+          "within 1 %)",
+          "[optimize]") {
+  HexMesh base = make_grid(6, 6, 6, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(base, 0.45, 11);
+  REQUIRE(count_inverted(base) > 0);
+  OptimizeOptions o;
+  o.max_seconds = 1e6;  // no time limit: the result must not depend on the machine's speed
+  HexMesh ref = base;
+  const OptimizeReport rr = optimize_hex(ref, o);
+  REQUIRE(rr.inverted_after == 0);
+  for (double scale : {1e-3, 0.03, 1e3}) {
+    INFO("scale " << scale);
+    HexMesh m = base;
+    for (Vec3& p : m.points()) p *= scale;
+    const OptimizeReport r = optimize_hex(m, o);
+    CHECK(r.inverted_after == 0);
+    // Every bound is relative to the local size, so the solves are the same up to rounding;
+    // rounding differences steer the non-convex solves to nearby (not identical) points.
+    CHECK(r.worst_scaled_jacobian_after == Approx(rr.worst_scaled_jacobian_after).margin(1e-3));
+    CHECK(r.worst_condition_after == Approx(rr.worst_condition_after).epsilon(1e-2));
+    CHECK(r.patches_accepted > 0);
+  }
 }
