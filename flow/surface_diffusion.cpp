@@ -42,6 +42,31 @@ std::vector<char> default_diffusion_fixed(const QuadMesh& mesh) {
   return fixed;
 }
 
+std::vector<char> feature_diffusion_fixed(const QuadMesh& mesh, const Features& features,
+                                          int min_curve_edges) {
+  std::vector<char> fixed = default_diffusion_fixed(mesh);
+  const QuadTopology& t = mesh.topology();
+  if (features.vertex_kind.size() != fixed.size() || features.edge_curve.size() != t.edges.size())
+    throw MeshError("surface diffusion: features of " + std::to_string(features.vertex_kind.size()) +
+                    " vertices and " + std::to_string(features.edge_curve.size()) +
+                    " edges for a surface of " + std::to_string(fixed.size()) + " vertices and " +
+                    std::to_string(t.edges.size()) + " edges");
+  if (min_curve_edges <= 1) {
+    for (std::size_t v = 0; v < fixed.size(); ++v)
+      if (features.vertex_kind[v] != kFree) fixed[v] = 1;
+    return fixed;
+  }
+  // Both ends of every edge of a long enough curve: its curve vertices and its end corners.
+  std::vector<int> curve_edges(features.num_curves, 0);
+  for (int c : features.edge_curve)
+    if (c >= 0) ++curve_edges[c];
+  for (std::size_t e = 0; e < t.edges.size(); ++e) {
+    const int c = features.edge_curve[e];
+    if (c >= 0 && curve_edges[c] >= min_curve_edges) fixed[t.edges[e][0]] = fixed[t.edges[e][1]] = 1;
+  }
+  return fixed;
+}
+
 using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
 struct SurfaceDiffusion::Impl {
@@ -132,8 +157,10 @@ SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, st
   const std::vector<int>& diag = m.lb.diagonal_slot();
   const std::vector<Vec3> hn = m.lb.mean_curvature_normals();
 
-  // H^m, L_s and L_H on the one-ring stencil.
+  // H^m, L_s and L_H on the one-ring stencil. Insulated: a free row of L_s leaves out its fixed
+  // neighbours (their weights and their share of the diagonal).
   Eigen::VectorXd H(nv);
+  const bool insulate = m.solver.insulate_fixed;
 #pragma omp parallel for schedule(static) if (nv > kParallelMin)
   for (int i = 0; i < nv; ++i) {
     H[i] = normals[i].dot(hn[i]);
@@ -142,9 +169,10 @@ SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, st
     double dls = 0, dlh = 0;
     for (int j = S.offsets[i]; j < S.offsets[i + 1]; ++j) {
       const int l = S.indices[j];
-      m.ls[j] = s4 * c[j];
+      const bool cut = insulate && l != i && fixed_[l] && !fixed_[i];
+      m.ls[j] = cut ? 0.0 : s4 * c[j];
       m.lh[j] = -s2 * c[j] * normals[i].dot(normals[l]);
-      dls -= s4 * c[j];
+      if (!cut) dls -= s4 * c[j];
       dlh += s2 * c[j];
     }
     m.ls[diag[i]] = dls;

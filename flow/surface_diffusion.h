@@ -12,8 +12,12 @@
 //   L_s             the scalar Laplacian.
 // The matrix is not symmetric: it is solved with BiCGSTAB and a diagonal (Jacobi)
 // preconditioner, starting from delta = 0. Fixed vertices (by default the boundary vertices of an
-// open surface and non-manifold vertices) get delta = 0. The flow is fourth order: a stable step
-// scales with h^4 (h the mean edge length); default_diffusion_dt() = h^4 / 2.
+// open surface and non-manifold vertices; feature_diffusion_fixed() adds sharp feature vertices)
+// get delta = 0. With SurfaceDiffusionSolverOptions::insulate_fixed the L_s applied to H couples
+// free vertices only (rows of free vertices drop their fixed neighbours, diagonal included), so
+// the large curvature of a fixed sharp edge does not flow into the smooth parts next to it: a
+// flat face bounded by fixed feature vertices is then a steady state. The flow is fourth order:
+// a stable step scales with h^4 (h the mean edge length); default_diffusion_dt() = h^4 / 2.
 #pragma once
 #include <memory>
 #include <vector>
@@ -21,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flow/laplace_beltrami.h"
+#include "mesh/features.h"
 #include "mesh/quad_mesh.h"
 
 namespace hexflow {
@@ -40,6 +45,9 @@ struct SurfaceDiffusionStep {
 struct SurfaceDiffusionSolverOptions {
   double tolerance = 1e-10;  // relative residual of the linear solve
   int max_iterations = 500;  // BiCGSTAB iterations per step
+  // Fixed vertices' curvature stays out of their free neighbours' Laplacian of H (see the top of
+  // this file); off (the default) keeps the plain MATH.md §4 operator on every free row.
+  bool insulate_fixed = false;
   void validate() const;     // throws OptionsError
 };
 
@@ -49,6 +57,13 @@ double default_diffusion_dt(const QuadMesh& mesh);
 // Vertices that the diffusion keeps fixed by default: boundary vertices of an open surface
 // (including those of non-manifold edges) and non-manifold vertices.
 std::vector<char> default_diffusion_fixed(const QuadMesh& mesh);
+// default_diffusion_fixed() plus sharp feature vertices of `features` (detect_features() on
+// `mesh`): with min_curve_edges <= 1 every feature vertex (vertex_kind kCurve or kCorner); else
+// the vertices of the feature curves of at least min_curve_edges edges, their end corners
+// included. The normal movement then keeps sharp features sharp, while the short feature chains
+// that noise makes are smoothed. Throws MeshError when `features` belongs to another mesh size.
+std::vector<char> feature_diffusion_fixed(const QuadMesh& mesh, const Features& features,
+                                          int min_curve_edges = 1);
 
 // Runs steps on one surface, keeping the sparsity patterns (built once, linear in the mesh size)
 // between steps. Connectivity must not change between calls; positions may.

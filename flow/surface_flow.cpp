@@ -26,6 +26,9 @@ void SurfaceFlowOptions::validate() const {
     throw OptionsError("corner angle must be in (0, 180] degrees, got " + std::to_string(corner_angle_deg));
   if (!(tangent_step > 0 && tangent_step <= 1))
     throw OptionsError("tangent step must be in (0, 1], got " + std::to_string(tangent_step));
+  if (denoise_min_feature_edges < 1)
+    throw OptionsError("denoise min feature edges must be >= 1, got " +
+                       std::to_string(denoise_min_feature_edges));
   if (max_halvings < 0) throw OptionsError("max halvings must be >= 0, got " + std::to_string(max_halvings));
   if (!(stop_tolerance >= 0)) throw OptionsError("stop tolerance must be >= 0");
 }
@@ -88,9 +91,22 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   // 1. Surface diffusion (MATH.md §4), only when asked.
   nlohmann::json normal_steps = nlohmann::json::array();
   std::string normal_stop = "off";
+  std::size_t denoise_fixed = 0;
+  FeatureOptions fo;
+  fo.angle_deg = options.feature_angle_deg;
+  fo.corner_angle_deg = options.corner_angle_deg;
   if (options.denoise && options.normal_steps > 0) {
     normal_stop = "steps";
-    SurfaceDiffusion diffusion(mesh);
+    // Features stay sharp: the input's feature curves of >= denoise_min_feature_edges edges and
+    // their end corners (with the boundary) are held, and their curvature is kept out of the
+    // smooth parts' flow (insulate_fixed); without the insulation a held cube edge bends the
+    // faces next to it.
+    const std::vector<char> fixed =
+        feature_diffusion_fixed(input, detect_features(input, fo), options.denoise_min_feature_edges);
+    denoise_fixed = static_cast<std::size_t>(std::count(fixed.begin(), fixed.end(), 1));
+    SurfaceDiffusionSolverOptions solver;
+    solver.insulate_fixed = true;
+    SurfaceDiffusion diffusion(mesh, fixed, solver);
     std::vector<Vec3> saved;
     for (int s = 0; s < options.normal_steps; ++s) {
       saved = mesh.points();
@@ -115,11 +131,9 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   }
   out["normal_steps"] = normal_steps;
   out["normal_stop_reason"] = normal_stop;
+  out["denoise_fixed_vertices"] = denoise_fixed;
 
   // 2. Tangent movement (MATH.md §5) on the (denoised) surface, which becomes the reference.
-  FeatureOptions fo;
-  fo.angle_deg = options.feature_angle_deg;
-  fo.corner_angle_deg = options.corner_angle_deg;
   const bool denoised = !normal_steps.empty();
   const QuadMesh reference = denoised ? QuadMesh(mesh.points(), mesh.quads()) : input;
   const Features features = detect_features(reference, fo);

@@ -6,8 +6,10 @@
 // By default the shape is kept: only tangent movement, every vertex projected back onto the
 // input surface (mesh/surface_projection.h: two triangles per quad), feature curves and corners
 // of the input kept (mesh/features.h). With `denoise` the surface diffusion runs first and the
-// tangent movement then keeps the denoised surface. A diffusion step that would fold a quad
-// (against the input's orientation) is undone and the diffusion stops.
+// tangent movement then keeps the denoised surface. The diffusion holds the input's feature
+// curves and corners (detected with feature_angle_deg) fixed, so features stay sharp. A
+// diffusion step that would fold a quad (against the input's orientation) is undone and the
+// diffusion stops.
 //
 // Report (SurfaceFlowReport::to_json(), all lengths in the mesh's unit):
 //   vertices, quads, closed (volumes are meaningful for closed surfaces only),
@@ -17,6 +19,9 @@
 //   dt, mean_edge_length,
 //   normal_steps    [{dt, volume, area, largest_move, solver_iterations, solver_error, ...}],
 //   normal_stop_reason  "steps", "converged", "would fold a quad", "solver failed", "off",
+//   denoise_fixed_vertices  vertices the normal steps held (boundary, non-manifold, and the
+//                   input's feature-curve and corner vertices, see denoise_min_feature_edges;
+//                   0 without --denoise),
 //   tangent_steps   [{kept, shortened, dropped, largest_move}], tangent_stop_reason,
 //   moves           {kept, shortened, dropped, largest_move} over all tangent sweeps,
 //   features        {feature_edges, curves, curve_vertices, corner_vertices},
@@ -46,6 +51,10 @@ struct SurfaceFlowOptions {
   double tangent_step = 1.0;       // fraction of the way to the tangential mass centre, (0, 1]
   double corner_angle_deg = 45;    // a feature curve turning more than this has a fixed corner
   int max_halvings = 3;            // a rejected tangent move is halved this often before dropped
+  // With denoise, the input's feature curves of at least this many edges (and their end
+  // corners) are held during the normal steps; shorter chains are taken for noise and smoothed
+  // (feature_diffusion_fixed()). 1 holds every feature vertex.
+  int denoise_min_feature_edges = 4;
   // A stage stops early when a step's largest move is below stop_tolerance * mean edge length.
   double stop_tolerance = 1e-6;
   ProgressFn progress;
