@@ -11,6 +11,7 @@
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/surface_projection.h"
 
 namespace hexflow::cli {
 namespace {
@@ -46,6 +47,15 @@ void print_stages(const PipelineReport& r) {
                s.status);
 }
 
+// The largest distance of the output's surface vertices from the input surface (the surface of a
+// hex mesh is its boundary; both have the same vertex set since topology is unchanged).
+double max_distance_to_input(const QuadMesh& input_surface, const QuadMesh& output_surface) {
+  SurfaceProjector projector(input_surface, detect_features(input_surface));
+  double worst = 0;
+  for (const Vec3& p : output_surface.points()) worst = std::max(worst, projector.distance(p));
+  return worst;
+}
+
 void run(const ImproveArgs& a) {
   const PipelineOptions base = pipeline_options(a.flags);
   if (!is_supported_extension(a.output)) throw UsageError("unsupported output extension: " + a.output);
@@ -56,6 +66,8 @@ void run(const ImproveArgs& a) {
     for (const std::string& w : in.warnings) std::cerr << "hexflow: warning: " << w << "\n";
   if (in.kind == MeshKind::hex && !extension_holds_hexes(a.output))
     throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh)");
+
+  const QuadMesh input_surface = in.kind == MeshKind::hex ? in.hex.boundary_surface() : in.quad;
 
   Progress progress(!a.quiet && !a.json);
   PipelineOptions o = base;
@@ -69,6 +81,15 @@ void run(const ImproveArgs& a) {
   j["output"] = a.output;
   j["options"] = options_json(o);
   j.update(r.to_json());
+  {
+    const QuadMesh out_surface = in.kind == MeshKind::hex ? in.hex.boundary_surface() : in.quad;
+    const double d = max_distance_to_input(input_surface, out_surface);
+    Vec3 lo, hi;
+    bounding_box(input_surface.points(), lo, hi);
+    const double diag = (hi - lo).norm();
+    j["max_distance_to_input"] = d;
+    j["max_distance_to_input_relative"] = diag > 0 ? d / diag : 0.0;
+  }
 
   std::string refusal;
   if (!r.failed.empty()) refusal = "improve (" + to_string(o.mode) + ") " + r.failed;
@@ -115,6 +136,9 @@ void run(const ImproveArgs& a) {
                               : 0.0;
     fmt::print("  {} change: {:+.4f} %   ({:.6g} -> {:.6g})\n", r.measure, 100 * change,
                r.measure_before, r.measure_after);
+    fmt::print("  largest distance of the surface from the input: {:.3g} ({:.3g} of the diagonal)\n",
+               j["max_distance_to_input"].get<double>(),
+               j["max_distance_to_input_relative"].get<double>());
     fmt::print("  {:.2f} s\n", r.seconds);
   }
   if (!refusal.empty()) throw WorkFailed(refusal);

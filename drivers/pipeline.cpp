@@ -365,6 +365,9 @@ void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode) {
       ->capture_default_str();
   app.add_flag("--no-fallback", flags.no_fallback,
                "combined: do not also optimise the input alone as a second candidate");
+  app.add_flag("--no-keep-grading", flags.no_keep_grading,
+               "hex flow: plain mass-centre relaxation as in the paper (evens out cell sizes); "
+               "by default the input's grading is kept");
 }
 
 PipelineOptions pipeline_options(const PipelineFlags& flags) {
@@ -376,6 +379,7 @@ PipelineOptions pipeline_options(const PipelineFlags& flags) {
   }
   if (flags.no_tangent) o.flow.surface.tangent = false;
   if (flags.no_fallback) o.fallback = false;
+  if (flags.no_keep_grading) o.flow.keep_grading = false;
   o.validate();
   return o;
 }
@@ -396,6 +400,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
   j["min_scaled_jacobian"] = o.optimize.min_scaled_jacobian;
   j["max_condition"] = o.optimize.max_condition;
   j["fallback"] = o.fallback;
+  j["keep_grading"] = o.flow.keep_grading;
   j["final_pass_steps"] = o.final_pass_steps;
   return j;
 }

@@ -115,11 +115,12 @@ struct PipelineFlags {
   double feature_angle = -1;  // < 0: each module's default
   bool no_tangent = false;
   bool no_fallback = false;
+  bool no_keep_grading = false;
 };
 
 // Adds --denoise, --normal-steps, --tangent-steps, --interior-steps, --dt, --feature-angle,
 // --no-tangent, --free-boundary, --max-seconds, --min-scaled-jacobian, --max-condition,
-// --final-pass-steps, --no-fallback (and --mode when with_mode).
+// --final-pass-steps, --no-fallback, --no-keep-grading (and --mode when with_mode).
 void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode);
 // The options after parsing (validated; throws OptionsError).
 PipelineOptions pipeline_options(const PipelineFlags& flags);

@@ -40,7 +40,8 @@ void add_normal_noise(QuadMesh& mesh, double sigma, double scale, std::uint64_t 
 // i + (nx+1) (j + (ny+1) k), hex (i,j,k) id i + nx (j + ny k).
 HexMesh make_grid(int nx, int ny, int nz, const Vec3& lo, const Vec3& hi);
 // Moves interior vertices by up to `fraction` of the local spacing (uniform in a cube); the local
-// spacing of a vertex is its shortest edge. fraction < 0.5 keeps a uniform grid untangled.
+// spacing of a vertex is its shortest edge. Neighbouring moves are independent, so a fraction of
+// 0.3 already inverts some hexes (about 0.6 % of a 20^3 grid); 0.1 keeps a grid untangled.
 void perturb_interior(HexMesh& mesh, double fraction, std::uint64_t seed);
 // Adds noise along the boundary normals of a hex mesh (sigma relative to `scale`): every boundary
 // vertex moves by sigma * scale * N(0,1) along its outward vertex normal.
