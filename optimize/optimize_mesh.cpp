@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "mesh/errors.h"
@@ -141,6 +142,34 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   int rings = options.rings;
   report.stop_reason = "converged";
   std::vector<ElementJudgement> judged(ne);
+  // Global state after each round, over the elements that can change (not frozen, not
+  // unfixable): a round that improves none of these ends the shape work.
+  struct RoundState {
+    int broken = 0;
+    long bad = 0;
+    double sj = std::numeric_limits<double>::infinity(), cond = 0;
+  };
+  auto state_of = [&]() {
+    RoundState s;
+    for (long e = 0; e < ne; ++e) {
+      if (frozen[e] || skip[e]) continue;
+      const ElementJudgement& j = judged[e];
+      s.broken += j.broken;
+      s.bad += is_bad(j);
+      s.sj = std::min(s.sj, j.sj);
+      if (!j.broken) s.cond = std::max(s.cond, j.cond);
+    }
+    return s;
+  };
+  auto improved = [](const RoundState& a, const RoundState& b) {
+    return a.broken < b.broken || a.bad < b.bad || a.sj > b.sj + 1e-4 ||
+           a.cond < b.cond * (1 - 1e-3);
+  };
+  // After a round without improvement only broken (inverted) elements are worked on, with
+  // growing rings; a seed that failed with max_rings is never solved again.
+  bool broken_only = false;
+  bool round_done = false;
+  RoundState last;
   int round = 0;
   while (true) {
     if (round >= options.max_rounds) {
@@ -153,24 +182,50 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     }
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < ne; ++e) judged[e] = judge_element(view, points, static_cast<int>(e));
+    const RoundState state = state_of();
+    auto broken_left = [&]() {  // broken elements that may still be solved (at some ring)
+      for (long e = 0; e < ne; ++e)
+        if (judged[e].broken && !frozen[e] && !skip[e] && stalled_at[e] < options.max_rings)
+          return true;
+      return false;
+    };
+    if (round_done) {
+      round_done = false;
+      if (!improved(state, last)) {
+        broken_only = true;
+        if (!broken_left()) {
+          report.stop_reason = "no_improvement";
+          break;
+        }
+      }
+    }
+    last = state;
     std::vector<int> seeds;
     bool any_candidate = false;
     for (long e = 0; e < ne; ++e) {
       const ElementJudgement& j = judged[e];
-      if (!is_bad(j) || frozen[e] || (skip[e] && j.broken)) continue;
+      if (!is_bad(j) || frozen[e] || skip[e]) continue;
+      if (broken_only && !j.broken) continue;
       any_candidate = true;
       if (stalled_at[e] < rings) seeds.push_back(static_cast<int>(e));
     }
     if (!any_candidate) {
       if (report.rounds == 0) report.stop_reason = "nothing to do";
+      else if (broken_only) report.stop_reason = "no_improvement";
       break;
     }
     if (seeds.empty()) {
-      if (rings >= options.max_rings) break;
+      // Every candidate failed with the current rings: larger patches, for broken ones only.
+      if (rings >= options.max_rings || !broken_left()) {
+        report.stop_reason = "no_improvement";
+        break;
+      }
       ++rings;
+      broken_only = true;
       continue;
     }
     ++round;
+    round_done = true;
     report.rounds = round;
     if (options.progress) options.progress("optimize", round, options.max_rounds);
     // Worst first: broken elements, then by scaled Jacobian, then by condition number.

@@ -17,8 +17,11 @@
 //   4. A patch's result is kept only when the patch's quality improves: fewer inverted
 //      elements, or as many and a better worst scaled Jacobian / worst condition number with the
 //      other one not worse. Patches share no vertex and are solved in parallel (OpenMP).
-//      Select -> solve is repeated until nothing improves (rings grow up to max_rings for seeds
-//      that did not improve), max_rounds or max_seconds.
+//      Select -> solve is repeated. A round that improves nothing over the whole mesh (count
+//      of inverted or of bad elements, worst scaled Jacobian, worst condition number) ends the
+//      shape work; after it only inverted elements are worked on, with rings growing up to
+//      max_rings for seeds that did not improve; a seed that failed with max_rings, and an
+//      unfixable element (below), is never solved again. Also stops at max_rounds, max_seconds.
 // Every patch is translated to its centroid and divided by its mean edge length before solving,
 // and every bound is relative to the local element size, so the result does not depend on the
 // mesh's units (the same mesh scaled by s gives the same result scaled by s).
@@ -74,7 +77,8 @@ struct OptimizeReport {
   std::size_t patches_solved = 0, patches_accepted = 0;
   std::size_t vertices_moved = 0;
   double seconds = 0;
-  std::string stop_reason;  // "converged", "max_rounds", "max_seconds", "nothing to do"
+  std::string stop_reason;  // "converged" (no bad element left that can be fixed),
+                            // "no_improvement", "max_rounds", "max_seconds", "nothing to do"
   std::vector<UnfixableElement> unfixable;
   // free_boundary: largest distance of a moved boundary vertex from the input surface (mesh
   // units) and the same relative to the mean edge length.
