@@ -113,7 +113,7 @@ TEST_CASE("improve and compare exit 2 on a missing input or a bad option and wri
   fs::remove_all(d);
 }
 
-TEST_CASE("compare writes the table of the four modes, their meshes and plots; combined is never "
+TEST_CASE("compare writes the table of the four modes, their meshes and plots, and combined is never "
           "worse than the input, flow alone or optimize alone", "[drivers]") {
   const fs::path d = scratch("compare");
   REQUIRE(hexflow(d, "generate grid " + q(d / "small.vtu") + " --n 4 --seed 4 --perturb 0.45") == 0);

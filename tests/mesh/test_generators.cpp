@@ -321,7 +321,7 @@ TEST_CASE("read_atoms reads .xyz and .pdb and names the line of a bad record", "
   std::remove(bad.c_str());
 }
 
-TEST_CASE("boundary layer adds one hex per boundary face; pushed out it is positive and the new "
+TEST_CASE("boundary layer adds one hex per boundary face, pushed out it is positive and the new "
           "boundary is closed", "[generators]") {
   const HexMesh g = make_grid(3, 3, 3, Vec3(0, 0, 0), Vec3(1, 1, 1));
   HexMesh p = add_boundary_layer(g);

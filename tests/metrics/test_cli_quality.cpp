@@ -92,7 +92,7 @@ TEST_CASE("hexflow quality --cells writes a .vtu whose cell fields equal the lib
   CHECK(inverted == 36);
 }
 
-TEST_CASE("hexflow quality prints one table row and one csv row; quads of tangled_quad: 25 quads, 2 inverted",
+TEST_CASE("hexflow quality prints one table row and one csv row, quads of tangled_quad: 25 quads, 2 inverted",
           "[cli]") {
   Tmp tmp;
   std::string out;
