@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "mesh/colouring.h"
 #include "mesh/errors.h"
 
 namespace hexflow {
@@ -69,34 +70,8 @@ MoveOutcome smart_move(HexMesh& mesh, int v, const Vec3& target, const SmartMove
 }
 
 Csr colour_vertices(const HexMesh& mesh, const std::vector<int>& vertices) {
-  const HexTopology& t = mesh.topology();
-  const std::size_t nv = mesh.num_vertices();
-  std::vector<int> colour(nv, -1);
-  std::vector<int> stamp;  // stamp[c] == i: colour c is used by a hex-neighbour of vertices[i]
-  int ncolours = 0;
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    const int v = vertices[i];
-    for (int h : t.vertex_hexes.row(v))
-      for (int u : mesh.hex(h)) {
-        const int c = colour[u];
-        if (c >= 0) stamp[c] = static_cast<int>(i);
-      }
-    int c = 0;
-    while (c < ncolours && stamp[c] == static_cast<int>(i)) ++c;
-    if (c == ncolours) {
-      ++ncolours;
-      stamp.push_back(-1);
-    }
-    colour[v] = c;
-  }
-  Csr out;
-  out.offsets.assign(ncolours + 1, 0);
-  for (int v : vertices) ++out.offsets[colour[v] + 1];
-  for (int c = 0; c < ncolours; ++c) out.offsets[c + 1] += out.offsets[c];
-  out.indices.resize(vertices.size());
-  std::vector<int> fill(out.offsets.begin(), out.offsets.end() - 1);
-  for (int v : vertices) out.indices[fill[colour[v]]++] = v;
-  return out;
+  return colour_vertices_by_elements(mesh.num_vertices(), mesh.topology().vertex_hexes, mesh.hexes(),
+                                     vertices);
 }
 
 MoveCounts smart_sweep(HexMesh& mesh, const Csr& colouring,

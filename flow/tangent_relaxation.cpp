@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "flow/laplace_beltrami.h"
+#include "mesh/colouring.h"
 #include "mesh/errors.h"
 #include "metrics/local_quality.h"
 #include "metrics/mesh_quality.h"
@@ -102,31 +103,9 @@ std::vector<Vec3> tangent_targets(const QuadMesh& s, const Features& f,
 }
 
 Csr colour_quad_vertices(const QuadMesh& s) {
-  const QuadTopology& t = s.topology();
-  const int nv = static_cast<int>(s.num_vertices());
-  std::vector<int> colour(nv, -1);
-  std::vector<int> stamp;
-  int ncolours = 0;
-  for (int v = 0; v < nv; ++v) {
-    for (int q : t.vertex_quads.row(v))
-      for (int u : s.quad(q))
-        if (colour[u] >= 0) stamp[colour[u]] = v;
-    int c = 0;
-    while (c < ncolours && stamp[c] == v) ++c;
-    if (c == ncolours) {
-      ++ncolours;
-      stamp.push_back(-1);
-    }
-    colour[v] = c;
-  }
-  Csr out;
-  out.offsets.assign(ncolours + 1, 0);
-  for (int v = 0; v < nv; ++v) ++out.offsets[colour[v] + 1];
-  for (int c = 0; c < ncolours; ++c) out.offsets[c + 1] += out.offsets[c];
-  out.indices.resize(nv);
-  std::vector<int> fill(out.offsets.begin(), out.offsets.end() - 1);
-  for (int v = 0; v < nv; ++v) out.indices[fill[colour[v]]++] = v;
-  return out;
+  std::vector<int> all(s.num_vertices());
+  for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>(v);
+  return colour_vertices_by_elements(s.num_vertices(), s.topology().vertex_quads, s.quads(), all);
 }
 
 void TangentRelaxationOptions::validate() const {
