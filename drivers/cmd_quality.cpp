@@ -32,23 +32,6 @@ std::string ext_of(const std::string& path) {
   return e;
 }
 
-template <class Q>
-void add_cell_fields(Fields& f, const std::vector<Q>& q) {
-  auto& sj = f["scaled_jacobian"];
-  auto& cond = f["condition"];
-  auto& oddy = f["oddy"];
-  auto& inv = f["inverted"];
-  auto& deg = f["degenerate"];
-  for (auto* v : {&sj, &cond, &oddy, &inv, &deg}) v->resize(q.size());
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    sj[i] = q[i].scaled_jacobian;
-    cond[i] = q[i].condition;
-    oddy[i] = q[i].oddy;
-    inv[i] = q[i].inverted ? 1.0 : 0.0;
-    deg[i] = q[i].degenerate ? 1.0 : 0.0;
-  }
-}
-
 std::string g(double v) { return fmt::format("{:.6g}", v); }
 
 void print_table(const std::string& name, const QualitySummary& s) {
@@ -138,10 +121,10 @@ void setup(CLI::App& root) {
       wo.binary = true;
       try {
         if (r.kind == MeshKind::hex) {
-          add_cell_fields(r.hex.cell_fields(), hq);
+          set_quality_fields(r.hex.cell_fields(), hq);
           write_mesh(args->cells, r.hex, wo);
         } else {
-          add_cell_fields(r.quad.cell_fields(), qq);
+          set_quality_fields(r.quad.cell_fields(), qq);
           write_mesh(args->cells, r.quad, wo);
         }
       } catch (const IoError& e) {

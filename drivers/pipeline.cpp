@@ -233,22 +233,7 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
 
 template <class Mesh>
 void quality_fields(Mesh& mesh) {
-  const auto q = qualities(mesh);
-  const std::size_t n = q.size();
-  std::vector<double> sj(n), cond(n), oddy(n), inv(n), deg(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    sj[i] = q[i].scaled_jacobian;
-    cond[i] = q[i].condition;
-    oddy[i] = q[i].oddy;
-    inv[i] = q[i].inverted ? 1 : 0;
-    deg[i] = q[i].degenerate ? 1 : 0;
-  }
-  Fields& f = mesh.cell_fields();
-  f["scaled_jacobian"] = std::move(sj);
-  f["condition"] = std::move(cond);
-  f["oddy"] = std::move(oddy);
-  f["inverted"] = std::move(inv);
-  f["degenerate"] = std::move(deg);
+  set_quality_fields(mesh.cell_fields(), qualities(mesh));
 }
 
 }  // namespace

@@ -286,4 +286,27 @@ nlohmann::json QualitySummary::to_json() const {
   return j;
 }
 
+namespace {
+template <class Q>
+void set_quality_fields_impl(Fields& f, const std::vector<Q>& q) {
+  const std::size_t n = q.size();
+  std::vector<double> sj(n), cond(n), oddy(n), inv(n), deg(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    sj[i] = q[i].scaled_jacobian;
+    cond[i] = q[i].condition;
+    oddy[i] = q[i].oddy;
+    inv[i] = q[i].inverted ? 1.0 : 0.0;
+    deg[i] = q[i].degenerate ? 1.0 : 0.0;
+  }
+  f["scaled_jacobian"] = std::move(sj);
+  f["condition"] = std::move(cond);
+  f["oddy"] = std::move(oddy);
+  f["inverted"] = std::move(inv);
+  f["degenerate"] = std::move(deg);
+}
+}  // namespace
+
+void set_quality_fields(Fields& f, const std::vector<HexQuality>& q) { set_quality_fields_impl(f, q); }
+void set_quality_fields(Fields& f, const std::vector<QuadQuality>& q) { set_quality_fields_impl(f, q); }
+
 }  // namespace hexflow

@@ -68,4 +68,9 @@ struct QualitySummary {
 QualitySummary summarize(const std::vector<HexQuality>& q);
 QualitySummary summarize(const std::vector<QuadQuality>& q);
 
+// Per-cell fields for viewers (ParaView colours them directly): "scaled_jacobian", "condition",
+// "oddy" (Verdict's values), "inverted" and "degenerate" (1 or 0). Replaces fields of those names.
+void set_quality_fields(Fields& cell_fields, const std::vector<HexQuality>& q);
+void set_quality_fields(Fields& cell_fields, const std::vector<QuadQuality>& q);
+
 }  // namespace hexflow
