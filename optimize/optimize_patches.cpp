@@ -219,7 +219,8 @@ double max_corner_condition(const LocalPatch& lp, const std::vector<unsigned>& m
 
 void add_parameter_blocks(ceres::Problem& problem, LocalPatch& lp, const ElementMeshView& view,
                           const std::vector<int>& verts, bool soft,
-                          std::vector<double>* normals = nullptr, std::vector<double>* x0 = nullptr) {
+                          std::vector<double>* normals = nullptr, std::vector<double>* x0 = nullptr,
+                          double surface_weight = 30.0) {
   if (soft) {
     normals->assign(3 * verts.size(), 0.0);
     *x0 = lp.x;
@@ -243,7 +244,7 @@ void add_parameter_blocks(ceres::Problem& problem, LocalPatch& lp, const Element
         for (int d = 0; d < 3; ++d) (*x0)[3 * l + d] = on[d];
       }
       problem.AddResidualBlock(optimize_detail::NormalOffsetCost::create(
-                                   normals->data() + 3 * l, x0->data() + 3 * l, 30.0),
+                                   normals->data() + 3 * l, x0->data() + 3 * l, surface_weight),
                                nullptr, p);
       continue;
     }
@@ -325,13 +326,14 @@ double chi(double d, double eps) {
 // (the update rule of Garanzha et al. 2021). Stops when every frame is positive and the energy
 // no longer decreases.
 void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
-              int free_count, const PatchSettings& settings, Clock::time_point deadline) {
+              int free_count, const PatchSettings& settings, Clock::time_point deadline,
+              double surface_weight) {
   double eps = 1.0;
   const double theta = 0.5;
   ceres::Problem problem;
   add_untangle_residuals(problem, lp, &eps, theta);
   std::vector<double> normals, x0;
-  add_parameter_blocks(problem, lp, view, verts, view.soft_surface, &normals, &x0);
+  add_parameter_blocks(problem, lp, view, verts, view.soft_surface, &normals, &x0, surface_weight);
   double dmin = min_relative_det(lp);
   // Start so that the worst frame's chi is 0.1 (of the target's 1).
   if (dmin < 0.1) eps = 2.0 * std::sqrt(0.1 * (0.1 - dmin));
@@ -502,7 +504,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
 
   const auto tt0 = Clock::now();
   if (settings.untangle && min_relative_det(lp) <= 0)
-    untangle(lp, view, verts, free_count, settings, deadline);
+    untangle(lp, view, verts, free_count, settings, deadline, settings.surface_weight);
   const auto tt1 = Clock::now();
   if (settings.shape && min_relative_det(lp) > 0)
     improve_shape(lp, view, verts, free_count, settings, deadline,

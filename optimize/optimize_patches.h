@@ -40,6 +40,9 @@ struct PatchSettings {
   int iterations = 40;
   int ceres_threads = 1;
   double seconds = 10;  // budget for this patch
+  // Soft surface (ElementMeshView::soft_surface): weight of the penalty on a surface vertex's
+  // offset along the normal, in the patch's normalised units (mean edge length 1).
+  double surface_weight = 30;
 };
 
 struct PatchOutcome {

@@ -82,7 +82,8 @@ TEST_CASE("tangled planar quads (tangled_quad, inverted-hole-1, hole_in_square):
 }
 
 TEST_CASE("bunny, boundary fixed: the 44 inverted hexes with an all-boundary inverted corner are "
-          "reported as unfixable, the 45th is fixed",
+          "reported as unfixable, the 45th is fixed, and the run stops after <= 3 rounds (no "
+          "improvement) instead of spending its budget",
           "[optimize][data]") {
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   REQUIRE(inverted_hexes(m) == 45);
@@ -97,6 +98,9 @@ TEST_CASE("bunny, boundary fixed: the 44 inverted hexes with an all-boundary inv
   }
   CHECK(r.inverted_after == 44);
   CHECK(r.to_json()["unfixable"].size() == 44);
+  // Measured: 2 rounds, stop_reason no_improvement (the unfixable seeds are never solved).
+  CHECK(r.stop_reason == "no_improvement");
+  CHECK(r.rounds <= 3);
 }
 
 TEST_CASE("1000hex-block-internal-bias: worst condition 8.45 falls below 7.5, no hex inverts",
@@ -125,7 +129,10 @@ TEST_CASE("cub_fru: worst condition 224.9 falls within 20 s, worst scaled Jacobi
 TEST_CASE("bunny --free-boundary: 45 inverted -> at most 3, boundary within 0.6 mean edge lengths "
           "of the input surface",
           "[optimize][data]") {
-  // The issue asks for 0 inverted here; 3 remain with the current soft surface constraint.
+  // The issue asks for 0 inverted here; 3 remain with the current soft surface constraint
+  // (measured: 3, surface distance 0.495 mean edge lengths, stop_reason no_improvement; a
+  // continuation of the surface penalty 30 -> 10 -> 3 on the still-inverted seeds gave 3 as well,
+  // or 2 with 0.78 mean edge lengths when applied to every failing patch, at 6x the time).
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
   o.free_boundary = true;
@@ -135,5 +142,6 @@ TEST_CASE("bunny --free-boundary: 45 inverted -> at most 3, boundary within 0.6 
   CHECK(r.unfixable.empty());
   CHECK(r.inverted_after <= 3);
   CHECK(inverted_hexes(m) == r.inverted_after);
+  CHECK(r.stop_reason == "no_improvement");
   CHECK(r.max_surface_distance_relative < 0.6);
 }
