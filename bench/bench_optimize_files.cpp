@@ -1,5 +1,6 @@
 // Optimisation (issue 6) on mesh files: before/after rows and time.
-//   bench_optimize_files [--free-boundary] [--scale S] FILE...
+//   bench_optimize_files [--free-boundary] [--scale S] [--max-seconds S] [--max-rings R]
+//                        [--max-patch-elements N] [--feature-angle A] [--json] FILE...
 // Prints one row per file: elements, inverted before -> after, worst scaled Jacobian and worst
 // (valid) condition number before -> after, seconds, stop reason, unfixable elements.
 #include <fmt/core.h>
@@ -22,6 +23,9 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--free-boundary")) options.free_boundary = true;
     else if (!std::strcmp(argv[i], "--scale") && i + 1 < argc) scale = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-seconds") && i + 1 < argc) options.max_seconds = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-rings") && i + 1 < argc) options.max_rings = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-patch-elements") && i + 1 < argc) options.max_patch_elements = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--feature-angle") && i + 1 < argc) options.feature_angle = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--json")) json = true;
     else files.push_back(argv[i]);
   }

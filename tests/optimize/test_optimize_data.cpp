@@ -145,3 +145,22 @@ TEST_CASE("bunny --free-boundary: 45 inverted -> at most 3, boundary within 0.6 
   CHECK(r.stop_reason == "no_improvement");
   CHECK(r.max_surface_distance_relative < 0.6);
 }
+
+TEST_CASE("bunny --free-boundary with features at 70 degrees: 45 inverted -> 0, boundary within 0.9 "
+          "mean edge lengths of the input surface",
+          "[optimize][data]") {
+  // At the default 40 degrees a feature curve or corner pins the last 3 folds; with fewer
+  // features all 45 unfold (measured: 0 inverted, worst SJ 0.0043, worst condition 188.7,
+  // surface distance 0.88 mean edge lengths).
+  HexMesh m = read_hex_mesh(data("bunny.vtk"));
+  OptimizeOptions o;
+  o.free_boundary = true;
+  o.feature_angle = 70;
+  o.max_seconds = 25;
+  const OptimizeReport r = optimize_hex(m, o);
+  CHECK(r.inverted_before == 45);
+  CHECK(r.inverted_after == 0);
+  CHECK(inverted_hexes(m) == 0);
+  CHECK(r.worst_scaled_jacobian_after > 0);
+  CHECK(r.max_surface_distance_relative < 0.9);
+}
