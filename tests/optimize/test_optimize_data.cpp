@@ -88,7 +88,7 @@ TEST_CASE("bunny, boundary fixed: the 44 inverted hexes with an all-boundary inv
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   REQUIRE(inverted_hexes(m) == 45);
   OptimizeOptions o;
-  o.max_seconds = 15;
+  o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);
   REQUIRE(r.unfixable.size() == 44);
@@ -136,7 +136,7 @@ TEST_CASE("bunny --free-boundary: 45 inverted -> at most 3, boundary within 0.6 
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
   o.free_boundary = true;
-  o.max_seconds = 25;
+  o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);
   CHECK(r.unfixable.empty());
@@ -156,7 +156,7 @@ TEST_CASE("bunny --free-boundary with features at 70 degrees: 45 inverted -> 0, 
   OptimizeOptions o;
   o.free_boundary = true;
   o.feature_angle = 70;
-  o.max_seconds = 25;
+  o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);
   CHECK(r.inverted_after == 0);
