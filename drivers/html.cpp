@@ -40,7 +40,8 @@ std::string svg_histogram(const std::string& title, const std::string& xlabel, d
   }
   const double ml = 52, mr = 12, mt = 28, mb = 42;
   const double pw = width - ml - mr, ph = height - mt - mb;
-  const double ymax = std::log10(static_cast<double>(peak) + 1.0);
+  // 8 % headroom above the highest bar, so that it does not run into the frame.
+  const double ymax = 1.08 * std::log10(static_cast<double>(peak) + 1.0);
   auto ypix = [&](double count) { return mt + ph * (1.0 - std::log10(count + 1.0) / ymax); };
   std::string svg = fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
