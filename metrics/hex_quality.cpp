@@ -1,6 +1,7 @@
 // Verdict-exact hex metrics (see hex_quality.h, MATH.md §7). Written from the definitions; the
 // degenerate conventions follow Verdict's as observed in VTK 9.1 (data/verdict-reference/hex.csv).
 #include "metrics/hex_quality.h"
+#include "metrics/verdict_detail.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,16 +9,7 @@
 
 namespace hexflow {
 namespace {
-
-struct V {
-  double x, y, z;
-};
-inline V sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline double dot(const V& a, const V& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline V cross(const V& a, const V& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-inline double det3(const V& a, const V& b, const V& c) { return dot(a, cross(b, c)); }
+using namespace verdict_detail;
 
 // Principal axes: sums of the four parallel edges in each reference direction.
 inline void principal_axes(const std::array<Vec3, 8>& p, V& a, V& b, V& c) {
@@ -38,9 +30,6 @@ inline void corner_frame(const std::array<Vec3, 8>& p, int i, V& a, V& b, V& c) 
   c = sub(p[kHexCornerNeighbors[i][2]], p[i]);
 }
 
-inline double clamp_verdict(double v) {
-  return v > 0 ? std::min(v, kVerdictMax) : std::max(v, -kVerdictMax);
-}
 
 constexpr double kDegenerateRel = 1e-12;
 constexpr double kInf = std::numeric_limits<double>::infinity();

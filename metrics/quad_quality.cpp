@@ -1,25 +1,15 @@
 // Verdict-exact quad metrics (see quad_quality.h, MATH.md §7). Written from the definitions; the
 // degenerate conventions follow Verdict's as observed in VTK 9.1 (data/verdict-reference/quad.csv).
 #include "metrics/quad_quality.h"
+#include "metrics/verdict_detail.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace hexflow {
 namespace {
+using namespace verdict_detail;
 
-struct V {
-  double x, y, z;
-};
-inline V sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline double dot(const V& a, const V& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline V cross(const V& a, const V& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-inline V scale(const V& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-inline double clamp_verdict(double v) {
-  return v > 0 ? std::min(v, kVerdictMax) : std::max(v, -kVerdictMax);
-}
 constexpr double kDegenerateRel = 1e-12;
 
 // Verdict's triangle scaled Jacobian and condition (used for a quad with p2 == p3).
