@@ -393,18 +393,7 @@ RawMesh read_vtk_legacy(const std::string& path) {
       cell_data_seen = true;
     } else if (key == "FIELD" && target == nullptr) {
       // Dataset-level field data (TIME, CYCLE...): read and ignore.
-      std::vector<std::string> ignored;
-      s.token("a FIELD name");
-      const std::int64_t narrays = s.integer_in(0, 1 << 20, "FIELD array count");
-      for (std::int64_t i = 0; i < narrays; ++i) {
-        std::string name(s.token("a FIELD array name"));
-        if (name == "NULL_ARRAY") continue;
-        const std::int64_t ncomp = s.integer_in(1, 1 << 20, "FIELD array components");
-        const std::int64_t ntup = s.integer_in(0, std::int64_t{1} << 40, "FIELD array tuples");
-        DataType t = r.type_token("FIELD array");
-        std::vector<double> v;
-        r.values(t, static_cast<std::size_t>(ncomp * ntup), "FIELD array values", v);
-      }
+      read_attribute(r, key, 0, nullptr, m.warnings, "dataset");
     } else if (key == "METADATA") {
       read_attribute(r, key, 0, nullptr, m.warnings, where);
     } else if (target && read_attribute(r, key, nitems, target, m.warnings, where)) {
