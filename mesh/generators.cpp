@@ -363,6 +363,26 @@ void perturb_interior(HexMesh& mesh, double fraction, std::uint64_t seed) {
   p.swap(moved);
 }
 
+void perturb_interior_by_mean_edge(HexMesh& mesh, double fraction, std::uint64_t seed) {
+  require(fraction >= 0, "perturb_interior_by_mean_edge: fraction must be >= 0");
+  const HexTopology& t = mesh.topology();
+  std::vector<Vec3>& p = mesh.points();
+  std::vector<Vec3> moved = p;
+  Rng rng(seed);
+  for (std::size_t v = 0; v < p.size(); ++v) {
+    if (t.is_boundary_vertex[v] || t.vertex_vertices.size(v) == 0) continue;
+    double sum = 0;
+    for (int w : t.vertex_vertices.row(v)) sum += (p[w] - p[v]).norm();
+    const double h = sum / static_cast<double>(t.vertex_vertices.size(v));
+    Vec3 d;
+    do {
+      d = Vec3(rng.normal(), rng.normal(), rng.normal());
+    } while (d.norm() < 1e-8);
+    moved[v] = p[v] + (fraction * h / d.norm()) * d;
+  }
+  p.swap(moved);
+}
+
 void add_boundary_normal_noise(HexMesh& mesh, double sigma, double scale, std::uint64_t seed) {
   const QuadMesh surface = mesh.boundary_surface();
   const std::vector<Vec3> normals = vertex_normals(surface);

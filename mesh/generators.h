@@ -43,6 +43,8 @@ HexMesh make_grid(int nx, int ny, int nz, const Vec3& lo, const Vec3& hi);
 // spacing of a vertex is its shortest edge. Neighbouring moves are independent, so a fraction of
 // 0.3 already inverts some hexes (about 0.6 % of a 20^3 grid); 0.1 keeps a grid untangled.
 void perturb_interior(HexMesh& mesh, double fraction, std::uint64_t seed);
+// Moves each interior vertex by exactly fraction x its mean incident edge length, uniform direction.
+void perturb_interior_by_mean_edge(HexMesh& mesh, double fraction, std::uint64_t seed);
 // Adds noise along the boundary normals of a hex mesh (sigma relative to `scale`): every boundary
 // vertex moves by sigma * scale * N(0,1) along its outward vertex normal.
 void add_boundary_normal_noise(HexMesh& mesh, double sigma, double scale, std::uint64_t seed);
