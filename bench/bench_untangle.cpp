@@ -5,7 +5,8 @@
 //   Garanzha-style: interior vertices moved by exactly 40 % of their mean edge length in a
 //   random direction (perturb_interior_by_mean_edge), boundary fixed; the reference is
 //   a foldover-free untangler on 2 threads: 2.7k hexes 22 s, 7.5k 9 s, 32.7k 32 s.
-//     grid2.7k grid7.6k grid32k        make_grid on the unit cube: 14^3, 20x20x19, 32^3
+//     grid2.7k grid7.6k grid32k        make_grid on the unit cube: 14^3, 20x20x19, 32^3 (40 %
+//                                      inverts only 6 % of a grid's hexes; --fraction 0.46: 20-22 %)
 //     ogrid2.8k ogrid7.4k ogrid32k     make_ogrid_ball (n, shells) = (10, 3), (14, 4), (20, 10)
 //     pave2 ellipsoid rockerarm cub_fru  files under DIR (default ../shared/data beside the
 //                                        repository); a missing file is skipped with a line
