@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -239,11 +240,19 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       return a < b;
     });
     // Batches: patches that do not overlap are solved together; seeds whose patch would
-    // overlap a full one wait for the next batch.
-    std::vector<int> pending = std::move(seeds);
+    // overlap a full one wait for the next batch. The broken seeds go first, in patches of any
+    // size (untangling with L-BFGS costs time linear in the patch size, and a tangled region
+    // can only be untangled as a whole); then the others, in patches of at most
+    // max_patch_elements (small patches, so that one element that cannot improve does not
+    // block the gains around others).
+    std::vector<int> pending, later;
+    for (int e : seeds) (judged[e].broken ? pending : later).push_back(e);
+    bool untangle_batch = !pending.empty();
+    if (pending.empty()) pending.swap(later);
     while (!pending.empty() && seconds_since(t0) < options.max_seconds) {
-      PatchSelection sel = build_patches(ev, n, vertex_elements, movable, pending, rings,
-                                         static_cast<std::size_t>(options.max_patch_elements));
+      const std::size_t cap = untangle_batch ? std::numeric_limits<std::size_t>::max()
+                                             : static_cast<std::size_t>(options.max_patch_elements);
+      PatchSelection sel = build_patches(ev, n, vertex_elements, movable, pending, rings, cap);
       std::vector<Patch>& patches = sel.patches;
       std::sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) {
         return a.elements.size() > b.elements.size();
@@ -251,7 +260,8 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       PatchSettings settings;
       settings.untangle = options.untangle;
       settings.shape = options.shape;
-      settings.iterations = options.solver_iterations;
+      settings.untangle_iterations = options.solver_iterations;
+      settings.shape_iterations = options.solver_iterations;
       settings.ceres_threads = patches.size() == 1 ? threads : 1;
       std::vector<PatchOutcome> outcomes(patches.size());
       const long np = static_cast<long>(patches.size());
@@ -271,6 +281,13 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       for (int e : sel.deferred) {
         const ElementJudgement j = judge_element(view, points, e);
         if (is_bad(j) && stalled_at[e] < rings) pending.push_back(e);
+      }
+      if (pending.empty() && untangle_batch) {
+        untangle_batch = false;
+        for (int e : later) {
+          const ElementJudgement j = judge_element(view, points, e);
+          if (is_bad(j) && stalled_at[e] < rings) pending.push_back(e);
+        }
       }
     }
   }
@@ -354,11 +371,18 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     // Distance of the new boundary from the input surface: moved boundary vertices and the
     // centres of the boundary faces around them.
     double dmax = 0;
+    const double h_in = mean_edge_length(input, ev, 8);
+    long off_surface = 0, moved_boundary = 0;
     for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s) {
       const int v = topo.surface_to_mesh[s];
       if (mesh.points()[v] == input[v]) continue;
-      dmax = std::max(dmax, surface->distance(static_cast<int>(s), mesh.points()[v]));
+      const double d = surface->distance(static_cast<int>(s), mesh.points()[v]);
+      ++moved_boundary;
+      off_surface += d > 0.01 * h_in;
+      dmax = std::max(dmax, d);
     }
+    report.data["boundary_vertices_moved"] = moved_boundary;
+    report.data["boundary_vertices_off_surface"] = off_surface;  // farther than 1 % of h
     for (const Quad& q : topo.surface_quads) {
       bool moved = false;
       Vec3 centre = Vec3::Zero();

@@ -10,10 +10,19 @@
 //      boundary ones, which slide in the tangent plane of the input surface, or along a feature
 //      line, and are then put back onto the input surface; corners of the feature graph stay).
 //   2. Untangling (patches with an inverted frame): a regularised foldover-free barrier on every
-//      frame, with its regularisation eps lowered between Ceres solves until no frame
-//      determinant is <= 0 (optimize/untangle_cost.h; after Garanzha et al. 2021).
-//   3. Shape: a smooth maximum (p-norm, p = 4, 8, 16) of the corner condition numbers; the cost
-//      refuses any point that inverts an element (optimize/condition_cost.h).
+//      frame, with its regularisation eps lowered between solves until no frame determinant is
+//      <= 0 (optimize/untangle_cost.h; after Garanzha et al. 2021). Each solve is Ceres'
+//      L-BFGS (GradientProblemSolver) on analytic gradients (optimize/frame_energy.h).
+//      Patches grown from inverted elements are not size-capped: a tangled region is untangled
+//      as a whole, at a cost linear in its size. With free_boundary, boundary vertices may leave
+//      the surface during untangling, held by a penalty on their squared distance to it; after
+//      the solve each is put back onto the surface (or half way) wherever that breaks nothing,
+//      so only the vertices that a fold of the input boundary needs stay off it (reported as
+//      boundary_vertices_off_surface).
+//   3. Shape: a smooth maximum (p-norm, p = 4, 8, 16) of the corner condition numbers, with a
+//      guard keeping each frame's scaled Jacobian above the patch's worst, minimised with L-BFGS
+//      on analytic gradients; the objective is undefined at any point that inverts a frame, so
+//      the line search never steps there (optimize/condition_cost.h, frame_energy.h).
 //   4. A patch's result is kept only when the patch's quality improves: fewer inverted
 //      elements, or as many and a better worst scaled Jacobian / worst condition number with the
 //      other one not worse. Patches share no vertex and are solved in parallel (OpenMP).
@@ -51,7 +60,7 @@ struct OptimizeOptions {
   double feature_angle = 40.0;       // free_boundary: dihedral angle (degrees) of a feature edge
   double max_seconds = 60;           // --max-seconds: budget for the whole run
   int max_rounds = 20;               // select -> solve rounds
-  int solver_iterations = 40;        // Ceres iterations per solve
+  int solver_iterations = 200;       // L-BFGS iterations per solve (one eps or p value)
   bool untangle = true;              // run the untangling stage on patches with inverted frames
   bool shape = true;                 // run the worst-condition stage
   int threads = 0;                   // OpenMP threads (0: OpenMP's default)

@@ -12,6 +12,7 @@
 #include "metrics/hex_quality.h"
 #include "metrics/quad_quality.h"
 #include "optimize/condition_cost.h"
+#include "optimize/frame_energy.h"
 #include "optimize/untangle_cost.h"
 
 // Developer trace of the solves (off unless compiled with -DHEXFLOW_OPTIMIZE_TRACE; the library
@@ -28,46 +29,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using optimize_detail::det3;
-
-// Ceres manifold for a point that may only move in span(a) or span(a, b) (a, b orthonormal):
-// x + B delta.
-class SubspaceManifold : public ceres::Manifold {
- public:
-  SubspaceManifold(int dofs, const Vec3& a, const Vec3& b) : k_(dofs) {
-    basis_[0] = a;
-    basis_[1] = b;
-  }
-  int AmbientSize() const override { return 3; }
-  int TangentSize() const override { return k_; }
-  bool Plus(const double* x, const double* delta, double* y) const override {
-    for (int i = 0; i < 3; ++i) {
-      y[i] = x[i];
-      for (int j = 0; j < k_; ++j) y[i] += basis_[j][i] * delta[j];
-    }
-    return true;
-  }
-  bool PlusJacobian(const double*, double* jacobian) const override {
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < k_; ++j) jacobian[i * k_ + j] = basis_[j][i];
-    return true;
-  }
-  bool Minus(const double* y, const double* x, double* delta) const override {
-    for (int j = 0; j < k_; ++j) {
-      delta[j] = 0;
-      for (int i = 0; i < 3; ++i) delta[j] += basis_[j][i] * (y[i] - x[i]);
-    }
-    return true;
-  }
-  bool MinusJacobian(const double*, double* jacobian) const override {
-    for (int j = 0; j < k_; ++j)
-      for (int i = 0; i < 3; ++i) jacobian[j * 3 + i] = basis_[j][i];
-    return true;
-  }
-
- private:
-  int k_;
-  Vec3 basis_[2];
-};
 
 ElementJudgement judge_points(const ElementMeshView& view, int e, const Vec3* p) {
   ElementJudgement j;
@@ -217,142 +178,291 @@ double max_corner_condition(const LocalPatch& lp, const std::vector<unsigned>& m
   return kmax;
 }
 
-void add_parameter_blocks(ceres::Problem& problem, LocalPatch& lp, const ElementMeshView& view,
-                          const std::vector<int>& verts, bool soft,
-                          std::vector<double>* normals = nullptr, std::vector<double>* x0 = nullptr,
-                          double surface_weight = 30.0) {
-  if (soft) {
-    normals->assign(3 * verts.size(), 0.0);
-    *x0 = lp.x;
-  }
-  for (std::size_t l = 0; l < verts.size(); ++l) {
-    double* p = lp.x.data() + 3 * l;
-    if (!problem.HasParameterBlock(p)) continue;
-    if (!lp.is_free[l]) {
-      problem.SetParameterBlockConstant(p);
-      continue;
-    }
-    const VertexFreedom& f = (*view.freedom)[verts[l]];
-    if (soft && f.dofs == 2) {
-      // Anchor: the closest point of the input surface, so the offset never accumulates.
-      const Vec3 n = f.a.cross(f.b).normalized();
-      for (int d = 0; d < 3; ++d) (*normals)[3 * l + d] = n[d];
-      if (view.surface) {
-        const Vec3 x(p[0], p[1], p[2]);
-        const Vec3 on = (view.surface->project((*view.surface_index)[verts[l]], lp.centre + lp.h * x) -
-                         lp.centre) / lp.h;
-        for (int d = 0; d < 3; ++d) (*x0)[3 * l + d] = on[d];
+// The energies of a patch as first-order functions of the free vertices' tangent coordinates
+// (optimize/frame_energy.h, analytic gradients): x_l = base_l + B_l t_l with B_l the vertex's
+// allowed directions (identity for a free interior vertex).
+//   untangle: 1/2 sum E over the frames that can change, plus, for a soft surface vertex,
+//             1/2 w^2 |x - x0|^2 with x0 its closest point on the input surface (updated
+//             between solves, so that the term follows the squared distance to the surface);
+//   shape:    sum over the frames in the shape mask of 1/2 (kappa / kappa_ref)^p plus the
+//             scaled-Jacobian guard; not defined (Evaluate returns false, so the line search
+//             steps back) where a frame of the mask has D <= 0.
+// Elements are evaluated in parallel when the patch is large; each element's gradient goes into
+// its own slots, then is gathered per vertex.
+class PatchEnergy final : public ceres::FirstOrderFunction {
+ public:
+  struct Var {
+    int local = 0;        // local vertex id
+    int offset = 0;       // first parameter
+    int dofs = 3;
+    double base[3] = {0, 0, 0};
+    double basis[2][3] = {{0, 0, 0}, {0, 0, 0}};  // dofs 1, 2 (unused for 3)
+    double anchor[3] = {0, 0, 0};  // soft surface vertex: its closest point on the surface
+    bool soft = false;
+  };
+
+  PatchEnergy(LocalPatch& lp, std::vector<Var> vars, const double* eps, double theta,
+              double weight, int threads)
+      : lp_(lp), vars_(std::move(vars)), eps_(eps), theta_(theta), w2_(weight * weight),
+        threads_(threads) {
+    for (const Var& v : vars_) nparams_ = std::max(nparams_, v.offset + v.dofs);
+    const std::size_t ne = lp_.elems.size();
+    const int n = lp_.nodes;
+    elem_grad_.assign(ne * n * 3, 0.0);
+    elem_energy_.assign(ne, 0.0);
+    // Slots of each variable's vertex in the elements' gradients.
+    std::vector<int> var_of(lp_.x.size() / 3, -1);
+    for (std::size_t k = 0; k < vars_.size(); ++k) var_of[vars_[k].local] = static_cast<int>(k);
+    slot_start_.assign(vars_.size() + 1, 0);
+    for (std::size_t i = 0; i < ne; ++i)
+      for (int k = 0; k < n; ++k) {
+        const int v = var_of[lp_.conn[i * n + k]];
+        if (v >= 0) ++slot_start_[v + 1];
       }
-      problem.AddResidualBlock(optimize_detail::NormalOffsetCost::create(
-                                   normals->data() + 3 * l, x0->data() + 3 * l, surface_weight),
-                               nullptr, p);
-      continue;
-    }
-    if (f.dofs < 3) problem.SetManifold(p, new SubspaceManifold(f.dofs, f.a, f.b));
+    for (std::size_t k = 0; k < vars_.size(); ++k) slot_start_[k + 1] += slot_start_[k];
+    slots_.resize(slot_start_.back());
+    std::vector<int> fill(slot_start_.begin(), slot_start_.end() - 1);
+    for (std::size_t i = 0; i < ne; ++i)
+      for (int k = 0; k < n; ++k) {
+        const int v = var_of[lp_.conn[i * n + k]];
+        if (v >= 0) slots_[fill[v]++] = static_cast<int>(i * n + k);
+      }
   }
-}
 
-// One residual block per frame that can change.
-void add_untangle_residuals(ceres::Problem& problem, LocalPatch& lp, const double* eps,
-                            double theta) {
-  const int nf = num_frames(lp.nodes);
-  int v[8];
-  for (std::size_t i = 0; i < lp.elems.size(); ++i) {
-    const double inv = 1.0 / lp.size[i];
-    for (int f = 0; f < nf; ++f) {
-      if (!(lp.frame_var[i] >> f & 1u)) continue;
-      const int m = frame_vertices(lp, i, f, v);
-      auto X = [&](int k) { return lp.x.data() + 3 * v[k]; };
-      if (m == 8)
-        problem.AddResidualBlock(optimize_detail::HexCentreUntangleCost::create(inv, eps, theta),
-                                 nullptr, X(0), X(1), X(2), X(3), X(4), X(5), X(6), X(7));
-      else if (m == 4)
-        problem.AddResidualBlock(optimize_detail::HexCornerUntangleCost::create(inv, eps, theta),
-                                 nullptr, X(0), X(1), X(2), X(3));
-      else
-        problem.AddResidualBlock(
-            optimize_detail::QuadCornerUntangleCost::create(inv, lp.normal[i], eps, theta),
-            nullptr, X(0), X(1), X(2));
+  int NumParameters() const override { return nparams_; }
+
+  // Soft surface vertices: the anchor becomes closest(local id, current position) (normalised
+  // units), so the penalty 1/2 w^2 |x - anchor|^2 follows the distance to the surface.
+  template <typename Closest>
+  void update_anchors(const Closest& closest) {
+    for (Var& v : vars_) {
+      if (!v.soft) continue;
+      const double* x = lp_.x.data() + 3 * v.local;
+      const Vec3 a = closest(v.local, Vec3(x[0], x[1], x[2]));
+      for (int i = 0; i < 3; ++i) v.anchor[i] = a[i];
     }
   }
-}
 
-void add_condition_residuals(ceres::Problem& problem, LocalPatch& lp, const double* inv_ref,
-                             const double* half_p, const std::vector<unsigned>& mask,
-                             double sj_floor) {
-  const int nf = num_frames(lp.nodes);
-  int v[8];
-  for (std::size_t i = 0; i < lp.elems.size(); ++i)
-    for (int f = 0; f < nf; ++f) {
-      if (!((mask[i] & lp.frame_var[i]) >> f & 1u)) continue;
-      const int m = frame_vertices(lp, i, f, v);
-      auto X = [&](int k) { return lp.x.data() + 3 * v[k]; };
-      if (m == 8)
-        problem.AddResidualBlock(optimize_detail::HexCentreGuard::create(sj_floor), nullptr, X(0), X(1),
-                                 X(2), X(3), X(4), X(5), X(6), X(7));
-      else if (m == 4)
-        problem.AddResidualBlock(optimize_detail::HexCornerConditionCost::create(inv_ref, half_p, sj_floor),
-                                 nullptr, X(0), X(1), X(2), X(3));
-      else
-        problem.AddResidualBlock(
-            optimize_detail::QuadCornerConditionCost::create(inv_ref, lp.normal[i], half_p, sj_floor),
-            nullptr, X(0), X(1), X(2));
+  // Switches to the shape objective: frames in mask[i] of element i, reference and exponent read
+  // through pointers, scaled-Jacobian floor `floor`.
+  void set_shape(std::vector<unsigned> mask, const double* inv_ref, const double* p,
+                 double floor) {
+    shape_ = true;
+    shape_mask_ = std::move(mask);
+    inv_ref_ = inv_ref;
+    p_ = p;
+    floor_ = floor;
+  }
+
+  // Writes the positions of parameters t into the patch.
+  void apply(const double* t) const {
+    for (const Var& v : vars_) {
+      double* x = lp_.x.data() + 3 * v.local;
+      if (v.dofs == 3) {
+        for (int i = 0; i < 3; ++i) x[i] = v.base[i] + t[v.offset + i];
+      } else {
+        for (int i = 0; i < 3; ++i) {
+          x[i] = v.base[i];
+          for (int k = 0; k < v.dofs; ++k) x[i] += v.basis[k][i] * t[v.offset + k];
+        }
+      }
     }
-}
+  }
 
-ceres::Solver::Options solver_options(int free_count, const PatchSettings& settings,
-                                      double seconds_left) {
-  ceres::Solver::Options o;
-  o.max_num_iterations = settings.iterations;
-  o.linear_solver_type =
-      free_count * 3 <= 180 ? ceres::DENSE_QR : ceres::SPARSE_NORMAL_CHOLESKY;
-  o.num_threads = std::max(1, settings.ceres_threads);
-  o.logging_type = ceres::SILENT;
-  o.minimizer_progress_to_stdout = false;
-  o.max_solver_time_in_seconds = std::max(0.01, seconds_left);
-  o.function_tolerance = 1e-4;
-  o.gradient_tolerance = 1e-12;
-  o.parameter_tolerance = 1e-10;
-  return o;
-}
+  bool Evaluate(const double* t, double* cost, double* gradient) const override {
+    apply(t);
+    const long ne = static_cast<long>(lp_.elems.size());
+    const int n = lp_.nodes;
+    const double eps = eps_ ? *eps_ : 1.0, theta = theta_;
+    const double inv_ref = inv_ref_ ? *inv_ref_ : 1.0, p = p_ ? *p_ : 2.0;
+    double total = 0;
+    int failed = 0;
+    const bool parallel = threads_ > 1 && ne >= 512;
+#pragma omp parallel for schedule(static) reduction(+ : total, failed) num_threads(threads_) if (parallel)
+    for (long i = 0; i < ne; ++i) {
+      double x[8][3];
+      double(*g)[3] = reinterpret_cast<double(*)[3]>(elem_grad_.data() + i * n * 3);
+      const int* c = lp_.conn.data() + i * n;
+      for (int k = 0; k < n; ++k)
+        for (int d = 0; d < 3; ++d) {
+          x[k][d] = lp_.x[3 * c[k] + d];
+          g[k][d] = 0;
+        }
+      if (shape_) {
+        const unsigned m = shape_mask_[i];
+        if (!m) continue;
+        double e = 0;
+        const bool ok =
+            n == 8 ? optimize_detail::hex_shape_energy(x, m, inv_ref, p, floor_,
+                                                       optimize_detail::kSjGuardWeight, &e, g)
+                   : optimize_detail::quad_shape_energy(x, lp_.normal[i], m, inv_ref, p, floor_,
+                                                        optimize_detail::kSjGuardWeight, &e, g);
+        if (!ok) ++failed;
+        else total += 2 * e;  // halved below with the untangling energy
+        continue;
+      }
+      const double inv = 1.0 / lp_.size[i];
+      const double e =
+          n == 8 ? optimize_detail::hex_untangle_energy(x, inv, lp_.frame_var[i], eps, theta, g)
+                 : optimize_detail::quad_untangle_energy(x, lp_.normal[i], inv, lp_.frame_var[i],
+                                                         eps, theta, g);
+      total += e;
+    }
+    if (failed) return false;
+    if (shape_) {  // the gradients of the shape kernels are of the halved terms already
+      *cost = 0.5 * total;
+      if (!gradient) return true;
+      gather(gradient, 1.0);
+      return true;
+    }
+    total *= 0.5;
+    for (const Var& v : vars_) {
+      if (!v.soft) continue;
+      const double* x = lp_.x.data() + 3 * v.local;
+      for (int i = 0; i < 3; ++i) total += 0.5 * w2_ * (x[i] - v.anchor[i]) * (x[i] - v.anchor[i]);
+    }
+    *cost = total;
+    if (!std::isfinite(total)) return false;
+    if (!gradient) return true;
+    gather(gradient, 0.5);
+    return true;
+  }
+
+ private:
+  // gradient = B^T (scale * sum of the element slots + soft-surface penalty) per variable.
+  void gather(double* gradient, double scale) const {
+    for (std::size_t k = 0; k < vars_.size(); ++k) {
+      const Var& v = vars_[k];
+      double g[3] = {0, 0, 0};
+      for (int s = slot_start_[k]; s < slot_start_[k + 1]; ++s)
+        for (int d = 0; d < 3; ++d) g[d] += scale * elem_grad_[3 * slots_[s] + d];
+      if (v.soft && !shape_) {
+        const double* x = lp_.x.data() + 3 * v.local;
+        for (int d = 0; d < 3; ++d) g[d] += w2_ * (x[d] - v.anchor[d]);
+      }
+      if (v.dofs == 3) {
+        for (int d = 0; d < 3; ++d) gradient[v.offset + d] = g[d];
+      } else {
+        for (int j = 0; j < v.dofs; ++j)
+          gradient[v.offset + j] =
+              v.basis[j][0] * g[0] + v.basis[j][1] * g[1] + v.basis[j][2] * g[2];
+      }
+    }
+  }
+
+ private:
+  LocalPatch& lp_;
+  std::vector<Var> vars_;
+  const double* eps_;
+  double theta_, w2_;
+  int threads_;
+  int nparams_ = 0;
+  mutable std::vector<double> elem_grad_, elem_energy_;
+  std::vector<int> slot_start_, slots_;
+  bool shape_ = false;
+  std::vector<unsigned> shape_mask_;
+  const double* inv_ref_ = nullptr;
+  const double* p_ = nullptr;
+  double floor_ = -1;
+};
 
 double chi(double d, double eps) {
   const double root = std::sqrt(eps * eps + d * d);
   return d >= 0 ? 0.5 * (d + root) : 0.5 * eps * eps / (root - d);
 }
 
-// Untangling: the barrier with eps lowered after each solve, so that the worst frame's chi
-// shrinks by (1 - sigma), sigma the solve's relative decrease of the energy (at least 0.1)
-// (the update rule of Garanzha et al. 2021). Stops when every frame is positive and the energy
-// no longer decreases.
+// The variables of a patch: its free vertices with their freedom (soft: surface vertices of a
+// soft surface move in 3D, held by the offset penalty); returns the number of parameters.
+int make_vars(const LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
+              bool soft, std::vector<PatchEnergy::Var>& vars) {
+  int offset = 0;
+  for (std::size_t l = 0; l < verts.size(); ++l) {
+    if (!lp.is_free[l]) continue;
+    const VertexFreedom& f = (*view.freedom)[verts[l]];
+    if (f.dofs <= 0) continue;
+    PatchEnergy::Var v;
+    v.local = static_cast<int>(l);
+    v.offset = offset;
+    for (int i = 0; i < 3; ++i) v.base[i] = lp.x[3 * l + i];
+    if (soft && (f.dofs == 2 || f.dofs == 1)) {
+      v.dofs = 3;
+      v.soft = true;
+      Vec3 on(v.base[0], v.base[1], v.base[2]);
+      if (view.surface)
+        on = (view.surface->project((*view.surface_index)[verts[l]], lp.centre + lp.h * on) -
+              lp.centre) / lp.h;
+      for (int i = 0; i < 3; ++i) v.anchor[i] = on[i];
+    } else {
+      v.dofs = f.dofs;
+      for (int i = 0; i < 3; ++i) {
+        v.basis[0][i] = f.a[i];
+        v.basis[1][i] = f.b[i];
+      }
+    }
+    offset += v.dofs;
+    vars.push_back(v);
+  }
+  return offset;
+}
+
+ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double seconds_left) {
+  ceres::GradientProblemSolver::Options so;
+  so.line_search_direction_type = ceres::LBFGS;
+  so.max_num_iterations = iterations;
+  so.function_tolerance = 1e-6;
+  so.gradient_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-12;
+  so.max_solver_time_in_seconds = std::max(0.01, seconds_left);
+  so.logging_type = ceres::SILENT;
+  return so;
+}
+
+// Untangling: the barrier minimised with L-BFGS (Ceres' GradientProblemSolver), its eps lowered
+// after each solve so that the worst frame's chi shrinks by (1 - sigma), sigma the solve's
+// relative decrease of the energy (at least 0.2) (the update rule of Garanzha et al. 2021).
+// Stops when every frame is positive and the energy no longer decreases.
 void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
-              int free_count, const PatchSettings& settings, Clock::time_point deadline,
-              double surface_weight) {
+              const PatchSettings& settings, Clock::time_point deadline, double surface_weight) {
   double eps = 1.0;
   const double theta = 0.5;
-  ceres::Problem problem;
-  add_untangle_residuals(problem, lp, &eps, theta);
-  std::vector<double> normals, x0;
-  add_parameter_blocks(problem, lp, view, verts, view.soft_surface, &normals, &x0, surface_weight);
+  std::vector<PatchEnergy::Var> vars;
+  const int nparams = make_vars(lp, view, verts, view.soft_surface, vars);
+  if (vars.empty()) return;
+  auto* fn = new PatchEnergy(lp, std::move(vars), &eps, theta, surface_weight,
+                             std::max(1, settings.ceres_threads));
+  ceres::GradientProblem problem(fn);  // owns fn
+  std::vector<double> t(nparams, 0.0);
   double dmin = min_relative_det(lp);
   // Start so that the worst frame's chi is 0.1 (of the target's 1).
   if (dmin < 0.1) eps = 2.0 * std::sqrt(0.1 * (0.1 - dmin));
+  // The point with the largest worst determinant is kept: when a patch cannot be untangled, the
+  // later solves (eps -> 0) only push vertices further without unfolding anything.
   double best = dmin;
+  std::vector<double> best_t = t;
   int since_best = 0;
-  for (int outer = 0; outer < 60 && since_best < 8; ++outer) {
+  bool untangled = false;
+  for (int outer = 0; outer < 100 && since_best < 10; ++outer) {
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) break;
-    ceres::Solver::Summary summary;
-    ceres::Solver::Options so = solver_options(free_count, settings, left);
-    so.max_num_iterations = std::min(so.max_num_iterations, 15);
-    ceres::Solve(so, &problem, &summary);
+    ceres::GradientProblemSolver::Summary summary;
+    ceres::Solve(lbfgs_options(settings.untangle_iterations, left), problem, t.data(), &summary);
+    fn->apply(t.data());
+    if (view.soft_surface && view.surface)
+      fn->update_anchors([&](int l, const Vec3& x) {
+        return Vec3((view.surface->project((*view.surface_index)[verts[l]], lp.centre + lp.h * x) -
+                     lp.centre) / lp.h);
+      });
     dmin = min_relative_det(lp);
     OPT_TRACE("TRACE  untangle outer %d eps %.3g iters %zu dmin %.3g cost %.4g -> %.4g %.3fs\n", outer, eps, summary.iterations.size(), dmin, summary.initial_cost, summary.final_cost, summary.total_time_in_seconds);
     const double e0 = summary.initial_cost, e1 = summary.final_cost;
     const double decrease = e0 > 0 ? (e0 - e1) / e0 : 0;
-    if (dmin > 0 && (decrease < 1e-3 || dmin > 0.05) && outer > 0) break;
+    if (dmin > 0 && (decrease < 1e-3 || dmin > 0.05) && outer > 0) {
+      untangled = true;
+      break;
+    }
     if (dmin > best + 1e-9) {
       best = dmin;
+      best_t = t;
       since_best = 0;
     } else {
       ++since_best;
@@ -362,31 +472,39 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-8;
     eps = std::max(eps, 1e-8);
   }
+  if (!untangled && best > dmin) fn->apply(best_t.data());
 }
 
-// Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, 32.
+// Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, minimised with
+// L-BFGS; the objective is undefined where a frame inverts, so the line search never goes there.
 void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
-                   int free_count, const PatchSettings& settings, Clock::time_point deadline,
-                   double sj_floor) {
-  const std::vector<unsigned> mask = positive_frames(lp);
+                   const PatchSettings& settings, Clock::time_point deadline, double sj_floor) {
+  std::vector<unsigned> mask = positive_frames(lp);
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] &= lp.frame_var[i];
   double kref = max_corner_condition(lp, mask);
   if (!std::isfinite(kref)) return;
-  double half_p = 2, inv_ref = 1.0 / kref;
-  ceres::Problem problem;
-  add_condition_residuals(problem, lp, &inv_ref, &half_p, mask, sj_floor);
-  add_parameter_blocks(problem, lp, view, verts, false);
-  for (double hp : {2.0, 4.0, 8.0}) {
+  double p = 4, inv_ref = 1.0 / kref;
+  std::vector<PatchEnergy::Var> vars;
+  const int nparams = make_vars(lp, view, verts, false, vars);
+  if (vars.empty()) return;
+  auto* fn = new PatchEnergy(lp, std::move(vars), nullptr, 0.5, 0.0,
+                             std::max(1, settings.ceres_threads));
+  fn->set_shape(mask, &inv_ref, &p, sj_floor);
+  ceres::GradientProblem problem(fn);
+  std::vector<double> t(nparams, 0.0);
+  for (double pp : {4.0, 8.0, 16.0}) {
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) break;
-    half_p = hp;
+    p = pp;
     kref = max_corner_condition(lp, mask);
     if (!std::isfinite(kref)) break;
     inv_ref = 1.0 / kref;
-    ceres::Solver::Summary summary;
-    ceres::Solver::Options so = solver_options(free_count, settings, left);
-    so.max_num_iterations = std::min(so.max_num_iterations, 25);
-    ceres::Solve(so, &problem, &summary);
-    OPT_TRACE("TRACE  shape p %.0f iters %zu cost %.4g -> %.4g %.3fs %s\n", 2*hp, summary.iterations.size(), summary.initial_cost, summary.final_cost, summary.total_time_in_seconds, summary.message.c_str());
+    ceres::GradientProblemSolver::Summary summary;
+    std::vector<double> keep = t;
+    ceres::Solve(lbfgs_options(settings.shape_iterations, left), problem, t.data(), &summary);
+    if (!(summary.final_cost <= summary.initial_cost) || !std::isfinite(summary.final_cost)) t = keep;
+    fn->apply(t.data());
+    OPT_TRACE("TRACE  shape p %.0f iters %zu cost %.4g -> %.4g %.3fs %s\n", pp, summary.iterations.size(), summary.initial_cost, summary.final_cost, summary.total_time_in_seconds, summary.message.c_str());
   }
 }
 
@@ -504,10 +622,10 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
 
   const auto tt0 = Clock::now();
   if (settings.untangle && min_relative_det(lp) <= 0)
-    untangle(lp, view, verts, free_count, settings, deadline, settings.surface_weight);
+    untangle(lp, view, verts, settings, deadline, settings.surface_weight);
   const auto tt1 = Clock::now();
   if (settings.shape && min_relative_det(lp) > 0)
-    improve_shape(lp, view, verts, free_count, settings, deadline,
+    improve_shape(lp, view, verts, settings, deadline,
                   before.broken == 0 ? std::min(before.sj, 1.0) : -1.0);
   const auto tt2 = Clock::now();
   (void)tt0, (void)tt1, (void)tt2;
@@ -527,6 +645,47 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     result[l] = x;
   }
 
+  // Soft surface: the optimiser's surface vertices, off the surface, are put back onto it (or
+  // half way) one at a time wherever that neither adds a broken element around the vertex nor
+  // lowers the worst scaled Jacobian around it below min(its value, 0.1); three sweeps. Only the
+  // vertices that a fold of the boundary really needs stay off the surface.
+  auto settle_onto_surface = [&](std::vector<Vec3>& pos, const std::vector<Vec3>& on) {
+    std::vector<std::vector<int>> around(verts.size());
+    for (std::size_t i = 0; i < lp.elems.size(); ++i)
+      for (int k = 0; k < n; ++k) around[lp.conn[i * n + k]].push_back(static_cast<int>(i));
+    auto local = [&](std::size_t l, int& broken, double& sj) {
+      broken = 0;
+      sj = std::numeric_limits<double>::infinity();
+      Vec3 p[8];
+      for (int i : around[l]) {
+        for (int k = 0; k < n; ++k) p[k] = pos[lp.conn[i * n + k]];
+        const ElementJudgement j = judge_points(view, lp.elems[i], p);
+        broken += j.broken;
+        sj = std::min(sj, j.sj);
+      }
+    };
+    for (int sweep = 0; sweep < 3; ++sweep) {
+      bool changed = false;
+      for (std::size_t l = 0; l < verts.size(); ++l) {
+        if (!lp.is_free[l] || (*view.freedom)[verts[l]].dofs == 3 || pos[l] == on[l]) continue;
+        int b0, b1;
+        double s0, s1;
+        local(l, b0, s0);
+        const Vec3 old = pos[l];
+        for (double t : {1.0, 0.5}) {
+          pos[l] = t == 1.0 ? on[l] : old + t * (on[l] - old);
+          local(l, b1, s1);
+          if (b1 <= b0 && s1 >= std::min(s0, 0.1)) {
+            changed = true;
+            break;
+          }
+          pos[l] = old;
+        }
+      }
+      if (!changed) break;
+    }
+  };
+
   auto better = [&](const PatchStats& a, const PatchStats& b) {  // is a better than b?
     if (a.skipped_bad_corners > b.skipped_bad_corners) return false;
     if (a.broken != b.broken) return a.broken < b.broken;
@@ -542,10 +701,12 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   };
   PatchStats after = stats_of(result);
   if (view.soft_surface && before.broken > 0) {
-    const PatchStats u = stats_of(unprojected);
+    std::vector<Vec3> kept = unprojected;
+    settle_onto_surface(kept, result);
+    const PatchStats u = stats_of(kept);
     if (better(u, after)) {
       after = u;
-      result = unprojected;
+      result = std::move(kept);
     }
   }
   if (!better(after, before) && after.broken == before.broken) {

@@ -37,8 +37,9 @@ ElementJudgement judge_element(const ElementMeshView& view, const std::vector<Ve
 
 struct PatchSettings {
   bool untangle = true, shape = true;
-  int iterations = 40;
-  int ceres_threads = 1;
+  int untangle_iterations = 200;   // L-BFGS iterations per untangling solve (one eps value)
+  int shape_iterations = 200;      // L-BFGS iterations per shape solve (one p value)
+  int ceres_threads = 1;           // threads evaluating the patch's energy (large patches)
   double seconds = 10;  // budget for this patch
   // Soft surface (ElementMeshView::soft_surface): weight of the penalty on a surface vertex's
   // offset along the normal, in the patch's normalised units (mean edge length 1).

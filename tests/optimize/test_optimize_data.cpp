@@ -126,13 +126,11 @@ TEST_CASE("cub_fru: worst condition 224.9 falls within 20 s, worst scaled Jacobi
   CHECK(inverted_hexes(m) == 0);
 }
 
-TEST_CASE("bunny --free-boundary: 45 inverted -> at most 3, boundary within 0.6 mean edge lengths "
-          "of the input surface",
+TEST_CASE("bunny --free-boundary: 45 inverted -> 0, boundary within 0.5 mean edge lengths of the "
+          "input surface, at most 60 boundary vertices off it",
           "[optimize][data]") {
-  // The issue asks for 0 inverted here; 3 remain with the current soft surface constraint
-  // (measured: 3, surface distance 0.495 mean edge lengths, stop_reason no_improvement; a
-  // continuation of the surface penalty 30 -> 10 -> 3 on the still-inverted seeds gave 3 as well,
-  // or 2 with 0.78 mean edge lengths when applied to every failing patch, at 6x the time).
+  // Measured: 0 inverted, worst SJ 0.0043, surface distance 0.43 mean edge lengths, 53 of the
+  // 435 moved boundary vertices farther than 1 % of h from the input surface.
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
   o.free_boundary = true;
@@ -140,18 +138,18 @@ TEST_CASE("bunny --free-boundary: 45 inverted -> at most 3, boundary within 0.6 
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);
   CHECK(r.unfixable.empty());
-  CHECK(r.inverted_after <= 3);
-  CHECK(inverted_hexes(m) == r.inverted_after);
-  CHECK(r.stop_reason == "no_improvement");
-  CHECK(r.max_surface_distance_relative < 0.6);
+  CHECK(r.inverted_after == 0);
+  CHECK(inverted_hexes(m) == 0);
+  CHECK(r.worst_scaled_jacobian_after > 0);
+  CHECK(r.max_surface_distance_relative < 0.5);
+  CHECK(r.to_json()["boundary_vertices_off_surface"].get<int>() <= 60);
 }
 
-TEST_CASE("bunny --free-boundary with features at 70 degrees: 45 inverted -> 0, boundary within 0.9 "
+TEST_CASE("bunny --free-boundary with features at 70 degrees: 45 inverted -> 0, boundary within 0.5 "
           "mean edge lengths of the input surface",
           "[optimize][data]") {
-  // At the default 40 degrees a feature curve or corner pins the last 3 folds; with fewer
-  // features all 45 unfold (measured: 0 inverted, worst SJ 0.0043, worst condition 188.7,
-  // surface distance 0.88 mean edge lengths).
+  // Fewer features (measured: 0 inverted, worst SJ 0.0043, worst condition 188.7, surface
+  // distance 0.40 mean edge lengths).
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
   o.free_boundary = true;
@@ -162,5 +160,5 @@ TEST_CASE("bunny --free-boundary with features at 70 degrees: 45 inverted -> 0, 
   CHECK(r.inverted_after == 0);
   CHECK(inverted_hexes(m) == 0);
   CHECK(r.worst_scaled_jacobian_after > 0);
-  CHECK(r.max_surface_distance_relative < 0.9);
+  CHECK(r.max_surface_distance_relative < 0.5);
 }
