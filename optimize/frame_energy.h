@@ -15,6 +15,20 @@
 
 namespace hexflow::optimize_detail {
 
+// r^p, by repeated squaring for the exponents the shape stage uses (4, 8, 16; also 2 and 32).
+inline double power_p(double r, double p) {
+  const double r2 = r * r;
+  if (p == 2) return r2;
+  const double r4 = r2 * r2;
+  if (p == 4) return r4;
+  const double r8 = r4 * r4;
+  if (p == 8) return r8;
+  const double r16 = r8 * r8;
+  if (p == 16) return r16;
+  if (p == 32) return r16 * r16;
+  return std::pow(r, p);
+}
+
 struct FrameValue {
   double energy = 0;
   double dD = 0;       // dE/dD
@@ -175,7 +189,7 @@ inline bool hex_corner_shape(const double* a, const double* b, const double* c, 
     const double G = dot(bc, bc) + dot(ca, ca) + dot(ab, ab);
     const double kappa = std::sqrt(F * G) / (3.0 * D);
     const double r = kappa * inv_ref;
-    const double rp = std::pow(r, p);
+    const double rp = power_p(r, p);
     v += 0.5 * rp;
     // d(1/2 r^p)/dkappa = 1/2 p r^(p-1) inv_ref = 1/2 p rp / kappa
     const double s = 0.5 * p * rp;  // times dkappa/kappa
@@ -218,7 +232,7 @@ inline bool quad_corner_shape(const double* e1, const double* e2, const double* 
   const double l1 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
   const double l2 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
   const double kappa = (l1 + l2) / (2 * D);
-  const double rp = std::pow(kappa * inv_ref, p);
+  const double rp = power_p(kappa * inv_ref, p);
   double v = 0.5 * rp;
   const double s = 0.5 * p * rp / kappa;  // d/dkappa
   for (int i = 0; i < 3; ++i) {

@@ -262,12 +262,26 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       settings.shape = options.shape;
       settings.untangle_iterations = options.solver_iterations;
       settings.shape_iterations = options.solver_iterations;
-      settings.ceres_threads = patches.size() == 1 ? threads : 1;
       std::vector<PatchOutcome> outcomes(patches.size());
       const long np = static_cast<long>(patches.size());
+      // Large patches (more than max_patch_elements: untangling regions) one after the other,
+      // each evaluated by all threads; then the small ones, one patch per thread. A large
+      // untangling patch is only untangled: its bad elements then get small shape patches of
+      // their own, which cost far less than a shape solve over the whole region.
+      const std::size_t large = static_cast<std::size_t>(options.max_patch_elements);
+      for (long i = 0; i < np; ++i) {
+        if (patches[i].elements.size() <= large) continue;
+        PatchSettings s = settings;
+        s.shape = false;
+        s.ceres_threads = threads;
+        s.seconds = options.max_seconds - seconds_since(t0);
+        if (s.seconds > 0) outcomes[i] = solve_patch(view, patches[i], points, skip, s);
+      }
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
       for (long i = 0; i < np; ++i) {
+        if (patches[i].elements.size() > large) continue;
         PatchSettings s = settings;
+        s.ceres_threads = 1;
         s.seconds = options.max_seconds - seconds_since(t0);
         if (s.seconds > 0) outcomes[i] = solve_patch(view, patches[i], points, skip, s);
       }

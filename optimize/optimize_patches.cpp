@@ -130,15 +130,22 @@ double frame_det(const LocalPatch& lp, std::size_t i, int f) {
 
 // Smallest frame determinant over the frames that can change, relative to each element's size
 // (dimensionless).
-double min_relative_det(const LocalPatch& lp) {
+// (With `nonpositive`: also counts those frames with a determinant <= 0.)
+double min_relative_det(const LocalPatch& lp, long* nonpositive = nullptr) {
   double dmin = std::numeric_limits<double>::infinity();
+  long count = 0;
   const int nf = num_frames(lp.nodes);
   for (std::size_t i = 0; i < lp.elems.size(); ++i) {
     const double s = lp.size[i];
     const double scale = lp.nodes == 8 ? s * s * s : s * s;
     for (int f = 0; f < nf; ++f)
-      if (lp.frame_var[i] >> f & 1u) dmin = std::min(dmin, frame_det(lp, i, f) / scale);
+      if (lp.frame_var[i] >> f & 1u) {
+        const double d = frame_det(lp, i, f) / scale;
+        dmin = std::min(dmin, d);
+        count += d <= 0;
+      }
   }
+  if (nonpositive) *nonpositive = count;
   return dmin;
 }
 
@@ -435,9 +442,18 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   double dmin = min_relative_det(lp);
   // Start so that the worst frame's chi is 0.1 (of the target's 1).
   if (dmin < 0.1) eps = 2.0 * std::sqrt(0.1 * (0.1 - dmin));
-  // The point with the largest worst determinant is kept: when a patch cannot be untangled, the
-  // later solves (eps -> 0) only push vertices further without unfolding anything.
+  // The point with the fewest non-positive frames (then the largest worst determinant) is
+  // kept: when a patch cannot be untangled, the later solves (eps -> 0) only push vertices
+  // further without unfolding anything. A large patch (a whole tangled region) also stops when
+  // its count of non-positive frames has not fallen for 6 solves: its last folds are then left to
+  // small patches of their own, whose eps schedule starts afresh and converges far faster than
+  // the region's (where the bulk of good frames hides their progress).
+  long count = 0;
+  min_relative_det(lp, &count);
   double best = dmin;
+  long best_count = count, count_mark = count;
+  int since_count = 0;
+  const bool large = lp.elems.size() > 2000;
   std::vector<double> best_t = t;
   int since_best = 0;
   bool untangled = false;
@@ -452,7 +468,7 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
         return Vec3((view.surface->project((*view.surface_index)[verts[l]], lp.centre + lp.h * x) -
                      lp.centre) / lp.h);
       });
-    dmin = min_relative_det(lp);
+    dmin = min_relative_det(lp, &count);
     OPT_TRACE("TRACE  untangle outer %d eps %.3g iters %zu dmin %.3g cost %.4g -> %.4g %.3fs\n", outer, eps, summary.iterations.size(), dmin, summary.initial_cost, summary.final_cost, summary.total_time_in_seconds);
     const double e0 = summary.initial_cost, e1 = summary.final_cost;
     const double decrease = e0 > 0 ? (e0 - e1) / e0 : 0;
@@ -460,19 +476,27 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
       untangled = true;
       break;
     }
-    if (dmin > best + 1e-9) {
+    if (count < best_count || (count == best_count && dmin > best + 1e-9)) {
       best = dmin;
+      best_count = count;
       best_t = t;
       since_best = 0;
     } else {
       ++since_best;
+    }
+    if (count < count_mark) {
+      count_mark = count;
+      since_count = 0;
+    } else if (large && ++since_count >= 6 && outer >= 8) {
+      break;
     }
     const double sigma = std::max(decrease, 0.2);
     const double mu = (1 - sigma) * chi(dmin, eps);
     eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-8;
     eps = std::max(eps, 1e-8);
   }
-  if (!untangled && best > dmin) fn->apply(best_t.data());
+  if (!untangled && (best_count < count || (best_count == count && best > dmin)))
+    fn->apply(best_t.data());
 }
 
 // Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, minimised with
