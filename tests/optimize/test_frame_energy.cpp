@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -330,6 +331,46 @@ std::vector<std::pair<std::string, double>> guard_floors(std::vector<double> sj)
 
 // ---- gradients ----
 
+// Gradients of the reference energies from the functors' autodiff Jacobians: E = r^2 per
+// untangling frame (dE = 2 r dr), 1/2 (r0^2 + r1^2) per shape frame (dE = r0 dr0 + r1 dr1).
+// `vertices` lists the element vertices of the functor's parameter blocks, in order.
+void add_autodiff_gradient(ceres::CostFunction* raw, const double (*x)[3],
+                           const std::vector<int>& vertices, double factor, double (*g)[3]) {
+  const std::unique_ptr<ceres::CostFunction> cost(raw);
+  const int nr = cost->num_residuals();
+  std::vector<const double*> params;
+  std::vector<std::vector<double>> J(vertices.size(), std::vector<double>(3 * nr));
+  std::vector<double*> jac;
+  for (std::size_t k = 0; k < vertices.size(); ++k) {
+    params.push_back(x[vertices[k]]);
+    jac.push_back(J[k].data());
+  }
+  double r[2] = {0, 0};
+  REQUIRE(cost->Evaluate(params.data(), r, jac.data()));
+  for (std::size_t k = 0; k < vertices.size(); ++k)
+    for (int i = 0; i < 3; ++i)
+      for (int m = 0; m < nr; ++m) g[vertices[k]][i] += factor * r[m] * J[k][3 * m + i];
+}
+
+std::vector<int> corner_vertices(int c) {
+  return {c, kHexCornerNeighbors[c][0], kHexCornerNeighbors[c][1], kHexCornerNeighbors[c][2]};
+}
+
+const std::vector<int> kAllHexVertices = {0, 1, 2, 3, 4, 5, 6, 7};
+
+// max_entry |g - ref| / max(max_entry |ref|, 1)
+template <int N>
+double gradient_difference(const double (&g)[N][3], const double (&ref)[N][3]) {
+  double worst = 0, scale = 0;
+  for (int k = 0; k < N; ++k)
+    for (int i = 0; i < 3; ++i) {
+      worst = std::max(worst, std::abs(g[k][i] - ref[k][i]));
+      scale = std::max(scale, std::abs(ref[k][i]));
+    }
+  return worst / std::max(scale, 1.0);
+}
+
+
 // An element energy as a ceres::CostFunction: 1 residual (the energy), one 3-vector block per
 // vertex, Jacobian = the analytic gradient.
 using Energy = std::function<bool(const double (*x)[3], double* value, double (*g)[3])>;
@@ -633,6 +674,97 @@ TEST_CASE("2. frame energies: shape gradients match finite differences (Gradient
   CHECK(quad_tally.probes >= 3 * 3 * 2);
   check_tally("hex_shape_energy", hex_tally);
   check_tally("quad_shape_energy", quad_tally);
+}
+
+TEST_CASE("2. frame energies: analytic gradients equal the autodiff gradients of the reference "
+          "functors within 1e-10 of the largest entry (untangling at eps 1, 1e-2, 1e-6; shape at "
+          "p 2 to 16, guard inactive and active)",
+          "[optimize][frame_energy]") {
+  const auto hexes = test_hexes();
+  const Plane P = test_plane();
+  const auto quads = test_quads(P);
+  double worst[4] = {0, 0, 0, 0};  // hex untangle, quad untangle, hex shape, quad shape
+  std::string where[4];
+  auto record = [&](int kernel, double err, const std::string& label) {
+    if (err >= worst[kernel]) {
+      worst[kernel] = err;
+      where[kernel] = label;
+    }
+  };
+  for (double eps : {1.0, 1e-2, 1e-6}) {
+    for (const Hex8& h : hexes) {
+      double g[8][3] = {}, ref[8][3] = {};
+      const double inv_size = 1 / h.size;
+      hex_untangle_energy(h.x, inv_size, 0x1FF, eps, kTheta, g);
+      for (int c = 0; c < 8; ++c)
+        add_autodiff_gradient(HexCornerUntangleCost::create(inv_size, &eps, kTheta), h.x,
+                              corner_vertices(c), 2.0, ref);
+      add_autodiff_gradient(HexCentreUntangleCost::create(inv_size, &eps, kTheta), h.x,
+                            kAllHexVertices, 2.0, ref);
+      record(0, gradient_difference(g, ref), h.name + ", " + eps_label(eps));
+    }
+    for (const Quad4& q : quads) {
+      double g[4][3] = {}, ref[4][3] = {};
+      const double inv_size = 1 / q.size;
+      quad_untangle_energy(q.x, P.n, inv_size, 0xF, eps, kTheta, g);
+      for (int c = 0; c < 4; ++c)
+        add_autodiff_gradient(QuadCornerUntangleCost::create(inv_size, P.n, &eps, kTheta), q.x,
+                              {c, (c + 1) % 4, (c + 3) % 4}, 2.0, ref);
+      record(1, gradient_difference(g, ref), q.name + ", " + eps_label(eps));
+    }
+  }
+  int shape_cases = 0;
+  for (const Hex8& h : hexes) {
+    bool positive = true;
+    std::vector<double> sj;
+    for (int f = 0; f < 9; ++f) {
+      positive = positive && hex_frame_det(h, f) > 0;
+      sj.push_back(hex_frame_sj(h, f));
+    }
+    if (!positive) continue;
+    const double inv_ref = 1 / hex_worst_kappa(h);
+    for (double p : {2.0, 4.0, 8.0, 16.0})
+      for (const auto& [floor_name, floor] : guard_floors(sj)) {
+        const double half_p = p / 2;
+        double g[8][3] = {}, ref[8][3] = {}, v = 0;
+        REQUIRE(hex_shape_energy(h.x, 0x1FF, inv_ref, p, floor, kSjGuardWeight, &v, g));
+        for (int c = 0; c < 8; ++c)
+          add_autodiff_gradient(HexCornerConditionCost::create(&inv_ref, &half_p, floor), h.x,
+                                corner_vertices(c), 1.0, ref);
+        add_autodiff_gradient(HexCentreGuard::create(floor), h.x, kAllHexVertices, 1.0, ref);
+        record(2, gradient_difference(g, ref), h.name + ", p " + num(p) + ", " + floor_name);
+        ++shape_cases;
+      }
+  }
+  for (const Quad4& q : quads) {
+    bool positive = true;
+    std::vector<double> sj;
+    for (int c = 0; c < 4; ++c) {
+      positive = positive && quad_frame_det(q, P.n, c) > 0;
+      sj.push_back(quad_frame_sj(q, P.n, c));
+    }
+    if (!positive) continue;
+    const double inv_ref = 1 / quad_worst_kappa(q, P.n);
+    for (double p : {2.0, 4.0, 8.0, 16.0})
+      for (const auto& [floor_name, floor] : guard_floors(sj)) {
+        const double half_p = p / 2;
+        double g[4][3] = {}, ref[4][3] = {}, v = 0;
+        REQUIRE(quad_shape_energy(q.x, P.n, 0xF, inv_ref, p, floor, kSjGuardWeight, &v, g));
+        for (int c = 0; c < 4; ++c)
+          add_autodiff_gradient(QuadCornerConditionCost::create(&inv_ref, P.n, &half_p, floor),
+                                q.x, {c, (c + 1) % 4, (c + 3) % 4}, 1.0, ref);
+        record(3, gradient_difference(g, ref), q.name + ", p " + num(p) + ", " + floor_name);
+        ++shape_cases;
+      }
+  }
+  CHECK(shape_cases >= 2 * 3 * 4 * 2);
+  const char* kernels[4] = {"hex_untangle_energy", "quad_untangle_energy", "hex_shape_energy",
+                            "quad_shape_energy"};
+  for (int k = 0; k < 4; ++k) {
+    INFO(kernels[k] << ": largest difference from autodiff " << num(worst[k]) << " at "
+                    << where[k]);
+    CHECK(worst[k] <= 1e-10);
+  }
 }
 
 TEST_CASE("3. frame energies: shape energies return false iff a frame in the mask has det <= 0 "
