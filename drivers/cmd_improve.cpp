@@ -41,10 +41,20 @@ void print_quality_table(const PipelineReport& r) {
 }
 
 void print_stages(const PipelineReport& r) {
-  for (const PipelineStage& s : r.stages)
+  for (const PipelineStage& s : r.stages) {
     fmt::print("  stage {:<9} {:>8.2f} s  inverted fixed {:>5}  bad fixed {:>6}  SJ worst {:>8}  {}\n",
                s.name, s.seconds, s.inverted_fixed, s.bad_fixed, num(s.after.scaled_jacobian.worst),
                s.status);
+    // Elements the optimiser found it cannot fix, and why (all of them in the JSON report).
+    const auto u = s.detail.find("unfixable");
+    if (u != s.detail.end() && u->is_array() && !u->empty()) {
+      fmt::print("    {} {} cannot be fixed with this freedom (listed with reasons in the report's "
+                 "\"unfixable\"), e.g.\n",
+                 u->size(), r.element == "hex" ? "hexes" : "quads");
+      for (std::size_t i = 0; i < std::min<std::size_t>(2, u->size()); ++i)
+        fmt::print("      {}\n", (*u)[i].value("reason", ""));
+    }
+  }
 }
 
 // The largest distance of the output's surface vertices from the input surface (the surface of a

@@ -339,6 +339,53 @@ double mean_edge_length(const std::vector<Vec3>& pts, const std::vector<int>& ev
   return count ? sum / count : 0;
 }
 
+// Why inverted hexes are left (added to report.unfixable, unless already there): a corner with
+// a Jacobian <= 0 whose frame has one movable vertex w, an edge neighbour of the corner vertex
+// c, with c and the other two fixed. Its Jacobian is affine in w: D = g . (w - c), g the cross
+// product of the two fixed edges. When g has a positive component along the outward boundary
+// normal at c (the boundary face is not convex at c, or folds there), D > 0 needs w on the
+// outer side of the plane through c normal to g, i.e. beyond the boundary: no move of the
+// interior vertices can fix it while the boundary is held.
+void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom>& freedom,
+                            OptimizeReport& report) {
+  const HexTopology& topo = mesh.topology();
+  const std::vector<Vec3>& p = mesh.points();
+  std::vector<char> listed(mesh.num_hexes(), 0);
+  for (const UnfixableElement& u : report.unfixable) listed[u.element] = 1;
+  std::vector<Vec3> outward(p.size(), Vec3::Zero());
+  for (const Quad& q : topo.boundary_faces) {
+    const Vec3 n = (p[q[2]] - p[q[0]]).cross(p[q[3]] - p[q[1]]);
+    for (int k = 0; k < 4; ++k) outward[q[k]] += n;
+  }
+  for (std::size_t h = 0; h < mesh.num_hexes(); ++h) {
+    if (listed[h]) continue;
+    const Hex& H = mesh.hex(static_cast<int>(h));
+    for (int c = 0; c < 8; ++c) {
+      Eigen::Matrix3d J;
+      int movable = 0, k_free = -1;
+      for (int k = 0; k < 3; ++k) {
+        const int w = H[kHexCornerNeighbors[c][k]];
+        J.col(k) = p[w] - p[H[c]];
+        if (freedom[w].dofs > 0) ++movable, k_free = k;
+      }
+      if (freedom[H[c]].dofs > 0 || movable != 1 || J.determinant() > 0) continue;
+      const Vec3 g = J.col((k_free + 1) % 3).cross(J.col((k_free + 2) % 3));
+      const Vec3& n = outward[H[c]];
+      if (!(n.squaredNorm() > 0) || !(g.dot(n) > 0)) continue;
+      UnfixableElement u;
+      u.element = static_cast<int>(h);
+      u.corner = c;
+      const int w = H[kHexCornerNeighbors[c][k_free]];
+      u.reason = "hex " + std::to_string(h) + ": corner " + std::to_string(c) + " (vertex " +
+                 std::to_string(H[c]) + ") has a Jacobian <= 0; its boundary face is not convex " +
+                 "there, so the Jacobian is positive only if interior vertex " + std::to_string(w) +
+                 " moves outside the boundary (try --free-boundary)";
+      report.unfixable.push_back(u);
+      break;
+    }
+  }
+}
+
 }  // namespace
 
 OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
@@ -381,6 +428,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
 
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) ++report.vertices_moved;
+  diagnose_left_inverted(mesh, freedom, report);
   if (surface) {
     // Distance of the new boundary from the input surface: moved boundary vertices and the
     // centres of the boundary faces around them.

@@ -263,7 +263,10 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
 
   // Writes the positions of parameters t into the patch.
   void apply(const double* t) const {
-    for (const Var& v : vars_) {
+    const long nvar = static_cast<long>(vars_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1 && nvar >= 2048)
+    for (long k = 0; k < nvar; ++k) {
+      const Var& v = vars_[k];
       double* x = lp_.x.data() + 3 * v.local;
       if (v.dofs == 3) {
         for (int i = 0; i < 3; ++i) x[i] = v.base[i] + t[v.offset + i];
@@ -338,7 +341,9 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
  private:
   // gradient = B^T (scale * sum of the element slots + soft-surface penalty) per variable.
   void gather(double* gradient, double scale) const {
-    for (std::size_t k = 0; k < vars_.size(); ++k) {
+    const long nvar = static_cast<long>(vars_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1 && nvar >= 2048)
+    for (long k = 0; k < nvar; ++k) {
       const Var& v = vars_[k];
       double g[3] = {0, 0, 0};
       for (int s = slot_start_[k]; s < slot_start_[k + 1]; ++s)
@@ -412,11 +417,12 @@ int make_vars(const LocalPatch& lp, const ElementMeshView& view, const std::vect
   return offset;
 }
 
-ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double seconds_left) {
+ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double seconds_left,
+                                                    double function_tolerance) {
   ceres::GradientProblemSolver::Options so;
   so.line_search_direction_type = ceres::LBFGS;
   so.max_num_iterations = iterations;
-  so.function_tolerance = 1e-6;
+  so.function_tolerance = function_tolerance;
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-12;
   so.max_solver_time_in_seconds = std::max(0.01, seconds_left);
@@ -426,7 +432,8 @@ ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double secon
 
 // Untangling: the barrier minimised with L-BFGS (Ceres' GradientProblemSolver), its eps lowered
 // after each solve so that the worst frame's chi shrinks by (1 - sigma), sigma the solve's
-// relative decrease of the energy (at least 0.2) (the update rule of Garanzha et al. 2021).
+// relative decrease of the energy (at least 0.4; Garanzha et al. 2021 use this rule with 0.1,
+// for meshes untangled as a whole; on our patches 0.4 needs about half the solves).
 // Stops when every frame is positive and the energy no longer decreases.
 void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
               const PatchSettings& settings, Clock::time_point deadline, double surface_weight) {
@@ -442,16 +449,17 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   double dmin = min_relative_det(lp);
   // Start so that the worst frame's chi is 0.1 (of the target's 1).
   if (dmin < 0.1) eps = 2.0 * std::sqrt(0.1 * (0.1 - dmin));
-  // The point with the fewest non-positive frames (then the largest worst determinant) is
-  // kept: when a patch cannot be untangled, the later solves (eps -> 0) only push vertices
-  // further without unfolding anything. A large patch (a whole tangled region) also stops when
-  // its count of non-positive frames has not fallen for 6 solves: its last folds are then left to
-  // small patches of their own, whose eps schedule starts afresh and converges far faster than
-  // the region's (where the bulk of good frames hides their progress).
+  // The point with the largest worst determinant is kept: when a patch cannot be untangled,
+  // the later solves (eps -> 0) only push vertices further without unfolding anything. A large
+  // patch (a whole tangled region) also stops when its count of non-positive frames has not
+  // fallen for 6 solves: its last folds are then left to small patches of their own, whose eps
+  // schedule starts afresh and converges far faster than the region's (where the bulk of good
+  // frames hides their progress).
   long count = 0;
   min_relative_det(lp, &count);
   double best = dmin;
-  long best_count = count, count_mark = count;
+  long count_mark = count;
+  bool stalled = false;
   int since_count = 0;
   const bool large = lp.elems.size() > 2000;
   std::vector<double> best_t = t;
@@ -461,7 +469,10 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) break;
     ceres::GradientProblemSolver::Summary summary;
-    ceres::Solve(lbfgs_options(settings.untangle_iterations, left), problem, t.data(), &summary);
+    // Each solve only needs to bring the folds closer to positive before eps is lowered again:
+    // a loose tolerance (1e-5 of the region's energy) saves most of the iterations.
+    ceres::Solve(lbfgs_options(settings.untangle_iterations, left, 1e-5), problem, t.data(),
+                 &summary);
     fn->apply(t.data());
     if (view.soft_surface && view.surface)
       fn->update_anchors([&](int l, const Vec3& x) {
@@ -476,9 +487,8 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
       untangled = true;
       break;
     }
-    if (count < best_count || (count == best_count && dmin > best + 1e-9)) {
+    if (dmin > best + 1e-9) {
       best = dmin;
-      best_count = count;
       best_t = t;
       since_best = 0;
     } else {
@@ -488,15 +498,15 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
       count_mark = count;
       since_count = 0;
     } else if (large && ++since_count >= 6 && outer >= 8) {
+      stalled = true;
       break;
     }
-    const double sigma = std::max(decrease, 0.2);
+    const double sigma = std::max(decrease, 0.4);
     const double mu = (1 - sigma) * chi(dmin, eps);
     eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-8;
     eps = std::max(eps, 1e-8);
   }
-  if (!untangled && (best_count < count || (best_count == count && best > dmin)))
-    fn->apply(best_t.data());
+  if (!untangled && best > dmin && !stalled) fn->apply(best_t.data());
 }
 
 // Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, minimised with
@@ -525,7 +535,8 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     inv_ref = 1.0 / kref;
     ceres::GradientProblemSolver::Summary summary;
     std::vector<double> keep = t;
-    ceres::Solve(lbfgs_options(settings.shape_iterations, left), problem, t.data(), &summary);
+    ceres::Solve(lbfgs_options(settings.shape_iterations, left, 1e-6), problem, t.data(),
+                 &summary);
     if (!(summary.final_cost <= summary.initial_cost) || !std::isfinite(summary.final_cost)) t = keep;
     fn->apply(t.data());
     OPT_TRACE("TRACE  shape p %.0f iters %zu cost %.4g -> %.4g %.3fs %s\n", pp, summary.iterations.size(), summary.initial_cost, summary.final_cost, summary.total_time_in_seconds, summary.message.c_str());
@@ -670,8 +681,9 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   }
 
   // Soft surface: the optimiser's surface vertices, off the surface, are put back onto it (or
-  // half way) one at a time wherever that neither adds a broken element around the vertex nor
-  // lowers the worst scaled Jacobian around it below min(its value, 0.1); three sweeps. Only the
+  // a half or a quarter of the way) one at a time wherever that neither adds a broken element
+  // around the vertex nor lowers the worst scaled Jacobian around it below min(its value, 0.1);
+  // up to eight sweeps. Only the
   // vertices that a fold of the boundary really needs stay off the surface.
   auto settle_onto_surface = [&](std::vector<Vec3>& pos, const std::vector<Vec3>& on) {
     std::vector<std::vector<int>> around(verts.size());
@@ -688,7 +700,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
         sj = std::min(sj, j.sj);
       }
     };
-    for (int sweep = 0; sweep < 3; ++sweep) {
+    for (int sweep = 0; sweep < 8; ++sweep) {
       bool changed = false;
       for (std::size_t l = 0; l < verts.size(); ++l) {
         if (!lp.is_free[l] || (*view.freedom)[verts[l]].dofs == 3 || pos[l] == on[l]) continue;
@@ -696,7 +708,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
         double s0, s1;
         local(l, b0, s0);
         const Vec3 old = pos[l];
-        for (double t : {1.0, 0.5}) {
+        for (double t : {1.0, 0.5, 0.25}) {
           pos[l] = t == 1.0 ? on[l] : old + t * (on[l] - old);
           local(l, b1, s1);
           if (b1 <= b0 && s1 >= std::min(s0, 0.1)) {
