@@ -105,9 +105,17 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   std::vector<char> movable(nv, 0);
   for (std::size_t v = 0; v < nv; ++v) movable[v] = (*view.freedom)[v].dofs > 0;
 
-  // Elements that no move can fix: a non-positive corner whose vertices are all fixed.
+  // Elements that no move can fix: a non-positive corner whose vertices are all fixed, and
+  // those the caller found already (report.unfixable on entry).
   std::vector<char> skip(ne, 0), frozen(ne, 0);
+  for (const UnfixableElement& u : report.unfixable) skip[u.element] = 1;
   for (long e = 0; e < ne; ++e) {
+    if (skip[e]) {
+      bool any = false;
+      for (int k = 0; k < n; ++k) any = any || movable[ev[e * n + k]];
+      frozen[e] = !any;
+      continue;
+    }
     bool any = false;
     for (int k = 0; k < n; ++k) any = any || movable[ev[e * n + k]];
     frozen[e] = !any;
@@ -339,13 +347,15 @@ double mean_edge_length(const std::vector<Vec3>& pts, const std::vector<int>& ev
   return count ? sum / count : 0;
 }
 
-// Why inverted hexes are left (added to report.unfixable, unless already there): a corner with
-// a Jacobian <= 0 whose frame has one movable vertex w, an edge neighbour of the corner vertex
-// c, with c and the other two fixed. Its Jacobian is affine in w: D = g . (w - c), g the cross
-// product of the two fixed edges. When g has a positive component along the outward boundary
-// normal at c (the boundary face is not convex at c, or folds there), D > 0 needs w on the
-// outer side of the plane through c normal to g, i.e. beyond the boundary: no move of the
-// interior vertices can fix it while the boundary is held.
+// Inverted hexes that holding the boundary makes hopeless (added to report.unfixable, unless
+// already there): a corner with a Jacobian <= 0 whose frame has one movable vertex w, an edge
+// neighbour of the corner vertex c, with c and the other two fixed. Its Jacobian is affine in
+// w: D = g . (w - c), g the cross product of the two fixed edges. When g points outward (its
+// angle with the outward boundary normal at c is below 60 degrees: the boundary face is not
+// convex at c, or folds there), D > 0 needs w on the outer side of the plane through c normal
+// to g, i.e. beyond the boundary. Run after the optimisation, for the report. (Run before it,
+// to keep such folds out of the untangling energy, it left 5 of the molecule's 89 inverted
+// instead of 2: near a non-convex boundary the test is not a proof.)
 void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom>& freedom,
                             OptimizeReport& report) {
   const HexTopology& topo = mesh.topology();
@@ -371,7 +381,7 @@ void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom
       if (freedom[H[c]].dofs > 0 || movable != 1 || J.determinant() > 0) continue;
       const Vec3 g = J.col((k_free + 1) % 3).cross(J.col((k_free + 2) % 3));
       const Vec3& n = outward[H[c]];
-      if (!(n.squaredNorm() > 0) || !(g.dot(n) > 0)) continue;
+      if (!(n.squaredNorm() > 0) || !(g.dot(n) > 0.5 * g.norm() * n.norm())) continue;
       UnfixableElement u;
       u.element = static_cast<int>(h);
       u.corner = c;

@@ -54,6 +54,7 @@ struct PatchStats {
   int broken = 0;
   int skipped_bad_corners = 0;  // non-positive corners of the elements left out of the comparison
   double sj = std::numeric_limits<double>::infinity();
+  double sj_valid = std::numeric_limits<double>::infinity();  // over elements that are not broken
   double cond = 0;  // over elements that are not broken
   std::vector<double> conds;  // condition number of each element that is not broken
 };
@@ -591,6 +592,36 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     for (int k = 0; k < n; ++k) lp.conn.push_back(local(ev[e * n + k]));
     if (view.quad_normals) lp.normal.push_back((*view.quad_normals)[e].data());
   }
+  // Elements known to be unfixable: their non-positive frames are left out of the energies
+  // (a fold that cannot be undone would otherwise pull its neighbours towards degeneracy);
+  // the judge still makes sure their count of bad corners does not grow.
+  std::vector<double> xs;
+  for (std::size_t i = 0; i < lp.elems.size(); ++i) {
+    if (!skip[lp.elems[i]]) continue;
+    const int e = lp.elems[i];
+    const int* v = ev.data() + static_cast<std::size_t>(e) * n;
+    for (int f = 0; f < (n == 8 ? 9 : 4); ++f) {
+      if (!(lp.frame_var[i] >> f & 1u)) continue;
+      double d;
+      if (n == 8 && f == 8) {
+        const double* x[8];
+        for (int k = 0; k < 8; ++k) x[k] = points[v[k]].data();
+        double J[9];
+        optimize_detail::hex_centre_frame(x, J);
+        d = det3(J, J + 3, J + 6);
+      } else if (n == 8) {
+        double J[9];
+        for (int k = 0; k < 3; ++k)
+          for (int a = 0; a < 3; ++a)
+            J[3 * k + a] = points[v[kHexCornerNeighbors[f][k]]][a] - points[v[f]][a];
+        d = det3(J, J + 3, J + 6);
+      } else {
+        const Vec3& o = points[v[f]];
+        d = (*view.quad_normals)[e].dot((points[v[(f + 1) % 4]] - o).cross(points[v[(f + 3) % 4]] - o));
+      }
+      if (!(d > 0)) lp.frame_var[i] &= ~(1u << f);
+    }
+  }
 
   // Judge the patch at given positions of its local vertices.
   auto stats_of = [&](const std::vector<Vec3>& pos) {
@@ -617,6 +648,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       s.broken += j.broken;
       s.sj = std::min(s.sj, j.sj);
       if (!j.broken) {
+        s.sj_valid = std::min(s.sj_valid, j.sj);
         s.cond = std::max(s.cond, j.cond);
         s.conds.push_back(j.cond);
       }
@@ -659,9 +691,12 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   if (settings.untangle && min_relative_det(lp) <= 0)
     untangle(lp, view, verts, settings, deadline, settings.surface_weight);
   const auto tt1 = Clock::now();
-  if (settings.shape && min_relative_det(lp) > 0)
+  // Shape: also when folds are left (then on the frames that are positive, the others kept
+  // out of the objective), so that the elements around a fold that cannot be undone still
+  // improve; the guard keeps every frame above the patch's worst valid scaled Jacobian.
+  if (settings.shape)
     improve_shape(lp, view, verts, settings, deadline,
-                  before.broken == 0 ? std::min(before.sj, 1.0) : -1.0);
+                  std::isfinite(before.sj_valid) ? std::min(before.sj_valid, 1.0) : -1.0);
   const auto tt2 = Clock::now();
   (void)tt0, (void)tt1, (void)tt2;
   OPT_TRACE("TRACE patch elems %zu free %d untangle %.3f shape %.3f\n", lp.elems.size(), free_count, std::chrono::duration<double>(tt1-tt0).count(), std::chrono::duration<double>(tt2-tt1).count());
@@ -725,10 +760,15 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   auto better = [&](const PatchStats& a, const PatchStats& b) {  // is a better than b?
     if (a.skipped_bad_corners > b.skipped_bad_corners) return false;
     if (a.broken != b.broken) return a.broken < b.broken;
-    if (a.broken > 0) return a.sj > b.sj + 1e-9;
-    // Neither worst value gets worse, and one of them, or the smooth measure of all condition
-    // numbers, gets better.
-    const bool sj_up = a.sj > b.sj + 1e-9, sj_ok = a.sj >= b.sj - 1e-12;
+    if (a.broken > 0) {
+      // As many broken elements: a better worst one wins; a worse one loses; otherwise the
+      // valid elements are compared as below.
+      if (a.sj > b.sj + 1e-9) return true;
+      if (a.sj < b.sj - 1e-12) return false;
+    }
+    // Neither worst value (of the valid elements) gets worse, and one of them, or the smooth
+    // measure of all condition numbers, gets better.
+    const bool sj_up = a.sj_valid > b.sj_valid + 1e-9, sj_ok = a.sj_valid >= b.sj_valid - 1e-12;
     const bool k_down = a.cond < b.cond * (1 - 1e-9), k_ok = a.cond <= b.cond * (1 + 1e-12);
     if (!sj_ok || !k_ok) return false;
     if (sj_up || k_down) return true;
@@ -779,7 +819,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   out.cond_after = after.cond;
   {
     const double k = std::max(before.cond, 1.0);
-    out.small_gain = after.broken == before.broken && after.sj < before.sj + 1e-4 &&
+    out.small_gain = after.broken == before.broken && after.sj_valid < before.sj_valid + 1e-4 &&
                      after.cond > before.cond * (1 - 1e-3) &&
                      condition_measure(after, k) > condition_measure(before, k) * (1 - 1e-2);
   }

@@ -58,7 +58,7 @@ TEST_CASE("one inverted hex in a grid is fixed with the boundary held, no hex en
 
 TEST_CASE("mesh-unit independence: a perturbed grid scaled by 1e-3, 0.03 and 1e3 is untangled "
           "like the unit one (0 inverted, worst scaled Jacobian within 1e-3, worst condition "
-          "within 1 %)",
+          "within 1 %, positions within 2 % of the mean edge length)",
           "[optimize]") {
   HexMesh base = make_grid(6, 6, 6, Vec3(0, 0, 0), Vec3(1, 1, 1));
   perturb_interior(base, 0.45, 11);
@@ -79,5 +79,34 @@ TEST_CASE("mesh-unit independence: a perturbed grid scaled by 1e-3, 0.03 and 1e3
     CHECK(r.worst_scaled_jacobian_after == Approx(rr.worst_scaled_jacobian_after).margin(1e-3));
     CHECK(r.worst_condition_after == Approx(rr.worst_condition_after).epsilon(1e-2));
     CHECK(r.patches_accepted > 0);
+    // Positions: the same up to the scale within 2 % of the mean edge length (0.2 here;
+    // measured: at most 0.0025, i.e. 1.2 %).
+    double worst = 0;
+    for (std::size_t v = 0; v < m.num_vertices(); ++v)
+      worst = std::max(worst, (m.points()[v] / scale - ref.points()[v]).norm());
+    CHECK(worst < 0.02 * 0.2);
+  }
+}
+
+TEST_CASE("mesh-unit independence: scaled by 2^10, 2^-10 and 1/8 (exact in floating point), the "
+          "result is the unit result scaled, bit for bit",
+          "[optimize]") {
+  // A power-of-two scale changes no rounding anywhere, so any difference would be a constant
+  // in mesh units somewhere in the optimiser.
+  HexMesh base = make_grid(6, 6, 6, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(base, 0.45, 11);
+  OptimizeOptions o;
+  o.max_seconds = 1e6;
+  HexMesh ref = base;
+  optimize_hex(ref, o);
+  for (double scale : {1024.0, 1.0 / 1024, 0.125}) {
+    INFO("scale " << scale);
+    HexMesh m = base;
+    for (Vec3& p : m.points()) p *= scale;
+    const OptimizeReport r = optimize_hex(m, o);
+    CHECK(r.inverted_after == 0);
+    std::size_t differ = 0;
+    for (std::size_t v = 0; v < m.num_vertices(); ++v) differ += m.points()[v] != ref.points()[v] * scale;
+    CHECK(differ == 0);
   }
 }
