@@ -18,12 +18,14 @@ using namespace hexflow::optimize_detail;
 namespace {
 
 // Probes `cost` at the given blocks (3 doubles each) with ceres::GradientChecker; returns the
-// error of the autodiff Jacobian against the central-difference one, |J - J_fd|_F / |J_fd|_F over
+// error of the autodiff Jacobian against the numeric (Ridders) one, |J - J_fd|_F / |J_fd|_F over
 // all blocks (entry-wise relative errors are meaningless for entries that are ~0).
 double gradient_error(ceres::CostFunction* cost, std::vector<std::vector<double>> blocks) {
   std::unique_ptr<ceres::CostFunction> owned(cost);
+  // GradientChecker differentiates with Ridders' extrapolation; its default first step (about a
+  // third of the coordinates) would fold these elements, so it starts at 1e-6.
   ceres::NumericDiffOptions nd;
-  nd.relative_step_size = 1e-8;  // forward differences: about sqrt(machine epsilon)
+  nd.ridders_relative_initial_step_size = 1e-6;
   const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
   ceres::GradientChecker checker(cost, no_manifolds, nd);
   std::vector<const double*> ptrs;
@@ -37,9 +39,8 @@ double gradient_error(ceres::CostFunction* cost, std::vector<std::vector<double>
     ref += results.numeric_jacobians[k].squaredNorm();
   }
   const double err = ref > 0 ? std::sqrt(diff / ref) : std::sqrt(diff);
-  UNSCOPED_INFO("GradientChecker (forward differences) Jacobian error " << err);
-  // Central differences (step 1e-6), entry by entry against the largest derivative: these agree
-  // with autodiff to ~1e-8, where the checker's forward differences only reach ~1e-4.
+  UNSCOPED_INFO("GradientChecker (Ridders) Jacobian error " << err);
+  // Central differences (step 1e-6), entry by entry against the largest derivative.
   const int nr = cost->num_residuals();
   std::vector<double> r(nr), rp(nr), rm(nr);
   std::vector<std::vector<double>> J(blocks.size(), std::vector<double>(3 * nr));
@@ -84,23 +85,23 @@ std::vector<std::vector<double>> hex(double twist) {
 
 }  // namespace
 
-TEST_CASE("untangle costs: autodiff gradients match finite differences (GradientChecker within 1e-3, central differences within 1e-6)",
+TEST_CASE("untangle costs: autodiff gradients match finite differences (GradientChecker within 1e-6, central differences within 1e-6)",
           "[optimize][costs]") {
   const double eps_values[] = {1.0, 0.05, 1e-4};
   for (double eps : eps_values) {
     INFO("eps " << eps);
-    CHECK(gradient_error(HexCornerUntangleCost::create(1.3, &eps, 0.5), corner(false)) < 1e-3);
-    CHECK(gradient_error(HexCornerUntangleCost::create(1.3, &eps, 0.5), corner(true)) < 1e-3);
-    CHECK(gradient_error(HexCentreUntangleCost::create(0.8, &eps, 0.5), hex(0.3)) < 1e-3);
+    CHECK(gradient_error(HexCornerUntangleCost::create(1.3, &eps, 0.5), corner(false)) < 1e-6);
+    CHECK(gradient_error(HexCornerUntangleCost::create(1.3, &eps, 0.5), corner(true)) < 1e-6);
+    CHECK(gradient_error(HexCentreUntangleCost::create(0.8, &eps, 0.5), hex(0.3)) < 1e-6);
     const double n[3] = {0, 0, 1};
     CHECK(gradient_error(QuadCornerUntangleCost::create(1.0, n, &eps, 0.5),
-                         {{0, 0, 0}, {1, 0.1, 0}, {-0.2, 1, 0}}) < 1e-3);
+                         {{0, 0, 0}, {1, 0.1, 0}, {-0.2, 1, 0}}) < 1e-6);
     CHECK(gradient_error(QuadCornerUntangleCost::create(1.0, n, &eps, 0.5),
-                         {{0, 0, 0}, {-0.2, 1, 0}, {1, 0.1, 0}}) < 1e-3);
+                         {{0, 0, 0}, {-0.2, 1, 0}, {1, 0.1, 0}}) < 1e-6);
   }
 }
 
-TEST_CASE("condition costs: autodiff gradients match finite differences (GradientChecker within 1e-3, central differences within 1e-6)",
+TEST_CASE("condition costs: autodiff gradients match finite differences (GradientChecker within 1e-6, central differences within 1e-6)",
           "[optimize][costs]") {
   const double inv_ref = 1 / 3.0;
   for (double half_p : {1.0, 4.0, 8.0}) {
@@ -110,11 +111,11 @@ TEST_CASE("condition costs: autodiff gradients match finite differences (Gradien
     for (double floor : {0.2, 0.999}) {
       INFO("floor " << floor);
       CHECK(gradient_error(HexCornerConditionCost::create(&inv_ref, &half_p, floor),
-                           corner(false)) < 1e-3);
-      CHECK(gradient_error(HexCentreGuard::create(floor), hex(0.3)) < 1e-3);
+                           corner(false)) < 1e-6);
+      CHECK(gradient_error(HexCentreGuard::create(floor), hex(0.3)) < 1e-6);
       const double n[3] = {0, 0, 1};
       CHECK(gradient_error(QuadCornerConditionCost::create(&inv_ref, n, &half_p, floor),
-                           {{0, 0, 0}, {1, 0, 0.01}, {0.6, 1, 0}}) < 1e-3);  // sj 0.857
+                           {{0, 0, 0}, {1, 0, 0.01}, {0.6, 1, 0}}) < 1e-6);  // sj 0.857
     }
   }
 }
