@@ -596,37 +596,6 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     for (int k = 0; k < n; ++k) lp.conn.push_back(local(ev[e * n + k]));
     if (view.quad_normals) lp.normal.push_back((*view.quad_normals)[e].data());
   }
-  // Elements known to be unfixable: their non-positive frames are left out of the energies
-  // (a fold that cannot be undone would otherwise pull its neighbours towards degeneracy);
-  // the judge still makes sure their count of bad corners does not grow.
-  std::vector<double> xs;
-  for (std::size_t i = 0; i < lp.elems.size(); ++i) {
-    if (!skip[lp.elems[i]]) continue;
-    const int e = lp.elems[i];
-    const int* v = ev.data() + static_cast<std::size_t>(e) * n;
-    for (int f = 0; f < (n == 8 ? 9 : 4); ++f) {
-      if (!(lp.frame_var[i] >> f & 1u)) continue;
-      double d;
-      if (n == 8 && f == 8) {
-        const double* x[8];
-        for (int k = 0; k < 8; ++k) x[k] = points[v[k]].data();
-        double J[9];
-        optimize_detail::hex_centre_frame(x, J);
-        d = det3(J, J + 3, J + 6);
-      } else if (n == 8) {
-        double J[9];
-        for (int k = 0; k < 3; ++k)
-          for (int a = 0; a < 3; ++a)
-            J[3 * k + a] = points[v[kHexCornerNeighbors[f][k]]][a] - points[v[f]][a];
-        d = det3(J, J + 3, J + 6);
-      } else {
-        const Vec3& o = points[v[f]];
-        d = (*view.quad_normals)[e].dot((points[v[(f + 1) % 4]] - o).cross(points[v[(f + 3) % 4]] - o));
-      }
-      if (!(d > 0)) lp.frame_var[i] &= ~(1u << f);
-    }
-  }
-
   // Judge the patch at given positions of its local vertices.
   auto stats_of = [&](const std::vector<Vec3>& pos) {
     PatchStats s;
@@ -690,6 +659,14 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     for (int d = 0; d < 3; ++d) lp.x[3 * l + d] = (start[l][d] - c[d]) / h;
   lp.size.resize(lp.elems.size());
   for (std::size_t i = 0; i < lp.elems.size(); ++i) lp.size[i] = std::max(elem_edge[i] / h, 0.1);
+  // Elements known to be unfixable: their non-positive frames are left out of the energies
+  // (a fold that cannot be undone would otherwise pull its neighbours towards degeneracy);
+  // the judge still makes sure their count of bad corners does not grow.
+  for (std::size_t i = 0; i < lp.elems.size(); ++i) {
+    if (!skip[lp.elems[i]]) continue;
+    for (int f = 0; f < num_frames(n); ++f)
+      if ((lp.frame_var[i] >> f & 1u) && !(frame_det(lp, i, f) > 0)) lp.frame_var[i] &= ~(1u << f);
+  }
 
   const auto tt0 = Clock::now();
   if (settings.untangle && min_relative_det(lp) <= 0)
