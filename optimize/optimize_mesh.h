@@ -55,7 +55,8 @@ struct OptimizeOptions {
   double max_condition = 8.0;        // elements above this are bad
   int rings = 2;                     // patch = bad elements grown by this many vertex rings
   int max_rings = 6;                 // rings grow up to this for seeds that do not improve
-  int max_patch_elements = 500;      // patches are not merged beyond this size (optimize/patches.h)
+  int max_patch_elements = 500;      // shape patches are not merged beyond this size
+                                     // (optimize/patches.h); untangling patches have no cap
   bool free_boundary = false;        // --free-boundary: boundary vertices slide on the surface
   double feature_angle = 40.0;       // free_boundary: dihedral angle (degrees) of a feature edge
   double max_seconds = 60;           // --max-seconds: budget for the whole run
