@@ -178,6 +178,8 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // growing rings; a seed that failed with max_rings is never solved again.
   bool broken_only = false;
   bool round_done = false;
+  long given_up = 0;            // broken seeds given up at max_rings (then judged as skip)
+  bool shape_reopened = false;
   RoundState last;
   int round = 0;
   while (true) {
@@ -189,7 +191,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       report.stop_reason = "max_seconds";
       break;
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (long e = 0; e < ne; ++e) judged[e] = judge_element(view, points, static_cast<int>(e));
     const RoundState state = state_of();
     auto broken_left = [&]() {  // broken elements that may still be solved (at some ring)
@@ -198,11 +200,23 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
           return true;
       return false;
     };
+    // When folds were given up during the broken-only phase (skip set at max_rings), the shape
+    // work around them runs once more: they no longer block it.
+    auto reopen_shape = [&]() {
+      if (shape_reopened || given_up == 0 || !options.shape) return false;
+      shape_reopened = true;
+      broken_only = false;
+      rings = options.rings;
+      for (long e = 0; e < ne; ++e)
+        if (!judged[e].broken) stalled_at[e] = -1;
+      return true;
+    };
     if (round_done) {
       round_done = false;
       if (!improved(state, last)) {
         broken_only = true;
         if (!broken_left()) {
+          if (reopen_shape()) continue;
           report.stop_reason = "no_improvement";
           break;
         }
@@ -219,6 +233,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       if (stalled_at[e] < rings) seeds.push_back(static_cast<int>(e));
     }
     if (!any_candidate) {
+      if (broken_only && reopen_shape()) continue;
       if (report.rounds == 0) report.stop_reason = "nothing to do";
       else if (broken_only) report.stop_reason = "no_improvement";
       break;
@@ -226,6 +241,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     if (seeds.empty()) {
       // Every candidate failed with the current rings: larger patches, for broken ones only.
       if (rings >= options.max_rings || !broken_left()) {
+        if (reopen_shape()) continue;
         report.stop_reason = "no_improvement";
         break;
       }
@@ -294,10 +310,20 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
         if (s.seconds > 0) outcomes[i] = solve_patch(view, patches[i], points, skip, s);
       }
       for (long i = 0; i < np; ++i) {
+        if (!outcomes[i].solved) continue;  // not reached within the time budget
         ++report.patches_solved;
         if (outcomes[i].accepted) ++report.patches_accepted;
         if (!outcomes[i].accepted || outcomes[i].small_gain)
-          for (int s : patches[i].seeds) stalled_at[s] = rings;
+          for (int s : patches[i].seeds) {
+            stalled_at[s] = rings;
+            // A broken element that the largest patches could not fix is from now on judged
+            // like an unfixable one (its bad corners may not grow; it does not block the shape
+            // work on the valid elements around it).
+            if (rings >= options.max_rings && !skip[s] && judge_element(view, points, s).broken) {
+              skip[s] = 1;
+              ++given_up;
+            }
+          }
       }
       pending.clear();
       for (int e : sel.deferred) {

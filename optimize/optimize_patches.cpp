@@ -58,6 +58,7 @@ struct PatchStats {
   double sj_valid = std::numeric_limits<double>::infinity();  // over elements that are not broken
   double cond = 0;  // over elements that are not broken
   std::vector<double> conds;  // condition number of each element that is not broken
+  std::vector<char> broken_flags;  // per local element (lp.elems order)
 };
 
 // Smooth measure of the condition numbers relative to a reference worst value k:
@@ -454,20 +455,23 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   double dmin = min_relative_det(lp);
   // Start so that the worst frame's chi is 0.1 (of the target's 1).
   if (dmin < 0.1) eps = 2.0 * std::sqrt(0.1 * (0.1 - dmin));
-  // The point with the largest worst determinant is kept: when a patch cannot be untangled,
-  // the later solves (eps -> 0) only push vertices further without unfolding anything. A large
-  // patch (a whole tangled region) also stops when its count of non-positive frames has not
-  // fallen for 6 solves: its last folds are then left to small patches of their own, whose eps
-  // schedule starts afresh and converges far faster than the region's (where the bulk of good
-  // frames hides their progress).
+  // Stops after 10 solves without a larger worst determinant (a patch that cannot be
+  // untangled: the later solves, eps -> 0, only push vertices further without unfolding
+  // anything). A large patch (a whole tangled region) also stops when its count of
+  // non-positive frames has not fallen for 6 solves: its last folds are then left to small
+  // patches of their own, whose eps schedule starts afresh and converges far faster than the
+  // region's (where the bulk of good frames hides their progress). The state returned when the
+  // patch is not untangled: the fewest non-positive frames, then the largest worst
+  // determinant, of all the solves.
   long count = 0;
   min_relative_det(lp, &count);
   double best = dmin;
   long count_mark = count;
-  bool stalled = false;
+  long keep_count = count;
+  double keep_dmin = dmin;
+  std::vector<double> keep_t = t;
   int since_count = 0;
   const bool large = lp.elems.size() > 2000;
-  std::vector<double> best_t = t;
   int since_best = 0;
   bool untangled = false;
   for (int outer = 0; outer < 100 && since_best < 10; ++outer) {
@@ -494,16 +498,19 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     }
     if (dmin > best + 1e-9) {
       best = dmin;
-      best_t = t;
       since_best = 0;
     } else {
       ++since_best;
+    }
+    if (count < keep_count || (count == keep_count && dmin > keep_dmin)) {
+      keep_count = count;
+      keep_dmin = dmin;
+      keep_t = t;
     }
     if (count < count_mark) {
       count_mark = count;
       since_count = 0;
     } else if (large && ++since_count >= 6 && outer >= 8) {
-      stalled = true;
       break;
     }
     const double sigma = std::max(decrease, 0.4);
@@ -511,7 +518,8 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-8;
     eps = std::max(eps, 1e-8);
   }
-  if (!untangled && best > dmin && !stalled) fn->apply(best_t.data());
+  if (!untangled && (keep_count < count || (keep_count == count && keep_dmin > dmin)))
+    fn->apply(keep_t.data());
 }
 
 // Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, minimised with
@@ -562,6 +570,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
                          std::vector<Vec3>& points, const std::vector<char>& skip,
                          const PatchSettings& settings) {
   PatchOutcome out;
+  out.solved = true;
   const auto deadline =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(
                          std::chrono::duration<double>(std::max(0.0, settings.seconds)));
@@ -599,6 +608,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   // Judge the patch at given positions of its local vertices.
   auto stats_of = [&](const std::vector<Vec3>& pos) {
     PatchStats s;
+    s.broken_flags.assign(lp.elems.size(), 0);
     Vec3 p[8];
     for (std::size_t i = 0; i < lp.elems.size(); ++i) {
       const int e = lp.elems[i];
@@ -619,6 +629,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       }
       const ElementJudgement j = judge_points(view, e, p);
       s.broken += j.broken;
+      s.broken_flags[i] = j.broken;
       s.sj = std::min(s.sj, j.sj);
       if (!j.broken) {
         s.sj_valid = std::min(s.sj_valid, j.sj);
@@ -675,9 +686,11 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   // Shape: also when folds are left (then on the frames that are positive, the others kept
   // out of the objective), so that the elements around a fold that cannot be undone still
   // improve; the guard keeps every frame above the patch's worst valid scaled Jacobian.
+  // The guard is a penalty, which settles slightly below its floor: the floor is put a little
+  // (2e-3) above the worst valid value, so that the result keeps that value.
   if (settings.shape)
     improve_shape(lp, view, verts, settings, deadline,
-                  std::isfinite(before.sj_valid) ? std::min(before.sj_valid, 1.0) : -1.0);
+                  std::isfinite(before.sj_valid) ? std::min(before.sj_valid + 2e-3, 1.0) : -1.0);
   const auto tt2 = Clock::now();
   (void)tt0, (void)tt1, (void)tt2;
   OPT_TRACE("TRACE patch elems %zu free %d untangle %.3f shape %.3f\n", lp.elems.size(), free_count, std::chrono::duration<double>(tt1-tt0).count(), std::chrono::duration<double>(tt2-tt1).count());
@@ -741,18 +754,21 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   auto better = [&](const PatchStats& a, const PatchStats& b) {  // is a better than b?
     if (a.skipped_bad_corners > b.skipped_bad_corners) return false;
     if (a.broken != b.broken) return a.broken < b.broken;
+    // As many broken elements: none of b's valid elements may break (a trade of one fold for
+    // another is no gain), the worst broken one may not get worse, and neither worst value of
+    // the valid elements may get worse; then a better worst broken element, a better worst
+    // valid value, or a smaller smooth measure of all condition numbers is a gain.
+    bool broken_up = false;
     if (a.broken > 0) {
-      // As many broken elements: a better worst one wins; a worse one loses; otherwise the
-      // valid elements are compared as below.
-      if (a.sj > b.sj + 1e-9) return true;
+      for (std::size_t i = 0; i < a.broken_flags.size(); ++i)
+        if (a.broken_flags[i] && !b.broken_flags[i]) return false;
       if (a.sj < b.sj - 1e-12) return false;
+      broken_up = a.sj > b.sj + 1e-9;
     }
-    // Neither worst value (of the valid elements) gets worse, and one of them, or the smooth
-    // measure of all condition numbers, gets better.
     const bool sj_up = a.sj_valid > b.sj_valid + 1e-9, sj_ok = a.sj_valid >= b.sj_valid - 1e-12;
     const bool k_down = a.cond < b.cond * (1 - 1e-9), k_ok = a.cond <= b.cond * (1 + 1e-12);
     if (!sj_ok || !k_ok) return false;
-    if (sj_up || k_down) return true;
+    if (broken_up || sj_up || k_down) return true;
     const double k = std::max(b.cond, 1.0);
     return condition_measure(a, k) < condition_measure(b, k) * (1 - 1e-6);
   };
@@ -764,6 +780,23 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     if (better(u, after)) {
       after = u;
       result = std::move(kept);
+    }
+  }
+  if (!better(after, before) && view.surface) {
+    // The surface vertices' projection may have spoilt it: the interior moves alone.
+    std::vector<Vec3> trial = result;
+    bool any = false;
+    for (std::size_t l = 0; l < verts.size(); ++l)
+      if (lp.is_free[l] && (*view.freedom)[verts[l]].dofs < 3 && trial[l] != start[l]) {
+        trial[l] = start[l];
+        any = true;
+      }
+    if (any) {
+      const PatchStats s = stats_of(trial);
+      if (better(s, after)) {
+        result = std::move(trial);
+        after = s;
+      }
     }
   }
   if (!better(after, before) && after.broken == before.broken) {
@@ -788,7 +821,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   out.sj_before = before.sj;
   out.cond_before = before.cond;
   out.accepted = better(after, before);
-  OPT_TRACE("TRACE outcome acc %d broken %d->%d sj %.4f->%.4f cond %.3f->%.3f skipbad %d->%d\n", (int)out.accepted, before.broken, after.broken, before.sj, after.sj, before.cond, after.cond, before.skipped_bad_corners, after.skipped_bad_corners);
+  OPT_TRACE("TRACE outcome acc %d broken %d->%d sj %.4f->%.4f sjv %.4g->%.4g cond %.3f->%.3f skipbad %d->%d\n", (int)out.accepted, before.broken, after.broken, before.sj, after.sj, before.sj_valid, after.sj_valid, before.cond, after.cond, before.skipped_bad_corners, after.skipped_bad_corners);
   if (!out.accepted) {
     out.broken_after = before.broken;
     out.sj_after = before.sj;

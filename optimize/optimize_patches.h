@@ -47,6 +47,7 @@ struct PatchSettings {
 };
 
 struct PatchOutcome {
+  bool solved = false;    // solve_patch ran on it
   bool accepted = false;
   int broken_before = 0, broken_after = 0;
   double sj_before = 1, sj_after = 1, cond_before = 1, cond_after = 1;
