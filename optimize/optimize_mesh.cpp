@@ -379,11 +379,12 @@ double mean_edge_length(const std::vector<Vec3>& pts, const std::vector<int>& ev
 // w: D = g . (w - c), g the cross product of the two fixed edges. When g points outward (its
 // angle with the outward boundary normal at c is below 60 degrees: the boundary face is not
 // convex at c, or folds there), D > 0 needs w on the outer side of the plane through c normal
-// to g, i.e. beyond the boundary. Run after the optimisation, for the report. (Run before it,
+// to g, i.e. beyond the boundary nearby. Run after an optimisation that ended by itself, for
+// the report. (Run before it,
 // to keep such folds out of the untangling energy, it left 5 of the molecule's 89 inverted
 // instead of 2: near a non-convex boundary the test is not a proof.)
 void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom>& freedom,
-                            OptimizeReport& report) {
+                            bool free_boundary, OptimizeReport& report) {
   const HexTopology& topo = mesh.topology();
   const std::vector<Vec3>& p = mesh.points();
   std::vector<char> listed(mesh.num_hexes(), 0);
@@ -413,9 +414,12 @@ void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom
       u.corner = c;
       const int w = H[kHexCornerNeighbors[c][k_free]];
       u.reason = "hex " + std::to_string(h) + ": corner " + std::to_string(c) + " (vertex " +
-                 std::to_string(H[c]) + ") has a Jacobian <= 0; its boundary face is not convex " +
-                 "there, so the Jacobian is positive only if interior vertex " + std::to_string(w) +
-                 " moves outside the boundary (try --free-boundary)";
+                 std::to_string(H[c]) + ") has a Jacobian <= 0 and its boundary face is not " +
+                 "convex there: the Jacobian is positive only if interior vertex " +
+                 std::to_string(w) + " crosses the boundary's plane at that corner to the " +
+                 "outside, which the fixed boundary" +
+                 (free_boundary ? " (a feature corner)" : "") + " around it does not allow" +
+                 (free_boundary ? "" : " (try --free-boundary)");
       report.unfixable.push_back(u);
       break;
     }
@@ -464,7 +468,9 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
 
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) ++report.vertices_moved;
-  diagnose_left_inverted(mesh, freedom, report);
+  // Only when the run ended by itself: a run cut short leaves folds it could still fix.
+  if (report.stop_reason == "no_improvement" || report.stop_reason == "converged")
+    diagnose_left_inverted(mesh, freedom, options.free_boundary, report);
   if (surface) {
     // Distance of the new boundary from the input surface: moved boundary vertices and the
     // centres of the boundary faces around them.

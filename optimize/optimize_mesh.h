@@ -23,17 +23,27 @@
 //      guard keeping each frame's scaled Jacobian above the patch's worst, minimised with L-BFGS
 //      on analytic gradients; the objective is undefined at any point that inverts a frame, so
 //      the line search never steps there (optimize/condition_cost.h, frame_energy.h).
-//   4. A patch's result is kept only when the patch's quality improves: fewer inverted
-//      elements, or as many and a better worst scaled Jacobian / worst condition number with the
-//      other one not worse. Patches share no vertex and are solved in parallel (OpenMP).
+//   4. A patch's result is kept only when the patch's quality improves: fewer broken
+//      (inverted, degenerate) elements; or as many, none of them newly broken, the worst broken
+//      one not worse, the worst scaled Jacobian and worst condition number of the valid
+//      elements not worse, and one of these three, or a smooth measure of all condition
+//      numbers (sum of (kappa / kappa_worst)^8), better. Patches share no element and no free
+//      vertex and are solved in parallel (OpenMP); a patch of more than max_patch_elements
+//      (an untangling region) is solved alone with all threads.
 //      Select -> solve is repeated. A round that improves nothing over the whole mesh (count
 //      of inverted or of bad elements, worst scaled Jacobian, worst condition number) ends the
 //      shape work; after it only inverted elements are worked on, with rings growing up to
 //      max_rings for seeds that did not improve; a seed that failed with max_rings, and an
-//      unfixable element (below), is never solved again. Also stops at max_rounds, max_seconds.
+//      unfixable element (below), is never solved again, and is from then on judged only by its
+//      count of bad corners (which may not grow); if some were given up so, the shape work runs
+//      once more around them. Also stops at max_rounds, max_seconds.
+//      At the end, an inverted hex left with a corner whose boundary face is not convex there
+//      (its Jacobian is positive only if an interior vertex crosses the boundary's plane) is
+//      listed as unfixable, with that reason (only when the run ended by itself).
 // Every patch is translated to its centroid and divided by its mean edge length before solving,
 // and every bound is relative to the local element size, so the result does not depend on the
-// mesh's units (the same mesh scaled by s gives the same result scaled by s).
+// mesh's units (the same mesh scaled by s gives the same result scaled by s: bit for bit when
+// s is a power of two; otherwise rounding steers the non-convex solves to nearby points).
 // Quads: corner Jacobians are measured against the input surface's orientation
 // (quad_reference_normals, metrics/mesh_quality.h), vertices slide in the input surface's
 // tangent planes (exact for a planar mesh); boundary-curve vertices are fixed unless

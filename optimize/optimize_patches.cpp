@@ -192,8 +192,12 @@ double max_corner_condition(const LocalPatch& lp, const std::vector<unsigned>& m
 // (optimize/frame_energy.h, analytic gradients): x_l = base_l + B_l t_l with B_l the vertex's
 // allowed directions (identity for a free interior vertex).
 //   untangle: 1/2 sum E over the frames that can change, plus, for a soft surface vertex,
-//             1/2 w^2 |x - x0|^2 with x0 its closest point on the input surface (updated
-//             between solves, so that the term follows the squared distance to the surface);
+//             1/2 w^2 |x - x0|^2 with x0 its closest point on the input surface: a spring to
+//             x0, re-anchored to the new closest point between solves, so that over the solves
+//             it follows the squared distance to the surface (within one solve it also resists
+//             sliding; penalising only the offset across the starting tangent plane let
+//             vertices drift off a curved surface: the bunny's boundary went 2.3 mean edge
+//             lengths away instead of 0.5);
 //   shape:    sum over the frames in the shape mask of 1/2 (kappa / kappa_ref)^p plus the
 //             scaled-Jacobian guard; not defined (Evaluate returns false, so the line search
 //             steps back) where a frame of the mask has D <= 0.
@@ -219,7 +223,6 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
     const std::size_t ne = lp_.elems.size();
     const int n = lp_.nodes;
     elem_grad_.assign(ne * n * 3, 0.0);
-    elem_energy_.assign(ne, 0.0);
     // Slots of each variable's vertex in the elements' gradients.
     std::vector<int> var_of(lp_.x.size() / 3, -1);
     for (std::size_t k = 0; k < vars_.size(); ++k) var_of[vars_[k].local] = static_cast<int>(k);
@@ -293,33 +296,35 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
     const bool parallel = threads_ > 1 && ne >= 512;
 #pragma omp parallel for schedule(static) reduction(+ : total, failed) num_threads(threads_) if (parallel)
     for (long i = 0; i < ne; ++i) {
-      double x[8][3];
-      double(*g)[3] = reinterpret_cast<double(*)[3]>(elem_grad_.data() + i * n * 3);
+      double x[8][3], g[8][3];
       const int* c = lp_.conn.data() + i * n;
       for (int k = 0; k < n; ++k)
         for (int d = 0; d < 3; ++d) {
           x[k][d] = lp_.x[3 * c[k] + d];
           g[k][d] = 0;
         }
+      double e = 0;
       if (shape_) {
         const unsigned m = shape_mask_[i];
-        if (!m) continue;
-        double e = 0;
         const bool ok =
-            n == 8 ? optimize_detail::hex_shape_energy(x, m, inv_ref, p, floor_,
-                                                       optimize_detail::kSjGuardWeight, &e, g)
-                   : optimize_detail::quad_shape_energy(x, lp_.normal[i], m, inv_ref, p, floor_,
-                                                        optimize_detail::kSjGuardWeight, &e, g);
+            !m || (n == 8 ? optimize_detail::hex_shape_energy(x, m, inv_ref, p, floor_,
+                                                             optimize_detail::kSjGuardWeight, &e, g)
+                          : optimize_detail::quad_shape_energy(x, lp_.normal[i], m, inv_ref, p,
+                                                               floor_,
+                                                               optimize_detail::kSjGuardWeight,
+                                                               &e, g));
         if (!ok) ++failed;
         else total += 2 * e;  // halved below with the untangling energy
-        continue;
+      } else {
+        const double inv = 1.0 / lp_.size[i];
+        e = n == 8 ? optimize_detail::hex_untangle_energy(x, inv, lp_.frame_var[i], eps, theta, g)
+                   : optimize_detail::quad_untangle_energy(x, lp_.normal[i], inv,
+                                                           lp_.frame_var[i], eps, theta, g);
+        total += e;
       }
-      const double inv = 1.0 / lp_.size[i];
-      const double e =
-          n == 8 ? optimize_detail::hex_untangle_energy(x, inv, lp_.frame_var[i], eps, theta, g)
-                 : optimize_detail::quad_untangle_energy(x, lp_.normal[i], inv, lp_.frame_var[i],
-                                                         eps, theta, g);
-      total += e;
+      double* out = elem_grad_.data() + i * n * 3;
+      for (int k = 0; k < n; ++k)
+        for (int d = 0; d < 3; ++d) out[3 * k + d] = g[k][d];
     }
     if (failed) return false;
     if (shape_) {  // the gradients of the shape kernels are of the halved terms already
@@ -372,7 +377,7 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
   double theta_, w2_;
   int threads_;
   int nparams_ = 0;
-  mutable std::vector<double> elem_grad_, elem_energy_;
+  mutable std::vector<double> elem_grad_;
   std::vector<int> slot_start_, slots_;
   bool shape_ = false;
   std::vector<unsigned> shape_mask_;
@@ -440,7 +445,8 @@ ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double secon
 // after each solve so that the worst frame's chi shrinks by (1 - sigma), sigma the solve's
 // relative decrease of the energy (at least 0.4; Garanzha et al. 2021 use this rule with 0.1,
 // for meshes untangled as a whole; on our patches 0.4 needs about half the solves).
-// Stops when every frame is positive and the energy no longer decreases.
+// Stops when every frame is positive and either the energy no longer decreases (relative
+// decrease < 1e-3) or the worst frame is clearly positive (relative determinant > 0.05).
 void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
               const PatchSettings& settings, Clock::time_point deadline, double surface_weight) {
   double eps = 1.0;

@@ -18,10 +18,12 @@ struct ElementMeshView {
   const std::vector<VertexFreedom>* freedom = nullptr; // per vertex (dofs 3: free interior)
   const SurfaceConstraint* surface = nullptr;          // projects vertices with dofs 1 or 2
   const std::vector<int>* surface_index = nullptr;     // mesh vertex -> surface vertex (or -1)
-  // Untangling may move surface vertices (dofs 2) off their tangent plane, held by a penalty
-  // on the offset along the normal; the result is then put back onto the surface when that
-  // does not make the patch worse (hex --free-boundary: a fold of the boundary itself can only
-  // be undone by leaving the surface a little).
+  // Untangling may move surface vertices (dofs 1 and 2) off the surface, held by a penalty on
+  // their distance to it; afterwards each is put back onto the surface (or part of the way)
+  // wherever that adds no broken element around it and keeps the worst scaled Jacobian there
+  // above min(its value, 0.1), and the result is kept only when the patch improves (hex
+  // --free-boundary: a fold of the boundary itself can only be undone by leaving the surface a
+  // little).
   bool soft_surface = false;
 };
 
@@ -41,8 +43,9 @@ struct PatchSettings {
   int shape_iterations = 200;      // L-BFGS iterations per shape solve (one p value)
   int ceres_threads = 1;           // threads evaluating the patch's energy (large patches)
   double seconds = 10;  // budget for this patch
-  // Soft surface (ElementMeshView::soft_surface): weight of the penalty on a surface vertex's
-  // offset along the normal, in the patch's normalised units (mean edge length 1).
+  // Soft surface (ElementMeshView::soft_surface): weight w of the penalty 1/2 w^2 d^2 on a
+  // surface vertex's distance d to the surface, in the patch's normalised units (mean edge
+  // length 1).
   double surface_weight = 30;
 };
 

@@ -149,26 +149,4 @@ struct QuadCornerUntangleCost {
   double theta_;
 };
 
-// Penalty on a vertex's offset from its starting tangent plane: residual w n . (x - x0), n the
-// unit normal, in normalised patch units (the driver uses w = 30: an offset of a tenth of the
-// mean edge length costs 4.5, about what a few badly shaped frames cost).
-struct NormalOffsetCost {
-  NormalOffsetCost(const double* normal, const double* x0, double weight) : w_(weight) {
-    for (int i = 0; i < 3; ++i) {
-      n_[i] = normal[i];
-      x0_[i] = x0[i];
-    }
-  }
-  template <typename T>
-  bool operator()(const T* x, T* residual) const {
-    residual[0] = w_ * (n_[0] * (x[0] - x0_[0]) + n_[1] * (x[1] - x0_[1]) + n_[2] * (x[2] - x0_[2]));
-    return true;
-  }
-  static ceres::CostFunction* create(const double* normal, const double* x0, double weight) {
-    return new ceres::AutoDiffCostFunction<NormalOffsetCost, 1, 3>(
-        new NormalOffsetCost(normal, x0, weight));
-  }
-  double n_[3], x0_[3], w_;
-};
-
 }  // namespace hexflow::optimize_detail
