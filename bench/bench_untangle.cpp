@@ -1,6 +1,6 @@
 // Speed of untangling and shape improvement (optimize_hex, issue 6 "Speed"), boundary fixed:
 //   bench_untangle [JOB... | all] [--threads N] [--max-seconds S] [--fraction F] [--seed N]
-//                  [--min-sj T] [--max-cond K] [--data DIR] [--dry-run] [--list]
+//                  [--min-sj T] [--max-cond K] [--rings R] [--data DIR] [--dry-run] [--list]
 // Jobs (`all` or no job: every one, in this order):
 //   Garanzha-style: interior vertices moved by exactly 40 % of their mean edge length in a
 //   random direction (perturb_interior_by_mean_edge), boundary fixed; the issue's reference is
@@ -297,6 +297,7 @@ int main(int argc, char** argv) {
       else if (a == "--max-seconds") options.max_seconds = std::stod(value());
       else if (a == "--fraction") settings.fraction = std::stod(value());
       else if (a == "--min-sj") options.min_scaled_jacobian = std::stod(value());
+      else if (a == "--rings") options.rings = std::stoi(value());
       else if (a == "--max-cond") options.max_condition = std::stod(value());
       else if (a == "--seed") settings.seed = std::stoull(value());
       else if (a == "--data") settings.data_dir = value();
