@@ -134,11 +134,13 @@ double frame_det(const LocalPatch& lp, std::size_t i, int f) {
 // Smallest frame determinant over the frames that can change, relative to each element's size
 // (dimensionless).
 // (With `nonpositive`: also counts those frames with a determinant <= 0.)
-double min_relative_det(const LocalPatch& lp, long* nonpositive = nullptr) {
+double min_relative_det(const LocalPatch& lp, long* nonpositive = nullptr, int threads = 1) {
   double dmin = std::numeric_limits<double>::infinity();
   long count = 0;
   const int nf = num_frames(lp.nodes);
-  for (std::size_t i = 0; i < lp.elems.size(); ++i) {
+  const long ne = static_cast<long>(lp.elems.size());
+#pragma omp parallel for schedule(static) reduction(min : dmin) reduction(+ : count) num_threads(threads) if (threads > 1 && ne >= 2048)
+  for (long i = 0; i < ne; ++i) {
     const double s = lp.size[i];
     const double scale = lp.nodes == 8 ? s * s * s : s * s;
     for (int f = 0; f < nf; ++f)
@@ -426,7 +428,7 @@ int make_vars(const LocalPatch& lp, const ElementMeshView& view, const std::vect
 }
 
 ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double seconds_left,
-                                                    double function_tolerance) {
+                                                    double function_tolerance, int rank = 20) {
   ceres::GradientProblemSolver::Options so;
   so.line_search_direction_type = ceres::LBFGS;
   so.max_num_iterations = iterations;
@@ -438,13 +440,15 @@ ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double secon
   // Scales the initial inverse Hessian of each L-BFGS update by the curvature seen along the
   // last step: about a third fewer iterations on the untangling and shape problems.
   so.use_approximate_eigenvalue_bfgs_scaling = true;
+  so.max_lbfgs_rank = rank;
   return so;
 }
 
 // Untangling: the barrier minimised with L-BFGS (Ceres' GradientProblemSolver), its eps lowered
 // after each solve so that the worst frame's chi shrinks by (1 - sigma), sigma the solve's
-// relative decrease of the energy (at least 0.4; Garanzha et al. 2021 use this rule with 0.1,
-// for meshes untangled as a whole; on our patches 0.4 needs about half the solves).
+// relative decrease of the energy (at least 0.4, 0.5 for a patch of more than 2000 elements;
+// Garanzha et al. 2021 use this rule with 0.1, for meshes untangled as a whole; on our patches
+// 0.4 needs about half the solves).
 // Stops when every frame is positive and either the energy no longer decreases (relative
 // decrease < 1e-3) or the worst frame is clearly positive (relative determinant > 0.05).
 void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
@@ -485,16 +489,19 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     if (left <= 0) break;
     ceres::GradientProblemSolver::Summary summary;
     // Each solve only needs to bring the folds closer to positive before eps is lowered again:
-    // a loose tolerance (1e-5 of the region's energy) saves most of the iterations.
-    ceres::Solve(lbfgs_options(settings.untangle_iterations, left, 1e-5), problem, t.data(),
-                 &summary);
+    // a loose tolerance (1e-5 of the patch's energy; 3e-5 for a large patch, with a shorter
+    // L-BFGS memory, 10) saves most of the iterations (measured on 32k-hex meshes with 7-24 %
+    // of the hexes inverted: 25-35 % less time, the same result).
+    ceres::Solve(lbfgs_options(settings.untangle_iterations, left, large ? 3e-5 : 1e-5,
+                               large ? 10 : 20),
+                 problem, t.data(), &summary);
     fn->apply(t.data());
     if (view.soft_surface && view.surface)
       fn->update_anchors([&](int l, const Vec3& x) {
         return Vec3((view.surface->project((*view.surface_index)[verts[l]], lp.centre + lp.h * x) -
                      lp.centre) / lp.h);
       });
-    dmin = min_relative_det(lp, &count);
+    dmin = min_relative_det(lp, &count, std::max(1, settings.ceres_threads));
     OPT_TRACE("TRACE  untangle outer %d eps %.3g iters %zu dmin %.3g cost %.4g -> %.4g %.3fs\n", outer, eps, summary.iterations.size(), dmin, summary.initial_cost, summary.final_cost, summary.total_time_in_seconds);
     const double e0 = summary.initial_cost, e1 = summary.final_cost;
     const double decrease = e0 > 0 ? (e0 - e1) / e0 : 0;
@@ -519,7 +526,7 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     } else if (large && ++since_count >= 6 && outer >= 8) {
       break;
     }
-    const double sigma = std::max(decrease, 0.4);
+    const double sigma = std::max(decrease, large ? 0.5 : 0.4);  // large: fewer, longer solves
     const double mu = (1 - sigma) * chi(dmin, eps);
     eps = dmin < mu ? 2 * std::sqrt(mu * (mu - dmin)) : 1e-8;
     eps = std::max(eps, 1e-8);
