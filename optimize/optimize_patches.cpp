@@ -492,9 +492,10 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     // a loose tolerance (1e-5 of the patch's energy; 3e-5 for a large patch, with a shorter
     // L-BFGS memory, 10) saves most of the iterations (measured on 32k-hex meshes with 7-24 %
     // of the hexes inverted: 25-35 % less time, the same result).
-    ceres::Solve(lbfgs_options(settings.untangle_iterations, left, large ? 3e-5 : 1e-5,
-                               large ? 10 : 20),
-                 problem, t.data(), &summary);
+    ceres::GradientProblemSolver::Options so =
+        lbfgs_options(settings.untangle_iterations, left, large ? 3e-5 : 1e-5, large ? 10 : 20);
+    if (large) so.line_search_sufficient_curvature_decrease = 0.95;  // fewer line-search steps
+    ceres::Solve(so, problem, t.data(), &summary);
     fn->apply(t.data());
     if (view.soft_surface && view.surface)
       fn->update_anchors([&](int l, const Vec3& x) {
