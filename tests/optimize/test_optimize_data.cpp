@@ -162,3 +162,42 @@ TEST_CASE("bunny --free-boundary with features at 70 degrees: 45 inverted -> 0, 
   CHECK(r.worst_scaled_jacobian_after > 0);
   CHECK(r.max_surface_distance_relative < 0.5);
 }
+
+TEST_CASE("molecule, boundary fixed: 89 inverted -> at most 2, and every hex left is listed as "
+          "unfixable with its reason",
+          "[optimize][data]") {
+  // Measured: 2 left (hexes 9551 and 10463), each with a corner whose boundary face is not
+  // convex there, so its Jacobian is positive only if an interior vertex leaves the domain.
+  HexMesh m = read_hex_mesh(data("molecule.vtk"));
+  OptimizeOptions o;
+  o.max_seconds = 1e6;  // stops by itself
+  const OptimizeReport r = optimize_hex(m, o);
+  CHECK(r.inverted_before == 89);
+  CHECK(r.inverted_after <= 2);
+  CHECK(r.stop_reason == "no_improvement");
+  const auto q = hex_mesh_quality(m);
+  std::size_t listed = 0;
+  for (const UnfixableElement& u : r.unfixable) {
+    CHECK(q[u.element].inverted);
+    CHECK(u.reason.find("not convex") != std::string::npos);
+    CHECK(u.reason.find("--free-boundary") != std::string::npos);
+    ++listed;
+  }
+  CHECK(listed == r.inverted_after);
+}
+
+TEST_CASE("molecule --free-boundary: 89 inverted -> 0, boundary within 0.3 mean edge lengths of "
+          "the input surface, at most 30 boundary vertices off it",
+          "[optimize][data]") {
+  // Measured: 0 inverted, worst SJ 0.0010, distance 0.16 mean edge lengths, 16 of the 2,627
+  // moved boundary vertices farther than 1 % of h from the input surface.
+  HexMesh m = read_hex_mesh(data("molecule.vtk"));
+  OptimizeOptions o;
+  o.free_boundary = true;
+  o.max_seconds = 1e6;
+  const OptimizeReport r = optimize_hex(m, o);
+  CHECK(r.inverted_after == 0);
+  CHECK(r.worst_scaled_jacobian_after > 0);
+  CHECK(r.max_surface_distance_relative < 0.3);
+  CHECK(r.to_json()["boundary_vertices_off_surface"].get<int>() <= 30);
+}
