@@ -693,8 +693,18 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   }
 
   const auto tt0 = Clock::now();
-  if (settings.untangle && min_relative_det(lp) <= 0)
+  if (settings.untangle && min_relative_det(lp) <= 0) {
+    // A large hex region is untangled on its corner frames only (the centre frame costs a
+    // sixth of the energy's time and is positive whenever the corners are, but for rare
+    // twisted hexes, which the small patches after it then fix).
+    std::vector<unsigned> all_frames;
+    if (n == 8 && lp.elems.size() > 2000) {
+      all_frames = lp.frame_var;
+      for (unsigned& m : lp.frame_var) m &= ~(1u << 8);
+    }
     untangle(lp, view, verts, settings, deadline, settings.surface_weight);
+    if (!all_frames.empty()) lp.frame_var.swap(all_frames);
+  }
   const auto tt1 = Clock::now();
   // Shape: also when folds are left (then on the frames that are positive, the others kept
   // out of the objective), so that the elements around a fold that cannot be undone still
