@@ -162,22 +162,19 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
     cands.push_back({"flow+optimize", mesh.points(), rep.stages.back().after});
     cands.push_back(std::move(flowed));
     // 3. optimisation alone on the input
-    double reused_seconds = 0;
     if (options.fallback && options.precomputed_fallback &&
         options.precomputed_fallback->points.size() == input.size()) {
+      // The fallback starts from the input, whose quality is rep.before / rep.bad_before.
       const PrecomputedFallback& pre = *options.precomputed_fallback;
-      mesh.points() = input;
-      const auto qb = qualities(mesh);
-      const std::size_t bad_prev = count_bad(qb, options.optimize);
       mesh.points() = pre.points;
       const auto q = qualities(mesh);
       PipelineStage s;
       s.name = "fallback";
       s.seconds = pre.seconds;
-      reused_seconds = pre.seconds;
+      t_extra = pre.seconds;
       s.after = summarize(q);
       s.inverted_fixed = static_cast<long long>(rep.before.inverted) - static_cast<long long>(s.after.inverted);
-      s.bad_fixed = static_cast<long long>(bad_prev) - static_cast<long long>(count_bad(q, options.optimize));
+      s.bad_fixed = static_cast<long long>(rep.bad_before) - static_cast<long long>(count_bad(q, options.optimize));
       s.detail = pre.report;
       s.detail["reused"] = "the optimize mode's result on the same input and options";
       rep.stages.push_back(std::move(s));
@@ -198,7 +195,6 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
       for (PipelineStage& st : rep.stages)
         if (st.name == "fallback" && st.status == "ok")
           st.status = rep.selected == "optimize" ? "kept" : "discarded";
-    t_extra = reused_seconds;
     // 5. final smart pass
     if (options.final_pass_steps > 0) {
       const HexFlowOptions sp = smart_pass_options(options);
