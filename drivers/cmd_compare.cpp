@@ -57,9 +57,8 @@ struct MeshResult {
 std::vector<HexQuality> qualities(const HexMesh& m) { return hex_mesh_quality(m); }
 std::vector<QuadQuality> qualities(const QuadMesh& m) { return quad_mesh_quality(m); }
 
-template <class Mesh>
-void fill_values(const Mesh& m, ModeResult& r) {
-  const auto q = qualities(m);
+template <class Q>
+void fill_values(const std::vector<Q>& q, ModeResult& r) {
   r.sj.resize(q.size());
   r.cond.resize(q.size());
   for (std::size_t i = 0; i < q.size(); ++i) {
@@ -83,9 +82,7 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
     ModeResult r;
     r.mode = kModes[k];
     Mesh m = input;
-    if (k == 0) {
-      r.quality = summarize(qualities(m));
-    } else {
+    if (k != 0) {
       PipelineOptions o = base;
       o.mode = parse_pipeline_mode(r.mode);
       progress.set_prefix(res.stem + " " + r.mode);
@@ -117,8 +114,11 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
         r.stages.push_back(std::move(e));
       }
     }
-    fill_values(m, r);
-    add_quality_fields(m);
+    // One quality pass per mode: the original's summary, the histograms and the cell fields.
+    const auto q = qualities(m);
+    if (k == 0) r.quality = summarize(q);
+    fill_values(q, r);
+    set_quality_fields(m.cell_fields(), q);
     r.vtu = res.stem + "-" + r.mode + ".vtu";
     write_mesh((fs::path(dir) / r.vtu).string(), m, wo);
     res.modes.push_back(std::move(r));
