@@ -92,8 +92,9 @@ void run(const ImproveArgs& a) {
   j["options"] = options_json(o);
   j.update(r.to_json());
   {
-    const QuadMesh out_surface = in.kind == MeshKind::hex ? in.hex.boundary_surface() : in.quad;
-    const double d = max_distance_to_input(input_surface, out_surface);
+    const double d = in.kind == MeshKind::hex
+                         ? max_distance_to_input(input_surface, in.hex.boundary_surface())
+                         : max_distance_to_input(input_surface, in.quad);  // no copy of the quads
     Vec3 lo, hi;
     bounding_box(input_surface.points(), lo, hi);
     const double diag = (hi - lo).norm();
