@@ -82,6 +82,7 @@ void run(const GenerateArgs& a) {
   if (a.kind == "ball") {
     const int n = a.n ? a.n : 16;
     m = make_voxel_ball(n, a.radius, a.pillow);
+    perturb = a.perturb > 0 ? a.perturb : 0.0;
     info["pillow"] = a.pillow;
     noise_scale = a.radius;
     info["n"] = n;
@@ -93,6 +94,7 @@ void run(const GenerateArgs& a) {
     mo.pillow = a.pillow;
     info["pillow"] = a.pillow;
     m = make_molecule(atoms, mo);
+    perturb = a.perturb > 0 ? a.perturb : 0.0;
     noise_scale = a.spacing;
     info["atoms"] = atoms.size();
     info["atoms_from"] = a.atoms.empty() ? "random" : a.atoms;
@@ -118,9 +120,6 @@ void run(const GenerateArgs& a) {
     info["ratio"] = a.ratio;
   } else {
     throw UsageError("unknown kind '" + a.kind + "' (sphere, ball, molecule, box-hole, grid, graded)");
-  }
-  if (a.kind == "ball" || a.kind == "molecule") {
-    if (a.perturb > 0) perturb = a.perturb;
   }
   if (perturb > 0) perturb_interior(m, perturb, a.seed);
   if (a.kind == "grid" && a.twist != 0) twist_about_z(m, a.twist);
