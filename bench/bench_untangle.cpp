@@ -149,23 +149,26 @@ int move_until_bad(HexMesh& mesh, long target_bad, double step, std::uint64_t se
   return moved;
 }
 
-JobMesh garanzha_grid(const Settings& s, int nx, int ny, int nz) {
-  JobMesh j;
-  j.mesh = make_grid(nx, ny, nz, Vec3(0, 0, 0), Vec3(1, 1, 1));
+// The Garanzha-style perturbation of j.mesh (share of the mean edge, default 0.4, seed 1);
+// `what` names the mesh in the description.
+void perturb_garanzha(const Settings& s, const std::string& what, JobMesh& j) {
   const double f = fraction_or(s, 0.4);
   const std::uint64_t seed = seed_or(s, 1);
   perturb_interior_by_mean_edge(j.mesh, f, seed);
-  j.description = fmt::format("grid {}x{}x{}, {:g} mean edge, seed {}", nx, ny, nz, f, seed);
+  j.description = fmt::format("{}, {:g} mean edge, seed {}", what, f, seed);
+}
+
+JobMesh garanzha_grid(const Settings& s, int nx, int ny, int nz) {
+  JobMesh j;
+  j.mesh = make_grid(nx, ny, nz, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_garanzha(s, fmt::format("grid {}x{}x{}", nx, ny, nz), j);
   return j;
 }
 
 JobMesh garanzha_ogrid(const Settings& s, int n, int shells) {
   JobMesh j;
   j.mesh = make_ogrid_ball(n, shells, 1.0);
-  const double f = fraction_or(s, 0.4);
-  const std::uint64_t seed = seed_or(s, 1);
-  perturb_interior_by_mean_edge(j.mesh, f, seed);
-  j.description = fmt::format("O-grid ball ({}, {}), {:g} mean edge, seed {}", n, shells, f, seed);
+  perturb_garanzha(s, fmt::format("O-grid ball ({}, {})", n, shells), j);
   return j;
 }
 
@@ -178,11 +181,7 @@ JobMesh garanzha_file(const Settings& s, const std::string& relative) {
     return j;
   }
   j.mesh = read_hex_mesh(path);
-  const double f = fraction_or(s, 0.4);
-  const std::uint64_t seed = seed_or(s, 1);
-  perturb_interior_by_mean_edge(j.mesh, f, seed);
-  j.description = fmt::format("{}, {:g} mean edge, seed {}",
-                              relative.substr(relative.find_last_of('/') + 1), f, seed);
+  perturb_garanzha(s, relative.substr(relative.find_last_of('/') + 1), j);
   return j;
 }
 
