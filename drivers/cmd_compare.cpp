@@ -15,6 +15,7 @@
 
 #include "drivers/command.h"
 #include "drivers/html.h"
+#include "drivers/metric_text.h"
 #include "drivers/pipeline.h"
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
@@ -125,19 +126,9 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
   }
 }
 
-std::string fixed3(double v) {
-  if (std::abs(v) >= 1e29) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.3f}", v);
-}
-std::string g3(double v) {
-  if (std::abs(v) >= 1e29) return v > 0 ? "inf" : "-inf";
-  if (std::abs(v) >= 1000) return fmt::format("{:.3g}", v);
-  return fmt::format("{:.3f}", v);
-}
-std::string full(double v) {
-  if (std::abs(v) >= 1e29) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.6g}", v);
-}
+std::string fixed3(double v) { return metric_text(v, "{:.3f}"); }
+std::string g3(double v) { return std::abs(v) >= 1000 ? metric_text(v, "{:.3g}") : metric_text(v, "{:.3f}"); }
+std::string full(double v) { return metric_text(v, "{:.6g}"); }
 
 std::string triple(const MetricStats& s, bool sj) {
   auto f = sj ? fixed3 : g3;

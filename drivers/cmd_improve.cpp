@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "drivers/command.h"
+#include "drivers/metric_text.h"
 #include "drivers/pipeline.h"
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
@@ -23,10 +24,7 @@ struct ImproveArgs {
   bool quality_fields = false;
 };
 
-std::string num(double v) {
-  if (std::abs(v) >= 1e29) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.4g}", v);
-}
+std::string num(double v) { return metric_text(v, "{:.4g}"); }
 
 void print_quality_table(const PipelineReport& r) {
   auto row = [](const char* name, const QualitySummary& s, std::size_t bad) {
