@@ -152,21 +152,18 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
   s.projector = s.input_projector.get();
   if (s.move_boundary) s.boundary_colours = colour_vertices(mesh, topo.boundary_vertices);
 
-  // Normal movement set-up: feature vertices stay (those of a feature edge whose curve has two
-  // or more edges, and corners with two or more feature edges); a lone feature edge is noise.
+  // Normal movement set-up: feature vertices stay (those of a feature curve of two or more edges,
+  // feature_diffusion_fixed(), and vertices with three or more feature edges or corners with two
+  // or more); a lone feature edge is noise.
   if (s.move_boundary && options.surface.denoise && options.surface.normal_steps > 0) {
-    std::vector<char> fixed = default_diffusion_fixed(s.surface);
+    std::vector<char> fixed = feature_diffusion_fixed(s.surface, s.features, 2);
     const QuadTopology& st = s.surface.topology();
-    std::vector<int> curve_edges(s.features.num_curves, 0), vertex_edges(s.surface.num_vertices(), 0);
-    for (int c : s.features.edge_curve)
-      if (c >= 0) ++curve_edges[c];
-    for (std::size_t e = 0; e < st.edges.size(); ++e) {
-      if (!s.features.edge_is_feature[e]) continue;
-      ++vertex_edges[st.edges[e][0]];
-      ++vertex_edges[st.edges[e][1]];
-      const int c = s.features.edge_curve[e];
-      if (c >= 0 && curve_edges[c] >= 2) fixed[st.edges[e][0]] = fixed[st.edges[e][1]] = 1;
-    }
+    std::vector<int> vertex_edges(s.surface.num_vertices(), 0);
+    for (std::size_t e = 0; e < st.edges.size(); ++e)
+      if (s.features.edge_is_feature[e]) {
+        ++vertex_edges[st.edges[e][0]];
+        ++vertex_edges[st.edges[e][1]];
+      }
     for (std::size_t i = 0; i < fixed.size(); ++i)
       if (vertex_edges[i] >= 3 || (vertex_edges[i] >= 2 && s.features.vertex_kind[i] == kCorner))
         fixed[i] = 1;
