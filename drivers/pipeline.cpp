@@ -191,10 +191,8 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
       if (better(cands[i].summary, cands[best].summary)) best = i;
     mesh.points() = cands[best].points;
     rep.selected = cands[best].name;
-    if (options.fallback)
-      for (PipelineStage& st : rep.stages)
-        if (st.name == "fallback" && st.status == "ok")
-          st.status = rep.selected == "optimize" ? "kept" : "discarded";
+    if (options.fallback && rep.stages.back().status == "ok")  // the fallback stage is the last
+      rep.stages.back().status = rep.selected == "optimize" ? "kept" : "discarded";
     // 5. final smart pass
     if (options.final_pass_steps > 0) {
       const HexFlowOptions sp = smart_pass_options(options);
