@@ -11,13 +11,19 @@ namespace hexflow {
 namespace {
 using namespace verdict_detail;
 
-// Principal axes: sums of the four parallel edges in each reference direction.
+// Principal axes: sums of the four parallel edges in each reference direction; component k of
+// each from the corners' coordinate k, c[0..7].
+inline void axis_components(const double (&c)[8], double& a, double& b, double& d) {
+  a = (c[1] - c[0]) + (c[2] - c[3]) + (c[5] - c[4]) + (c[6] - c[7]);
+  b = (c[3] - c[0]) + (c[2] - c[1]) + (c[7] - c[4]) + (c[6] - c[5]);
+  d = (c[4] - c[0]) + (c[5] - c[1]) + (c[6] - c[2]) + (c[7] - c[3]);
+}
+
 inline void principal_axes(const std::array<Vec3, 8>& p, V& a, V& b, V& c) {
   double r[3][3];
   for (int k = 0; k < 3; ++k) {
-    r[0][k] = (p[1][k] - p[0][k]) + (p[2][k] - p[3][k]) + (p[5][k] - p[4][k]) + (p[6][k] - p[7][k]);
-    r[1][k] = (p[3][k] - p[0][k]) + (p[2][k] - p[1][k]) + (p[7][k] - p[4][k]) + (p[6][k] - p[5][k]);
-    r[2][k] = (p[4][k] - p[0][k]) + (p[5][k] - p[1][k]) + (p[6][k] - p[2][k]) + (p[7][k] - p[3][k]);
+    const double ck[8] = {p[0][k], p[1][k], p[2][k], p[3][k], p[4][k], p[5][k], p[6][k], p[7][k]};
+    axis_components(ck, r[0][k], r[1][k], r[2][k]);
   }
   a = {r[0][0], r[0][1], r[0][2]};
   b = {r[1][0], r[1][1], r[1][2]};
@@ -176,21 +182,15 @@ HEXFLOW_CLONES __attribute__((noinline)) void block_frames(const Block& b, Acc* 
   }
   for (int l = 0; l < kLanes; ++l) {
     double r[3][3];
-    const double* P[3] = {nullptr, nullptr, nullptr};
-    (void)P;
     const double px[8] = {b.x[0][l], b.x[1][l], b.x[2][l], b.x[3][l],
                           b.x[4][l], b.x[5][l], b.x[6][l], b.x[7][l]};
     const double py[8] = {b.y[0][l], b.y[1][l], b.y[2][l], b.y[3][l],
                           b.y[4][l], b.y[5][l], b.y[6][l], b.y[7][l]};
     const double pz[8] = {b.z[0][l], b.z[1][l], b.z[2][l], b.z[3][l],
                           b.z[4][l], b.z[5][l], b.z[6][l], b.z[7][l]};
-    const double* q[3] = {px, py, pz};
-    for (int k = 0; k < 3; ++k) {
-      const double* c = q[k];
-      r[0][k] = (c[1] - c[0]) + (c[2] - c[3]) + (c[5] - c[4]) + (c[6] - c[7]);
-      r[1][k] = (c[3] - c[0]) + (c[2] - c[1]) + (c[7] - c[4]) + (c[6] - c[5]);
-      r[2][k] = (c[4] - c[0]) + (c[5] - c[1]) + (c[6] - c[2]) + (c[7] - c[3]);
-    }
+    axis_components(px, r[0][0], r[1][0], r[2][0]);
+    axis_components(py, r[0][1], r[1][1], r[2][1]);
+    axis_components(pz, r[0][2], r[1][2], r[2][2]);
     fold_frame<false>(r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1],
                       r[2][2], HEXFLOW_LANE_ARGS);
   }
