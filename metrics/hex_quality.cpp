@@ -110,15 +110,26 @@ inline __attribute__((always_inline)) void fold_frame(
   }
 }
 
+// The chosen frames' values, as Verdict writes them.
+inline double scaled_jacobian_of(const Acc& s) {
+  return s.lmin <= kVerdictMin ? kVerdictMax : clamp_verdict(s.sj_det / std::sqrt(s.sj_prod));
+}
+inline double condition_of(const Acc& s) {
+  return s.bad_corner != 0 ? kVerdictMax / 3.0
+                           : clamp_verdict(std::sqrt(s.cond_num) / s.cond_det / 3.0);
+}
+// Verdict's maximum starts at 0.
+inline double oddy_of(const Acc& s) {
+  return s.bad_frame != 0
+             ? kVerdictMax
+             : clamp_verdict(std::max(0.0, s.oddy_num / std::pow(s.oddy_det, 4.0 / 3.0)));
+}
+
 inline void finish(const Acc& s, HexQuality& q) {
   const bool zero_length = s.lmin <= kVerdictMin;
-  q.scaled_jacobian = zero_length ? kVerdictMax : clamp_verdict(s.sj_det / std::sqrt(s.sj_prod));
-  q.condition = s.bad_corner != 0 ? kVerdictMax / 3.0
-                                  : clamp_verdict(std::sqrt(s.cond_num) / s.cond_det / 3.0);
-  // Verdict's maximum starts at 0.
-  q.oddy = s.bad_frame != 0
-               ? kVerdictMax
-               : clamp_verdict(std::max(0.0, s.oddy_num / std::pow(s.oddy_det, 4.0 / 3.0)));
+  q.scaled_jacobian = scaled_jacobian_of(s);
+  q.condition = condition_of(s);
+  q.oddy = oddy_of(s);
   q.min_corner_jacobian = s.min_det;
   q.inverted = s.min_det <= 0;
   q.degenerate = zero_length || s.lmin <= kDegenerateRel * kDegenerateRel * s.lmax ||
@@ -250,22 +261,12 @@ void hex_quality_of(const HexMesh& mesh, const int* ids, std::size_t n, int move
 
 // The single-metric forms inline the same frame code; the compiler drops what they do not use.
 double hex_scaled_jacobian(const std::array<Vec3, 8>& p) {
-  const Acc s = scalar_frames(p);
-  return s.lmin <= kVerdictMin ? kVerdictMax : clamp_verdict(s.sj_det / std::sqrt(s.sj_prod));
+  return scaled_jacobian_of(scalar_frames(p));
 }
 
-double hex_condition(const std::array<Vec3, 8>& p) {
-  const Acc s = scalar_frames(p);
-  return s.bad_corner != 0 ? kVerdictMax / 3.0
-                           : clamp_verdict(std::sqrt(s.cond_num) / s.cond_det / 3.0);
-}
+double hex_condition(const std::array<Vec3, 8>& p) { return condition_of(scalar_frames(p)); }
 
-double hex_oddy(const std::array<Vec3, 8>& p) {
-  const Acc s = scalar_frames(p);
-  return s.bad_frame != 0
-             ? kVerdictMax
-             : clamp_verdict(std::max(0.0, s.oddy_num / std::pow(s.oddy_det, 4.0 / 3.0)));
-}
+double hex_oddy(const std::array<Vec3, 8>& p) { return oddy_of(scalar_frames(p)); }
 
 double hex_min_corner_jacobian(const std::array<Vec3, 8>& p) {
   double m = 0;
