@@ -9,6 +9,16 @@
 namespace hexflow {
 namespace {
 
+// One element of the ring into the worst values; a degenerate element counts with scaled
+// Jacobian min(value, 0) (Verdict's 1e30 for a zero-length edge is not good).
+template <class Q>
+inline void add(LocalQuality& lq, const Q& q) {
+  const double sj = q.degenerate ? std::min(q.scaled_jacobian, 0.0) : q.scaled_jacobian;
+  lq.worst_scaled_jacobian = std::min(lq.worst_scaled_jacobian, sj);
+  lq.worst_condition = std::max(lq.worst_condition, q.condition);
+  lq.inverted += q.inverted;
+}
+
 LocalQuality hex_ring(const HexMesh& mesh, int v, const Vec3* x) {
   LocalQuality lq;
   const Csr& vh = mesh.topology().vertex_hexes;
@@ -19,12 +29,7 @@ LocalQuality hex_ring(const HexMesh& mesh, int v, const Vec3* x) {
   for (std::size_t s = 0; s < n; s += kBatch) {
     const std::size_t m = std::min(kBatch, n - s);
     hex_quality_of(mesh, ids + s, m, x ? v : -1, x ? *x : Vec3::Zero(), q);
-    for (std::size_t i = 0; i < m; ++i) {
-      const double sj = q[i].degenerate ? std::min(q[i].scaled_jacobian, 0.0) : q[i].scaled_jacobian;
-      lq.worst_scaled_jacobian = std::min(lq.worst_scaled_jacobian, sj);
-      lq.worst_condition = std::max(lq.worst_condition, q[i].condition);
-      lq.inverted += q[i].inverted;
-    }
+    for (std::size_t i = 0; i < m; ++i) add(lq, q[i]);
   }
   return lq;
 }
@@ -45,11 +50,7 @@ LocalQuality quad_vertex_quality(const QuadMesh& mesh, int v, const Vec3& x,
   for (int qi : mesh.topology().vertex_quads.row(v)) {
     const Quad& Q = mesh.quad(qi);
     for (int k = 0; k < 4; ++k) p[k] = Q[k] == v ? x : pts[Q[k]];
-    const QuadQuality q = quad_quality(p, quad_normals[qi]);
-    const double sj = q.degenerate ? std::min(q.scaled_jacobian, 0.0) : q.scaled_jacobian;
-    lq.worst_scaled_jacobian = std::min(lq.worst_scaled_jacobian, sj);
-    lq.worst_condition = std::max(lq.worst_condition, q.condition);
-    lq.inverted += q.inverted;
+    add(lq, quad_quality(p, quad_normals[qi]));
   }
   return lq;
 }
