@@ -25,18 +25,6 @@
 
 namespace hexflow::optimize_detail {
 
-template <typename T>
-inline void cross3(const T* a, const T* b, T* c) {
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-template <typename T>
-inline T dot3(const T* a, const T* b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 // kappa of the frame [a b c]; false when det <= 0.
 template <typename T>
 inline bool hex_frame_condition(const T* a, const T* b, const T* c, T* kappa) {

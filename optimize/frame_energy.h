@@ -1,4 +1,5 @@
-// The untangling energy of optimize/untangle_cost.h with analytic gradients, for the first-order
+// The untangling and shape energies of optimize/untangle_cost.h and condition_cost.h with
+// analytic gradients, for the first-order
 // (L-BFGS) untangler: the same E per frame (equal to the square of the autodiff residual there),
 // plain doubles, no Ceres. Internal to optimize/ (included by .cpp files and tests only).
 //
@@ -15,7 +16,28 @@
 #include <cstdint>
 #include <cstring>
 
+#include "mesh/types.h"
+
 namespace hexflow::optimize_detail {
+
+// 3-vector helpers shared with the autodiff costs (templated so that Ceres' Jets pass too).
+template <typename T>
+inline T det3(const T* a, const T* b, const T* c) {
+  return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+         a[2] * (b[0] * c[1] - b[1] * c[0]);
+}
+
+template <typename T>
+inline void cross3(const T* a, const T* b, T* c) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+template <typename T>
+inline T dot3(const T* a, const T* b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 
 // r^p, by repeated squaring for the exponents the shape stage uses (4, 8, 16; also 2 and 32).
 inline double power_p(double r, double p) {
@@ -72,9 +94,10 @@ inline double hex_frame_energy(const double* j, double eps, double theta, double
   const double* a = j;
   const double* b = j + 3;
   const double* c = j + 6;
-  double bc[3] = {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]};
-  double ca[3] = {c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2], c[0] * a[1] - c[1] * a[0]};
-  double ab[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  double bc[3], ca[3], ab[3];
+  cross3(b, c, bc);
+  cross3(c, a, ca);
+  cross3(a, b, ab);
   const double D = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
   double f = 0;
   for (int k = 0; k < 9; ++k) f += j[k] * j[k];
@@ -90,10 +113,9 @@ inline double hex_frame_energy(const double* j, double eps, double theta, double
 // Quad corner frame (e1, e2) against unit normal n; returns E, writes dE/de1, dE/de2.
 inline double quad_frame_energy(const double* e1, const double* e2, const double* n, double eps,
                                 double theta, double* g1, double* g2) {
-  const double e2n[3] = {e2[1] * n[2] - e2[2] * n[1], e2[2] * n[0] - e2[0] * n[2],
-                         e2[0] * n[1] - e2[1] * n[0]};
-  const double ne1[3] = {n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2],
-                         n[0] * e1[1] - n[1] * e1[0]};
+  double e2n[3], ne1[3];
+  cross3(e2, n, e2n);
+  cross3(n, e1, ne1);
   const double D = e1[0] * e2n[0] + e1[1] * e2n[1] + e1[2] * e2n[2];
   double f = 0;
   for (int i = 0; i < 3; ++i) f += e1[i] * e1[i] + e2[i] * e2[i];
@@ -117,8 +139,7 @@ inline constexpr double kCentreCoeff[3][8] = {
 // x, so multiplied by inv_size). Returns the sum of the frames' E.
 inline double hex_untangle_energy(const double (*x)[3], double inv_size, unsigned mask,
                                   double eps, double theta, double (*g)[3]) {
-  static constexpr int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
-                                   {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+  const auto& nb = kHexCornerNeighbors;
   double total = 0, J[9], G[9];
   for (int c = 0; c < 8; ++c) {
     if (!(mask >> c & 1u)) continue;
@@ -170,9 +191,6 @@ inline double quad_untangle_energy(const double (*x)[3], const double* n, double
   return total;
 }
 
-}  // namespace hexflow::optimize_detail
-
-namespace hexflow::optimize_detail {
 
 // Shape objective of one corner frame (columns a b c), with gradient, for the first-order shape
 // stage: 1/2 (kappa / kappa_ref)^p + 1/2 (w max(0, t - sj))^2 with kappa the corner condition
@@ -186,25 +204,19 @@ namespace hexflow::optimize_detail {
 inline bool hex_corner_shape(const double* a, const double* b, const double* c, double inv_ref,
                              double p, double floor, double w, double* value, double* ga,
                              double* gb, double* gc, bool condition = true) {
-  auto dot = [](const double* u, const double* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
-  auto cross = [](const double* u, const double* v, double* r) {
-    r[0] = u[1] * v[2] - u[2] * v[1];
-    r[1] = u[2] * v[0] - u[0] * v[2];
-    r[2] = u[0] * v[1] - u[1] * v[0];
-  };
   double bc[3], ca[3], ab[3];
-  cross(b, c, bc);
-  cross(c, a, ca);
-  cross(a, b, ab);
-  const double D = dot(a, bc);
+  cross3(b, c, bc);
+  cross3(c, a, ca);
+  cross3(a, b, ab);
+  const double D = dot3(a, bc);
   if (!(D > 0)) return false;
-  const double aa = dot(a, a), bb = dot(b, b), cc = dot(c, c);
-  const double ab_ = dot(a, b), bc_ = dot(b, c), ca_ = dot(c, a);
+  const double aa = dot3(a, a), bb = dot3(b, b), cc = dot3(c, c);
+  const double ab_ = dot3(a, b), bc_ = dot3(b, c), ca_ = dot3(c, a);
   double v = 0;
   for (int i = 0; i < 3; ++i) ga[i] = gb[i] = gc[i] = 0;
   if (condition) {
     const double F = aa + bb + cc;
-    const double G = dot(bc, bc) + dot(ca, ca) + dot(ab, ab);
+    const double G = dot3(bc, bc) + dot3(ca, ca) + dot3(ab, ab);
     const double kappa = std::sqrt(F * G) / (3.0 * D);
     const double r = kappa * inv_ref;
     const double rp = power_p(r, p);
@@ -241,10 +253,9 @@ inline bool hex_corner_shape(const double* a, const double* b, const double* c, 
 inline bool quad_corner_shape(const double* e1, const double* e2, const double* n, double inv_ref,
                               double p, double floor, double w, double* value, double* g1,
                               double* g2) {
-  const double e2n[3] = {e2[1] * n[2] - e2[2] * n[1], e2[2] * n[0] - e2[0] * n[2],
-                         e2[0] * n[1] - e2[1] * n[0]};
-  const double ne1[3] = {n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2],
-                         n[0] * e1[1] - n[1] * e1[0]};
+  double e2n[3], ne1[3];
+  cross3(e2, n, e2n);
+  cross3(n, e1, ne1);
   const double D = e1[0] * e2n[0] + e1[1] * e2n[1] + e1[2] * e2n[2];
   if (!(D > 0)) return false;
   const double l1 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
@@ -272,17 +283,13 @@ inline bool quad_corner_shape(const double* e1, const double* e2, const double* 
   return true;
 }
 
-}  // namespace hexflow::optimize_detail
-
-namespace hexflow::optimize_detail {
 
 // Shape objective of one hex (corner frames and, with bit 8, the centre frame's guard, for the
 // frames in `mask`), positions x[8][3]; adds the gradient into g[8][3]. False when a frame in
 // the mask has D <= 0.
 inline bool hex_shape_energy(const double (*x)[3], unsigned mask, double inv_ref, double p,
                              double floor, double w, double* value, double (*g)[3]) {
-  static constexpr int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
-                                   {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+  const auto& nb = kHexCornerNeighbors;
   double total = 0, J[9], G[9], v;
   for (int c = 0; c < 8; ++c) {
     if (!(mask >> c & 1u)) continue;

@@ -22,13 +22,9 @@
 
 #include <cmath>
 
-namespace hexflow::optimize_detail {
+#include "optimize/frame_energy.h"  // det3, cross3, dot3
 
-template <typename T>
-inline T det3(const T* a, const T* b, const T* c) {
-  return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-         a[2] * (b[0] * c[1] - b[1] * c[0]);
-}
+namespace hexflow::optimize_detail {
 
 template <typename T>
 inline T frame_energy(const T& frob2, const T& D, double eps, double theta, int dim) {
