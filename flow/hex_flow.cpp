@@ -285,10 +285,7 @@ HexFlowReport HexFlowRun::finish() {
   d["boundary_vertices"] = topo.boundary_vertices.size();
   d["interior_vertices"] = s.interior.size();
   d["colours"] = s.interior_colours.rows();
-  d["features"] = {{"feature_edges", s.features.num_feature_edges()},
-                   {"curves", s.features.num_curves},
-                   {"curve_vertices", s.features.count(kCurve)},
-                   {"corner_vertices", s.features.count(kCorner)}};
+  d["features"] = features_json(s.features);
   d["dt"] = s.dt;
   d["steps"] = {{"normal", s.normal_done}, {"tangent", s.tangent_done},
                 {"interior", s.interior_done}};

@@ -138,10 +138,7 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   const QuadMesh reference = denoised ? QuadMesh(mesh.points(), mesh.quads()) : input;
   const Features features = detect_features(reference, fo);
   const SurfaceProjector projector(reference, features);
-  out["features"] = {{"feature_edges", features.num_feature_edges()},
-                     {"curves", features.num_curves},
-                     {"curve_vertices", features.count(kCurve)},
-                     {"corner_vertices", features.count(kCorner)}};
+  out["features"] = features_json(features);
   TangentRelaxationReport tr;
   tr.stop_reason = "off";
   if (options.tangent && options.tangent_steps > 0) {

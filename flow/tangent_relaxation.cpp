@@ -102,6 +102,13 @@ std::vector<Vec3> tangent_targets(const QuadMesh& s, const Features& f,
   return out;
 }
 
+nlohmann::json features_json(const Features& f) {
+  return {{"feature_edges", f.num_feature_edges()},
+          {"curves", f.num_curves},
+          {"curve_vertices", f.count(kCurve)},
+          {"corner_vertices", f.count(kCorner)}};
+}
+
 Csr colour_quad_vertices(const QuadMesh& s) {
   std::vector<int> all(s.num_vertices());
   for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>(v);

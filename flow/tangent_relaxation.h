@@ -52,6 +52,9 @@ Vec3 tangent_target(const QuadMesh& surface, const Features& features,
 std::vector<Vec3> tangent_targets(const QuadMesh& surface, const Features& features,
                                   const SurfaceProjector& projector, double step);
 
+// The report's "features" object: {feature_edges, curves, curve_vertices, corner_vertices}.
+nlohmann::json features_json(const Features& features);
+
 // Greedy colouring of the vertices such that two vertices of one quad get different colours;
 // row c lists the vertices of colour c. Connectivity only.
 Csr colour_quad_vertices(const QuadMesh& surface);
