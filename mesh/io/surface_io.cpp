@@ -256,38 +256,36 @@ void write_surface(const std::string& path, const MeshView& m, const WriteFlags&
   const std::size_t np = m.points->size(), nc = m.ncells;
   std::string out;
   out.reserve(np * 64 + nc * 32 + 256);
-  auto xyz = [&](std::size_t i, const char* lead) {
-    const Vec3& p = (*m.points)[i];
-    out += lead;
-    append_double(out, p.x());
-    out.push_back(' ');
-    append_double(out, p.y());
-    out.push_back(' ');
-    append_double(out, p.z());
-    out.push_back('\n');
+  // One text line per vertex ("<lead>x y z") and per quad ("<lead> a b c d", ids from `base`).
+  auto vertex_lines = [&](const char* lead) {
+    for (const Vec3& p : *m.points) {
+      out += lead;
+      append_double(out, p.x());
+      out.push_back(' ');
+      append_double(out, p.y());
+      out.push_back(' ');
+      append_double(out, p.z());
+      out.push_back('\n');
+    }
+  };
+  auto face_lines = [&](const char* lead, int base) {
+    for (std::size_t c = 0; c < nc; ++c) {
+      out += lead;
+      for (int k = 0; k < 4; ++k) {
+        out.push_back(' ');
+        append_int(out, m.cell(c, k) + base);
+      }
+      out.push_back('\n');
+    }
   };
   if (ext == ".obj") {
     out += "# HexFlow quad surface: " + std::to_string(np) + " vertices, " + std::to_string(nc) + " quads\n";
-    for (std::size_t i = 0; i < np; ++i) xyz(i, "v ");
-    for (std::size_t c = 0; c < nc; ++c) {
-      out += "f";
-      for (int k = 0; k < 4; ++k) {
-        out.push_back(' ');
-        append_int(out, m.cell(c, k) + 1);
-      }
-      out.push_back('\n');
-    }
+    vertex_lines("v ");
+    face_lines("f", 1);
   } else if (ext == ".off") {
     out += "OFF\n" + std::to_string(np) + " " + std::to_string(nc) + " 0\n";
-    for (std::size_t i = 0; i < np; ++i) xyz(i, "");
-    for (std::size_t c = 0; c < nc; ++c) {
-      out += "4";
-      for (int k = 0; k < 4; ++k) {
-        out.push_back(' ');
-        append_int(out, m.cell(c, k));
-      }
-      out.push_back('\n');
-    }
+    vertex_lines("");
+    face_lines("4", 0);
   } else {
     const bool bin = f.binary;
     out += "ply\n";
@@ -309,15 +307,8 @@ void write_surface(const std::string& path, const MeshView& m, const WriteFlags&
         }
       }
     } else {
-      for (std::size_t i = 0; i < np; ++i) xyz(i, "");
-      for (std::size_t c = 0; c < nc; ++c) {
-        out += "4";
-        for (int k = 0; k < 4; ++k) {
-          out.push_back(' ');
-          append_int(out, m.cell(c, k));
-        }
-        out.push_back('\n');
-      }
+      vertex_lines("");
+      face_lines("4", 0);
     }
   }
   write_atomically(path, [&](std::ostream& os) { os.write(out.data(), static_cast<std::streamsize>(out.size())); },
