@@ -315,9 +315,8 @@ struct VtuReader {
     for (std::int64_t z : sizes) {
       const std::size_t at = pos;
       const unsigned char* c = take(static_cast<std::size_t>(z), "compressed block missing");
-      const std::string block(reinterpret_cast<const char*>(c), static_cast<std::size_t>(z));
       std::string why;
-      if (!zlib_inflate(reinterpret_cast<const unsigned char*>(block.data()), block.size(), raw, why))
+      if (!zlib_inflate(c, static_cast<std::size_t>(z), raw, why))
         throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(at), "DataArray '" + name + "': " + why);
     }
     if (raw.size() != need)
