@@ -83,6 +83,25 @@ void codes(Bits& b, std::string& out, const Huffman& lit, const Huffman& dist) {
   }
 }
 
+// The fixed Huffman codes of block type 1 (RFC 1951, 3.2.6).
+struct FixedCodes {
+  Huffman lit, dist;
+};
+FixedCodes fixed_codes() {
+  FixedCodes f;
+  short l[288];
+  int s = 0;
+  for (; s < 144; ++s) l[s] = 8;
+  for (; s < 256; ++s) l[s] = 9;
+  for (; s < 280; ++s) l[s] = 7;
+  for (; s < 288; ++s) l[s] = 8;
+  f.lit.build(l, 288);
+  short d[30];
+  for (short& x : d) x = 5;
+  f.dist.build(d, 30);
+  return f;
+}
+
 }  // namespace
 
 bool zlib_inflate(const unsigned char* p, std::size_t n, std::string& out, std::string& why) {
@@ -106,22 +125,8 @@ bool zlib_inflate(const unsigned char* p, std::size_t n, std::string& out, std::
         out.append(reinterpret_cast<const char*>(b.p + b.pos), len);
         b.pos += len;
       } else if (type == 1) {
-        static Huffman lit, dist;
-        static bool ready = false;
-        if (!ready) {
-          short l[288];
-          int s = 0;
-          for (; s < 144; ++s) l[s] = 8;
-          for (; s < 256; ++s) l[s] = 9;
-          for (; s < 280; ++s) l[s] = 7;
-          for (; s < 288; ++s) l[s] = 8;
-          lit.build(l, 288);
-          short d[30];
-          for (short& x : d) x = 5;
-          dist.build(d, 30);
-          ready = true;
-        }
-        codes(b, out, lit, dist);
+        static const FixedCodes fixed = fixed_codes();
+        codes(b, out, fixed.lit, fixed.dist);
       } else if (type == 2) {
         const int nlen = b.get(5) + 257, ndist = b.get(5) + 1, ncode = b.get(4) + 4;
         if (nlen > 286 || ndist > 30) throw Bad{"bad dynamic block counts"};
