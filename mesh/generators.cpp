@@ -254,9 +254,23 @@ HexMesh voxel_mesh(const VoxelGrid& g) {
   return HexMesh(std::move(pts), std::move(hexes));
 }
 
+// Corner test for pillowed solids: all eight corners of the cell centred at c satisfy inside().
+template <class Inside>
+bool all_corners(const Vec3& c, double h, Inside inside) {
+  for (int b = 0; b < 8; ++b) {
+    const Vec3 x = c + 0.5 * h * Vec3((b & 1) ? 1 : -1, (b & 2) ? 1 : -1, (b & 4) ? 1 : -1);
+    if (!inside(x)) return false;
+  }
+  return true;
+}
+
+// The grid cells whose centres are inside (plus cells added where the boundary would be
+// non-manifold). With pillow: the cells whose eight corners are all inside (cells removed, not
+// added, where the boundary would be non-manifold), with a zero-thickness buffer layer
+// (add_boundary_layer) on their boundary.
 template <class Inside>
 HexMesh voxel_solid(const Vec3& box_lo, const Vec3& box_hi, double h, Inside inside,
-                    bool add_cells = true) {
+                    bool pillow = false) {
   VoxelGrid g;
   // Two cells of margin on each side so that cells added by make_manifold stay in the grid.
   g.lo = box_lo - Vec3::Constant(2 * h);
@@ -268,14 +282,16 @@ HexMesh voxel_solid(const Vec3& box_lo, const Vec3& box_hi, double h, Inside ins
   g.occ.assign(static_cast<std::size_t>(g.nx) * g.ny * g.nz, 0);
   for (int k = 0; k < g.nz; ++k)
     for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i)
-        g.occ[g.cell(i, j, k)] = inside(g.lo + h * Vec3(i + 0.5, j + 0.5, k + 0.5)) ? 1 : 0;
+      for (int i = 0; i < g.nx; ++i) {
+        const Vec3 c = g.lo + h * Vec3(i + 0.5, j + 0.5, k + 0.5);
+        g.occ[g.cell(i, j, k)] = (pillow ? all_corners(c, h, inside) : inside(c)) ? 1 : 0;
+      }
   fill_voids(g);
-  make_manifold(g, add_cells);
+  make_manifold(g, !pillow);
   keep_largest_component(g);
   HexMesh mesh = voxel_mesh(g);
   if (mesh.num_hexes() == 0) throw OptionsError("the solid contains no grid cell (spacing too large?)");
-  return mesh;
+  return pillow ? add_boundary_layer(mesh) : mesh;
 }
 
 }  // namespace
@@ -495,16 +511,6 @@ Vec3 project_to_level_set(const std::vector<Atom>& atoms, double k, Vec3 p, int 
   }
   return p;
 }
-
-// Corner test for pillowed solids: all eight corners of the cell centred at c satisfy inside().
-template <class Inside>
-bool all_corners(const Vec3& c, double h, Inside inside) {
-  for (int b = 0; b < 8; ++b) {
-    const Vec3 x = c + 0.5 * h * Vec3((b & 1) ? 1 : -1, (b & 2) ? 1 : -1, (b & 4) ? 1 : -1);
-    if (!inside(x)) return false;
-  }
-  return true;
-}
 }  // namespace
 
 HexMesh make_voxel_ball(int n, double radius, bool pillow) {
@@ -512,10 +518,7 @@ HexMesh make_voxel_ball(int n, double radius, bool pillow) {
   require(radius > 0, "make_voxel_ball: radius must be > 0");
   const double h = 2 * radius / n;
   auto in_ball = [&](const Vec3& x) { return x.norm() < radius; };
-  HexMesh mesh = pillow ? voxel_solid(Vec3::Constant(-radius), Vec3::Constant(radius), h,
-                                      [&](const Vec3& c) { return all_corners(c, h, in_ball); }, false)
-                        : voxel_solid(Vec3::Constant(-radius), Vec3::Constant(radius), h, in_ball);
-  if (pillow) mesh = add_boundary_layer(mesh);
+  HexMesh mesh = voxel_solid(Vec3::Constant(-radius), Vec3::Constant(radius), h, in_ball, pillow);
   const HexTopology& t = mesh.topology();
   for (int v : t.boundary_vertices) {
     Vec3& p = mesh.points()[v];
@@ -657,11 +660,7 @@ HexMesh make_molecule(const std::vector<Atom>& atoms, const MoleculeOptions& opt
   const double k = options.blobbiness;
   const double h = options.spacing;
   auto inside = [&](const Vec3& x) { return molecule_level_set(atoms, k, x) > 0; };
-  HexMesh mesh = options.pillow
-                     ? voxel_solid(lo, hi, h, [&](const Vec3& c) { return all_corners(c, h, inside); },
-                                   false)
-                     : voxel_solid(lo, hi, h, inside);
-  if (options.pillow) mesh = add_boundary_layer(mesh);
+  HexMesh mesh = voxel_solid(lo, hi, h, inside, options.pillow);
   const HexTopology& t = mesh.topology();
   // Outward normals of the grid's boundary (pillow: the twins must move outward).
   std::vector<Vec3> normals;
