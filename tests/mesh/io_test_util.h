@@ -1,5 +1,6 @@
 // Helpers of the mesh I/O tests: small meshes made in code, a scratch folder, file helpers.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -54,6 +55,16 @@ inline QuadMesh grid_quad(int nx, int ny, bool awkward = true) {
       q.push_back({a, a + 1, a + nx + 2, a + nx + 1});
     }
   return QuadMesh(std::move(pts), std::move(q));
+}
+
+// Number of points that differ in any coordinate (bitwise double comparison); the larger size
+// when the counts differ.
+inline std::size_t differing_points(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  if (a.size() != b.size()) return std::max(a.size(), b.size());
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!(a[i].x() == b[i].x() && a[i].y() == b[i].y() && a[i].z() == b[i].z())) ++n;
+  return n;
 }
 
 // Scratch folder, removed at the end of the test.

@@ -8,6 +8,7 @@
 #include "mesh/io/mesh_io.h"
 
 using namespace hexflow;
+using hexflow::test::differing_points;
 using hexflow::test::TempDir;
 
 namespace {
@@ -59,14 +60,6 @@ std::size_t cell_mismatches(const Dump& d, const Cells& cells) {
   return bad;
 }
 
-std::size_t point_mismatches(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  if (a.size() != b.size()) return std::max(a.size(), b.size());
-  std::size_t bad = 0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (!(a[i].x() == b[i].x() && a[i].y() == b[i].y() && a[i].z() == b[i].z())) ++bad;
-  return bad;
-}
-
 struct Out {
   const char* name;
   WriteOptions opt;
@@ -111,7 +104,7 @@ TEST_CASE("meshio reads every hex file HexFlow writes with identical points (0 d
   for (const Out& o : volume_outputs()) {
     INFO(o.name);
     const Dump d = load_dump(tmp.file(o.name));
-    CHECK(point_mismatches(d.points, m.points()) == 0);
+    CHECK(differing_points(d.points, m.points()) == 0);
     CHECK(cell_mismatches(d, m.hexes()) == 0);
   }
 }
@@ -136,7 +129,7 @@ TEST_CASE("meshio reads every quad file HexFlow writes with identical points (0 
   for (const Out& x : outs) {
     INFO(x.name);
     const Dump d = load_dump(tmp.file(x.name));
-    CHECK(point_mismatches(d.points, m.points()) == 0);
+    CHECK(differing_points(d.points, m.points()) == 0);
     CHECK(cell_mismatches(d, m.quads()) == 0);
   }
 }
@@ -182,7 +175,7 @@ TEST_CASE("HexFlow reads every hex file meshio writes with identical points (0 d
     const HexMesh r = read_hex_mesh(tmp.file(o.name));
     // Compared with what meshio itself reads from its file (its ASCII VTU writer rounds).
     const Dump d = load_dump(tmp.file(o.name));
-    CHECK(point_mismatches(r.points(), d.points) == 0);
+    CHECK(differing_points(r.points(), d.points) == 0);
     CHECK(cell_mismatches(d, r.hexes()) == 0);
     CHECK(r.hexes() == m.hexes());
   }
@@ -203,7 +196,7 @@ TEST_CASE("HexFlow reads every quad file meshio writes with identical points (0 
     INFO(o.name << " " << o.options);
     const QuadMesh r = read_quad_mesh(tmp.file(o.name));
     const Dump d = load_dump(tmp.file(o.name));
-    CHECK(point_mismatches(r.points(), d.points) == 0);
+    CHECK(differing_points(r.points(), d.points) == 0);
     CHECK(cell_mismatches(d, r.quads()) == 0);
     CHECK(r.quads() == m.quads());
   }
@@ -257,7 +250,7 @@ TEST_CASE("VTK 9 (ParaView's reader) reads HexFlow's .vtk and .vtu with identica
   for (const std::string& n : names) {
     INFO(n);
     const Dump d = load_dump(tmp.file(n));
-    CHECK(point_mismatches(d.points, m.points()) == 0);
+    CHECK(differing_points(d.points, m.points()) == 0);
     CHECK(cell_mismatches(d, m.hexes()) == 0);
   }
   // VTK writes it in its own layouts (appended zlib-compressed raw VTU by default); HexFlow reads
@@ -267,7 +260,7 @@ TEST_CASE("VTK 9 (ParaView's reader) reads HexFlow's .vtk and .vtu with identica
     INFO(n);
     const HexMesh r = read_hex_mesh(tmp.file(n));
     const Dump d = load_dump(tmp.file(n));
-    CHECK(point_mismatches(r.points(), d.points) == 0);
+    CHECK(differing_points(r.points(), d.points) == 0);
     CHECK(cell_mismatches(d, r.hexes()) == 0);
     CHECK(r.hexes() == m.hexes());
     CHECK(r.cell_fields().count("material") == 1);

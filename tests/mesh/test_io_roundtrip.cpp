@@ -6,17 +6,10 @@
 #include "mesh/io/mesh_io.h"
 
 using namespace hexflow;
+using hexflow::test::differing_points;
 using hexflow::test::TempDir;
 
 namespace {
-
-std::size_t differing_points(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  if (a.size() != b.size()) return std::max(a.size(), b.size());
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (!(a[i].x() == b[i].x() && a[i].y() == b[i].y() && a[i].z() == b[i].z())) ++n;
-  return n;
-}
 
 struct Case {
   const char* ext;
