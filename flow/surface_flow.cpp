@@ -92,6 +92,7 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   nlohmann::json normal_steps = nlohmann::json::array();
   std::string normal_stop = "off";
   std::size_t denoise_fixed = 0;
+  Features input_features;  // detected on the input when the diffusion runs, reused below
   FeatureOptions fo;
   fo.angle_deg = options.feature_angle_deg;
   fo.corner_angle_deg = options.corner_angle_deg;
@@ -101,8 +102,9 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
     // their end corners (with the boundary) are held, and their curvature is kept out of the
     // smooth parts' flow (insulate_fixed); without the insulation a held cube edge bends the
     // faces next to it.
+    input_features = detect_features(input, fo);
     const std::vector<char> fixed =
-        feature_diffusion_fixed(input, detect_features(input, fo), options.denoise_min_feature_edges);
+        feature_diffusion_fixed(input, input_features, options.denoise_min_feature_edges);
     denoise_fixed = static_cast<std::size_t>(std::count(fixed.begin(), fixed.end(), 1));
     SurfaceDiffusionSolverOptions solver;
     solver.insulate_fixed = true;
@@ -167,7 +169,7 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   out["inverted_after"] = count_folded(mesh, input_normals);
   double dist;
   if (denoised) {
-    const SurfaceProjector input_projector(input, detect_features(input, fo));
+    const SurfaceProjector input_projector(input, input_features);
     dist = max_distance(mesh, input_projector);
   } else {
     dist = max_distance(mesh, projector);
