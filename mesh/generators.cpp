@@ -615,12 +615,13 @@ namespace {
 // grid face it came from) moves to the mean of its surface neighbours, projected onto phi = 0.
 void unfold_boundary(HexMesh& mesh, const std::vector<Atom>& atoms, double k, double h, int steps) {
   const HexTopology& t = mesh.topology();
-  const QuadMesh before = mesh.boundary_surface();
+  // Built once: only the points change between rounds (refreshed from the mesh at each start).
+  QuadMesh surf = mesh.boundary_surface();
   std::vector<Vec3> face_normal(t.surface_quads.size());
-  for (std::size_t q = 0; q < face_normal.size(); ++q) face_normal[q] = quad_normal(before, static_cast<int>(q));
-  const QuadTopology& st = before.topology();
+  for (std::size_t q = 0; q < face_normal.size(); ++q) face_normal[q] = quad_normal(surf, static_cast<int>(q));
+  const QuadTopology& st = surf.topology();
   for (int round = 0; round < 20; ++round) {
-    const QuadMesh surf = mesh.boundary_surface();
+    for (std::size_t i = 0; i < surf.num_vertices(); ++i) surf.points()[i] = mesh.point(t.surface_to_mesh[i]);
     std::vector<char> mark(surf.num_vertices(), 0);
     int folded = 0;
     for (std::size_t q = 0; q < surf.num_quads(); ++q) {
