@@ -141,12 +141,9 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
 
   // The boundary surface and its features, detected on the input.
   s.surface = mesh.boundary_surface();
-  FeatureOptions feature_options;
-  feature_options.angle_deg = options.surface.feature_angle_deg;
-  feature_options.corner_angle_deg = options.surface.corner_angle_deg;
   if (s.surface.num_quads() > 0) {
     s.surface.topology();
-    s.features = detect_features(s.surface, feature_options);
+    s.features = detect_features(s.surface, options.surface.feature_options());
     s.input_projector = std::make_unique<SurfaceProjector>(s.surface, s.features);
   }
   s.projector = s.input_projector.get();

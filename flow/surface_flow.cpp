@@ -33,6 +33,13 @@ void SurfaceFlowOptions::validate() const {
   if (!(stop_tolerance >= 0)) throw OptionsError("stop tolerance must be >= 0");
 }
 
+FeatureOptions SurfaceFlowOptions::feature_options() const {
+  FeatureOptions fo;
+  fo.angle_deg = feature_angle_deg;
+  fo.corner_angle_deg = corner_angle_deg;
+  return fo;
+}
+
 nlohmann::json SurfaceFlowReport::to_json() const { return data; }
 
 namespace {
@@ -93,9 +100,7 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   std::string normal_stop = "off";
   std::size_t denoise_fixed = 0;
   Features input_features;  // detected on the input when the diffusion runs, reused below
-  FeatureOptions fo;
-  fo.angle_deg = options.feature_angle_deg;
-  fo.corner_angle_deg = options.corner_angle_deg;
+  const FeatureOptions fo = options.feature_options();
   if (options.denoise && options.normal_steps > 0) {
     normal_stop = "steps";
     // Features stay sharp: the input's feature curves of >= denoise_min_feature_edges edges and

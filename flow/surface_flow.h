@@ -33,6 +33,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mesh/features.h"
 #include "mesh/quad_mesh.h"
 
 namespace hexflow {
@@ -59,6 +60,8 @@ struct SurfaceFlowOptions {
   double stop_tolerance = 1e-6;
   ProgressFn progress;
   void validate() const;           // throws OptionsError saying what is wrong
+  // feature_angle_deg and corner_angle_deg as the options of detect_features().
+  FeatureOptions feature_options() const;
 };
 
 struct SurfaceFlowReport {
