@@ -214,9 +214,9 @@ void HexFlowRun::full_step() {
   State& s = *s_;
   const std::vector<int>& to_surface = s.mesh.topology().mesh_to_surface;
   if (s.full_done < s.tangent_steps) {
+    s.sync_surface();
     if (!s.tangent_ready) {
       // Tangent movement keeps the boundary as it is now (after any denoising).
-      s.sync_surface();
       if (s.normal_done > 0) {
         s.denoised_projector = std::make_unique<SurfaceProjector>(s.surface, s.features);
         s.projector = s.denoised_projector.get();
@@ -227,7 +227,6 @@ void HexFlowRun::full_step() {
       s.tangent_ready = true;
     }
     const double step = s.options.surface.tangent_step;
-    s.sync_surface();
     s.targets = tangent_targets(s.surface, s.features, *s.projector, step);
     const SurfaceProjector& projector = *s.projector;
     const MoveCounts m = smart_sweep(
