@@ -84,14 +84,9 @@ int corner_vertex(int nodes, int c, int k) {
 double corner_det(const ElementMeshView& view, const std::vector<Vec3>& pts, int e, int c) {
   const int n = view.nodes;
   const int* ev = view.element_vertices->data() + e * n;
-  const Vec3& p = pts[ev[c]];
-  if (n == 8) {
-    Eigen::Matrix3d J;
-    for (int k = 0; k < 3; ++k) J.col(k) = pts[ev[kHexCornerNeighbors[c][k]]] - p;
-    return J.determinant();
-  }
-  const Vec3 e1 = pts[ev[(c + 1) % 4]] - p, e2 = pts[ev[(c + 3) % 4]] - p;
-  return (*view.quad_normals)[e].dot(e1.cross(e2));
+  Vec3 p[8];
+  for (int k = 0; k < n; ++k) p[k] = pts[ev[k]];
+  return corner_jacobian(view, e, p, c);
 }
 
 // The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason.
@@ -104,17 +99,9 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   std::vector<char> movable(nv, 0);
   for (std::size_t v = 0; v < nv; ++v) movable[v] = (*view.freedom)[v].dofs > 0;
 
-  // Elements that no move can fix: a non-positive corner whose vertices are all fixed, and
-  // those the caller found already (report.unfixable on entry).
+  // Elements that no move can fix: a non-positive corner whose vertices are all fixed.
   std::vector<char> skip(ne, 0), frozen(ne, 0);
-  for (const UnfixableElement& u : report.unfixable) skip[u.element] = 1;
   for (long e = 0; e < ne; ++e) {
-    if (skip[e]) {
-      bool any = false;
-      for (int k = 0; k < n; ++k) any = any || movable[ev[e * n + k]];
-      frozen[e] = !any;
-      continue;
-    }
     bool any = false;
     for (int k = 0; k < n; ++k) any = any || movable[ev[e * n + k]];
     frozen[e] = !any;
@@ -501,8 +488,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
       if (std::isfinite(d)) dmax = std::max(dmax, d);
     }
     report.max_surface_distance = dmax;
-    const double h = mean_edge_length(input, ev, 8);
-    report.max_surface_distance_relative = h > 0 ? dmax / h : 0;
+    report.max_surface_distance_relative = h_in > 0 ? dmax / h_in : 0;
   }
   fill_summary(report, summarize(hex_mesh_quality(mesh)), false);
   report.seconds = seconds_since(t0);

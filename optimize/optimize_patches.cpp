@@ -451,17 +451,18 @@ ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double secon
 // Stops when every frame is positive and either the energy no longer decreases (relative
 // decrease < 1e-3) or the worst frame is clearly positive (relative determinant > 0.05).
 void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
-              const PatchSettings& settings, Clock::time_point deadline, double surface_weight) {
+              const PatchSettings& settings, Clock::time_point deadline) {
   double eps = 1.0;
   const double theta = 0.5;
   std::vector<PatchEnergy::Var> vars;
   const int nparams = make_vars(lp, view, verts, view.soft_surface, vars);
   if (vars.empty()) return;
-  auto* fn = new PatchEnergy(lp, std::move(vars), &eps, theta, surface_weight,
+  auto* fn = new PatchEnergy(lp, std::move(vars), &eps, theta, settings.surface_weight,
                              std::max(1, settings.ceres_threads));
   ceres::GradientProblem problem(fn);  // owns fn
   std::vector<double> t(nparams, 0.0);
-  double dmin = min_relative_det(lp);
+  long count = 0;
+  double dmin = min_relative_det(lp, &count, std::max(1, settings.ceres_threads));
   // Start so that the worst frame's chi is 0.1 (of the target's 1).
   if (dmin < 0.1) eps = 2.0 * std::sqrt(0.1 * (0.1 - dmin));
   // Stops after 10 solves without a larger worst determinant (a patch that cannot be
@@ -472,8 +473,6 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   // region's (where the bulk of good frames hides their progress). The state returned when the
   // patch is not untangled: the fewest non-positive frames, then the largest worst
   // determinant, of all the solves.
-  long count = 0;
-  min_relative_det(lp, &count);
   double best = dmin;
   long count_mark = count;
   long keep_count = count;
@@ -556,8 +555,10 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) break;
     p = pp;
-    kref = max_corner_condition(lp, mask);
-    if (!std::isfinite(kref)) break;
+    if (pp != 4.0) {  // positions moved in the previous solve
+      kref = max_corner_condition(lp, mask);
+      if (!std::isfinite(kref)) break;
+    }
     inv_ref = 1.0 / kref;
     ceres::GradientProblemSolver::Summary summary;
     std::vector<double> keep = t;
@@ -570,6 +571,16 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
 }
 
 }  // namespace
+
+double corner_jacobian(const ElementMeshView& view, int e, const Vec3* p, int c) {
+  const Vec3& o = p[c];
+  if (view.nodes == 8) {
+    Eigen::Matrix3d J;
+    for (int k = 0; k < 3; ++k) J.col(k) = p[kHexCornerNeighbors[c][k]] - o;
+    return J.determinant();
+  }
+  return (*view.quad_normals)[e].dot((p[(c + 1) % 4] - o).cross(p[(c + 3) % 4] - o));
+}
 
 ElementJudgement judge_element(const ElementMeshView& view, const std::vector<Vec3>& points,
                                int e) {
@@ -627,17 +638,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       const int e = lp.elems[i];
       for (int k = 0; k < n; ++k) p[k] = pos[lp.conn[i * n + k]];
       if (skip[e]) {
-        for (int cn = 0; cn < n; ++cn) {
-          const Vec3& o = p[cn];
-          if (n == 8) {
-            Eigen::Matrix3d J;
-            for (int k = 0; k < 3; ++k) J.col(k) = p[kHexCornerNeighbors[cn][k]] - o;
-            s.skipped_bad_corners += J.determinant() <= 0;
-          } else {
-            const Vec3 nn = (*view.quad_normals)[e];
-            s.skipped_bad_corners += nn.dot((p[(cn + 1) % 4] - o).cross(p[(cn + 3) % 4] - o)) <= 0;
-          }
-        }
+        for (int cn = 0; cn < n; ++cn) s.skipped_bad_corners += corner_jacobian(view, e, p, cn) <= 0;
         continue;
       }
       const ElementJudgement j = judge_points(view, e, p);
@@ -702,7 +703,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       all_frames = lp.frame_var;
       for (unsigned& m : lp.frame_var) m &= ~(1u << 8);
     }
-    untangle(lp, view, verts, settings, deadline, settings.surface_weight);
+    untangle(lp, view, verts, settings, deadline);
     if (!all_frames.empty()) lp.frame_var.swap(all_frames);
   }
   const auto tt1 = Clock::now();

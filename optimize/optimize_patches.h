@@ -37,6 +37,11 @@ struct ElementJudgement {
 ElementJudgement judge_element(const ElementMeshView& view, const std::vector<Vec3>& points,
                                int e);
 
+// Signed Jacobian (determinant) of corner c of element e whose nodes are at p[0 .. nodes):
+// hex, det of the corner's edge triple (kHexCornerNeighbors); quad, n . (e1 x e2) with n the
+// element's reference normal.
+double corner_jacobian(const ElementMeshView& view, int e, const Vec3* p, int c);
+
 struct PatchSettings {
   bool untangle = true, shape = true;
   int untangle_iterations = 200;   // L-BFGS iterations per untangling solve (one eps value)
