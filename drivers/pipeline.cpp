@@ -22,9 +22,7 @@ template <class Q>
 std::size_t count_bad(const std::vector<Q>& q, const OptimizeOptions& o) {
   std::size_t n = 0;
   for (const Q& e : q)
-    if (e.inverted || e.degenerate || e.scaled_jacobian < o.min_scaled_jacobian ||
-        e.condition > o.max_condition)
-      ++n;
+    n += o.bad(e.inverted || e.degenerate, e.scaled_jacobian, e.condition);
   return n;
 }
 

@@ -130,9 +130,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   }
 
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  auto is_bad = [&](const ElementJudgement& j) {
-    return j.broken || j.sj < options.min_scaled_jacobian || j.cond > options.max_condition;
-  };
+  auto is_bad = [&](const ElementJudgement& j) { return options.bad(j.broken, j.sj, j.cond); };
   std::vector<int> stalled_at(ne, -1);
   int rings = options.rings;
   report.stop_reason = "converged";

@@ -77,6 +77,10 @@ struct OptimizeOptions {
   int threads = 0;                   // OpenMP threads (0: OpenMP's default)
   std::function<void(const std::string& stage, int step, int total)> progress;
   void validate() const;  // throws OptionsError naming the bad field
+  // Is an element bad (a patch seed)? broken: inverted or degenerate.
+  bool bad(bool broken, double scaled_jacobian, double condition) const {
+    return broken || scaled_jacobian < min_scaled_jacobian || condition > max_condition;
+  }
 };
 
 // An element that cannot be fixed with the given freedom (e.g. an inverted corner whose four
