@@ -76,8 +76,7 @@ double fraction_or(const Settings& s, double v) { return s.fraction ? *s.fractio
 std::uint64_t seed_or(const Settings& s, std::uint64_t v) { return s.seed ? *s.seed : v; }
 
 bool is_bad(const HexQuality& q, const OptimizeOptions& o) {
-  return q.inverted || q.degenerate || q.scaled_jacobian < o.min_scaled_jacobian ||
-         q.condition > o.max_condition;
+  return o.bad(q.inverted || q.degenerate, q.scaled_jacobian, q.condition);
 }
 
 // Mean length of the edges at vertex v.
@@ -270,7 +269,8 @@ int usage(const std::vector<Job>& jobs, const std::string& error) {
   if (!error.empty()) fmt::print(stderr, "bench_untangle: {}\n", error);
   fmt::print(stderr,
              "usage: bench_untangle [JOB... | all] [--threads N] [--max-seconds S] [--fraction F]\n"
-             "                      [--seed N] [--data DIR] [--dry-run] [--list]\njobs:");
+             "                      [--seed N] [--min-sj T] [--max-cond K] [--rings R] [--data DIR]\n"
+             "                      [--dry-run] [--list]\njobs:");
   for (const Job& j : jobs) fmt::print(stderr, " {}", j.name);
   fmt::print(stderr, "\n");
   return 2;
