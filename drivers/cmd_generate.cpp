@@ -46,6 +46,8 @@ void run(const GenerateArgs& a) {
   if (!quad_kind && !extension_holds_hexes(a.output))
     throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh)");
   if (quad_kind && !a.surface.empty()) throw UsageError("--surface applies to hex meshes only");
+  if (!a.surface.empty() && !is_supported_extension(a.surface))
+    throw UsageError("unsupported surface extension: " + a.surface);
   auto need = [](bool ok, const std::string& what) {
     if (!ok) throw UsageError(what);
   };
@@ -132,7 +134,6 @@ void run(const GenerateArgs& a) {
   info["noise"] = noise;
   write_mesh(a.output, m, wo);
   if (!a.surface.empty()) {
-    if (!is_supported_extension(a.surface)) throw UsageError("unsupported surface extension: " + a.surface);
     write_mesh(a.surface, m.boundary_surface(), wo);
     info["surface"] = a.surface;
     info["surface_quads"] = m.topology().surface_quads.size();

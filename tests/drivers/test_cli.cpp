@@ -189,3 +189,13 @@ TEST_CASE("improve --mode optimize on the bunny says that 44 inverted hexes cann
   CHECK(r["stages"][0]["report"]["unfixable"].size() == 44u);
   fs::remove_all(d);
 }
+
+TEST_CASE("generate with an unsupported --surface extension exits 2 and writes neither file",
+          "[drivers]") {
+  const fs::path d = scratch("surface_ext");
+  CHECK(hexflow(d, "generate ball " + q(d / "out.vtk") + " --n 4 --surface " + q(d / "s.xyz")) == 2);
+  CHECK_FALSE(fs::exists(d / "out.vtk"));
+  CHECK_FALSE(fs::exists(d / "s.xyz"));
+  CHECK(slurp(d / "stderr.txt").find("unsupported surface extension") != std::string::npos);
+  fs::remove_all(d);
+}
