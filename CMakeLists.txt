@@ -41,7 +41,7 @@ function(hexflow_module name)
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hexflow/${name}
     FILES_MATCHING PATTERN "*.h"
-    PATTERN "*_detail.h" EXCLUDE PATTERN "inflate.h" EXCLUDE)
+    PATTERN "*_detail.h" EXCLUDE)
 endfunction()
 
 add_subdirectory(mesh)

@@ -1,5 +1,5 @@
 // Canonical-Huffman DEFLATE decoder, written from RFC 1951 (block types 0, 1 and 2).
-#include "mesh/io/inflate.h"
+#include "mesh/io/inflate_detail.h"
 
 #include <cstdint>
 

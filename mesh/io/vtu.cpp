@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "mesh/io/atomic_file.h"
-#include "mesh/io/inflate.h"
+#include "mesh/io/inflate_detail.h"
 #include "mesh/io/io_detail.h"
 
 namespace hexflow::io {
