@@ -55,8 +55,6 @@ struct MeshResult {
   std::vector<ModeResult> modes;  // in kModes order
 };
 
-std::vector<HexQuality> qualities(const HexMesh& m) { return hex_mesh_quality(m); }
-std::vector<QuadQuality> qualities(const QuadMesh& m) { return quad_mesh_quality(m); }
 
 template <class Q>
 void fill_values(const std::vector<Q>& q, ModeResult& r) {

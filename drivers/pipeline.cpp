@@ -15,8 +15,6 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::vector<HexQuality> qualities(const HexMesh& m) { return hex_mesh_quality(m); }
-std::vector<QuadQuality> qualities(const QuadMesh& m) { return quad_mesh_quality(m); }
 
 template <class Q>
 std::size_t count_bad(const std::vector<Q>& q, const OptimizeOptions& o) {

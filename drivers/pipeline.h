@@ -40,6 +40,10 @@
 
 namespace hexflow {
 
+// Verdict's qualities of every element (overloads, so that templates can take either mesh).
+inline std::vector<HexQuality> qualities(const HexMesh& m) { return hex_mesh_quality(m); }
+inline std::vector<QuadQuality> qualities(const QuadMesh& m) { return quad_mesh_quality(m); }
+
 enum class PipelineMode { combined, flow, optimize };
 std::string to_string(PipelineMode mode);
 // "combined", "flow" or "optimize"; throws OptionsError otherwise.
