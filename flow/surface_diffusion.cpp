@@ -216,7 +216,11 @@ SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, st
     // Eigen parallelises its row-major products with OpenMP, one parallel region per product (two
     // per iteration); below 100000 rows their overhead outweighs the gain, by far on a loaded
     // machine, so the solve runs on one thread there.
-    const int threads = omp_get_max_threads();
+    // (Restored when the block ends, also if the solve throws.)
+    struct ThreadCount {
+      int saved = omp_get_max_threads();
+      ~ThreadCount() { omp_set_num_threads(saved); }
+    } restore;
     if (nv < 100000) omp_set_num_threads(1);
     Eigen::BiCGSTAB<RowMatrix, Eigen::DiagonalPreconditioner<double>> bicg;
     bicg.setTolerance(m.solver.tolerance);
@@ -227,7 +231,6 @@ SurfaceDiffusionStep SurfaceDiffusion::solve(const QuadMesh& mesh, double dt, st
     info.solver_iterations = static_cast<int>(bicg.iterations());
     info.solver_error = bicg.error();
     info.solver_converged = bicg.info() == Eigen::Success;
-    omp_set_num_threads(threads);
     for (int i = 0; i < nv; ++i) {
       delta[i] = fixed_[i] ? 0.0 : x[i];
       info.largest_move = std::max(info.largest_move, std::abs(delta[i]));
