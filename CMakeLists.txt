@@ -48,6 +48,7 @@ add_subdirectory(mesh)
 add_subdirectory(metrics)
 add_subdirectory(flow)
 add_subdirectory(optimize)
+add_subdirectory(improve)
 add_subdirectory(drivers)
 
 if(HEXFLOW_BUILD_BENCH)

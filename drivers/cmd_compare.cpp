@@ -1,5 +1,5 @@
 // hexflow compare IN... [--out DIR] [flow/optimisation options]: the paper's table (its Fig. 10).
-// Runs original / optimize / flow / combined (drivers/pipeline.h) on a fresh copy of each input
+// Runs original / optimize / flow / combined (improve/pipeline.h) on a fresh copy of each input
 // and writes DIR/table.md, table.csv, table.json, each mode's mesh as .vtu with per-cell quality
 // fields, SVG histograms (scaled Jacobian, condition number: original against each mode) and an
 // index.html that shows it all offline.
@@ -16,7 +16,7 @@
 #include "drivers/command.h"
 #include "drivers/html.h"
 #include "drivers/metric_text.h"
-#include "drivers/pipeline.h"
+#include "drivers/pipeline_flags.h"
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
 #include "mesh/io/mesh_io.h"

@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "drivers/command.h"
-#include "drivers/pipeline.h"
+#include "drivers/pipeline_flags.h"
 #include "mesh/errors.h"
 #include "mesh/generators.h"
 #include "mesh/io/mesh_io.h"

@@ -1,5 +1,5 @@
 // hexflow improve IN OUT [--mode combined|flow|optimize] [options]: improve a hex mesh or a quad
-// surface (drivers/pipeline.h), print quality before/after, write OUT atomically.
+// surface (improve/pipeline.h), print quality before/after, write OUT atomically.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -8,7 +8,7 @@
 
 #include "drivers/command.h"
 #include "drivers/metric_text.h"
-#include "drivers/pipeline.h"
+#include "drivers/pipeline_flags.h"
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
 #include "mesh/io/mesh_io.h"

@@ -1,7 +1,7 @@
 // The combined improvement pipeline of `hexflow improve` and `hexflow compare` (issue 7): geometric
 // flow (flow/) over the whole mesh, then local optimisation (optimize/) only on patches around
-// the elements that are still bad, then a final smart pass and the final check. Lives in drivers/
-// because it uses both flow and optimize (which never include each other).
+// the elements that are still bad, then a final smart pass and the final check. Lives in improve/
+// (HexFlow::improve) because it uses both flow and optimize (which never include each other).
 //
 // Mode `combined` (the default), in this order:
 //   1. flow      flow_hex (hex meshes: surface and interior) or flow_surface (quad surfaces) on
@@ -107,28 +107,3 @@ void add_quality_fields(HexMesh& mesh);
 void add_quality_fields(QuadMesh& mesh);
 
 }  // namespace hexflow
-
-// ---- command-line flags shared by `improve` and `compare` ----
-#include <CLI/CLI.hpp>
-
-namespace hexflow::cli {
-
-struct PipelineFlags {
-  PipelineOptions options;
-  std::string mode = "combined";
-  double feature_angle = -1;  // < 0: each module's default
-  bool no_tangent = false;
-  bool no_fallback = false;
-  bool no_keep_grading = false;
-};
-
-// Adds --denoise, --normal-steps, --tangent-steps, --interior-steps, --dt, --feature-angle,
-// --no-tangent, --free-boundary, --max-seconds, --min-scaled-jacobian, --max-condition,
-// --final-pass-steps, --no-fallback, --no-keep-grading (and --mode when with_mode).
-void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode);
-// The options after parsing (validated; throws OptionsError).
-PipelineOptions pipeline_options(const PipelineFlags& flags);
-// The options as JSON, for reports.
-nlohmann::json options_json(const PipelineOptions& options);
-
-}  // namespace hexflow::cli
