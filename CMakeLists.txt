@@ -12,6 +12,10 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(HEXFLOW_BUILD_TESTS "Build the Catch2 tests" ON)
 option(HEXFLOW_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(HEXFLOW_WERROR "Treat compiler warnings as errors (every target: libraries, CLI, tests, benchmarks)" OFF)
+if(HEXFLOW_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 include(GNUInstallDirs)
 
@@ -23,8 +27,17 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 
-# Every module is one library target HexFlow::<module>; headers are included as
-# "<module>/<file>.h" from the source root (installed below include/hexflow).
+# The one version: hexflow/version.h (HEXFLOW_VERSION "x.y.z") is generated from project().
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/hexflow/version.h @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/include/hexflow/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hexflow)
+
+# Installed headers: the public headers of each module, below include/hexflow/<module>/, so a
+# consumer includes <hexflow/mesh/hex_mesh.h> (cmake/HexFlowInstallHeaders.cmake).
+include(cmake/HexFlowInstallHeaders.cmake)
+
+# Every module is one library target HexFlow::<module>; inside the project headers are included
+# as "<module>/<file>.h" from the source root; installed, as <hexflow/<module>/<file>.h>.
 function(hexflow_module name)
   cmake_parse_arguments(M "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(hexflow_${name} ${M_SOURCES})
@@ -32,16 +45,14 @@ function(hexflow_module name)
   set_target_properties(hexflow_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME hexflow_${name})
   target_include_directories(hexflow_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hexflow>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(hexflow_${name} PUBLIC ${M_PUBLIC} PRIVATE ${M_PRIVATE})
   target_compile_options(hexflow_${name} PRIVATE -Wall -Wextra)
   install(TARGETS hexflow_${name} EXPORT HexFlowTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hexflow/${name}
-    FILES_MATCHING PATTERN "*.h"
-    PATTERN "*_detail.h" EXCLUDE)
+  hexflow_install_headers(${name})
+  set_property(GLOBAL APPEND PROPERTY HEXFLOW_MODULES hexflow_${name})
 endfunction()
 
 add_subdirectory(mesh)
@@ -49,7 +60,22 @@ add_subdirectory(metrics)
 add_subdirectory(flow)
 add_subdirectory(optimize)
 add_subdirectory(improve)
+
+# HexFlow::HexFlow: every module (mesh, metrics, flow, optimize, improve, ...) and the version
+# header, for consumers that want the whole library.
+get_property(HEXFLOW_MODULE_TARGETS GLOBAL PROPERTY HEXFLOW_MODULES)
+add_library(hexflow_hexflow INTERFACE)
+add_library(HexFlow::HexFlow ALIAS hexflow_hexflow)
+set_target_properties(hexflow_hexflow PROPERTIES EXPORT_NAME HexFlow)
+target_link_libraries(hexflow_hexflow INTERFACE ${HEXFLOW_MODULE_TARGETS})
+target_include_directories(hexflow_hexflow INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+install(TARGETS hexflow_hexflow EXPORT HexFlowTargets)
+
 add_subdirectory(drivers)
+# The CLI prints HEXFLOW_VERSION (hexflow/version.h).
+target_link_libraries(hexflow PRIVATE HexFlow::HexFlow)
 
 if(HEXFLOW_BUILD_BENCH)
   add_subdirectory(bench)
@@ -63,7 +89,7 @@ if(HEXFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# CMake package: find_package(HexFlow) gives HexFlow::mesh, HexFlow::metrics, ...
+# CMake package: find_package(HexFlow) gives HexFlow::HexFlow and HexFlow::mesh, HexFlow::metrics, ...
 include(CMakePackageConfigHelpers)
 install(EXPORT HexFlowTargets NAMESPACE HexFlow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/HexFlow)
 configure_package_config_file(cmake/HexFlowConfig.cmake.in

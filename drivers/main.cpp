@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "drivers/command.h"
+#include "hexflow/version.h"
 
 namespace hexflow::cli {
 namespace {
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hexflow: smooth and improve quadrilateral and hexahedral meshes\n"
                "(geometric flow after Zhang, Bajaj and Xu, with local Ceres optimisation)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "hexflow 0.1.0");
+  app.set_version_flag("--version", "hexflow " HEXFLOW_VERSION);
   auto& reg = cli::registry();
   std::stable_sort(reg.begin(), reg.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });

@@ -647,7 +647,7 @@ TEST_CASE("2. frame energies: shape gradients match finite differences (Gradient
     const double inv_ref = 1 / hex_worst_kappa(h);
     for (double p : {4.0, 8.0, 16.0})
       for (const auto& [floor_name, floor] : guard_floors(sj)) {
-        const EnergyCost cost(8, [&](const double (*x)[3], double* v, double (*g)[3]) {
+        const EnergyCost cost(8, [&, floor = floor](const double (*x)[3], double* v, double (*g)[3]) {
           return hex_shape_energy(x, 0x1FF, inv_ref, p, floor, kSjGuardWeight, v, g);
         });
         probe(cost, h.x, 8, h.name + ", p " + num(p) + ", " + floor_name, &hex_tally);
@@ -664,7 +664,7 @@ TEST_CASE("2. frame energies: shape gradients match finite differences (Gradient
     const double inv_ref = 1 / quad_worst_kappa(q, P.n);
     for (double p : {4.0, 8.0, 16.0})
       for (const auto& [floor_name, floor] : guard_floors(sj)) {
-        const EnergyCost cost(4, [&](const double (*x)[3], double* v, double (*g)[3]) {
+        const EnergyCost cost(4, [&, floor = floor](const double (*x)[3], double* v, double (*g)[3]) {
           return quad_shape_energy(x, P.n, 0xF, inv_ref, p, floor, kSjGuardWeight, v, g);
         });
         probe(cost, q.x, 4, q.name + ", p " + num(p) + ", " + floor_name, &quad_tally);

@@ -1,23 +1,34 @@
-// Links the installed library: builds one hex, checks its boundary (6 faces, 8 vertices) and
-// writes it through the installed IO code. Exit code 0 only if every check holds.
-#include <hexflow/mesh/hex_mesh.h>
+// A program that uses only the installed package: reads a mesh, improves it with the combined
+// pipeline (the default options of `hexflow improve`) and writes it. Usage: consumer IN OUT.
+// Exit 0 when written; 1 when the result would have more inverted elements; 2 on bad input.
+#include <hexflow/improve/pipeline.h>
 #include <hexflow/mesh/io/mesh_io.h>
+#include <hexflow/version.h>
 
 #include <cstdio>
 
 int main(int argc, char** argv) {
   using namespace hexflow;
-  std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
-                         {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
-  HexMesh mesh(p, {Hex{0, 1, 2, 3, 4, 5, 6, 7}});
-  const auto& t = mesh.topology();
-  if (t.boundary_faces.size() != 6 || t.boundary_vertices.size() != 8) return 1;
-  if (hex_volume(hex_points(mesh, 0)) < 0.999999) return 1;
-  if (argc > 1) {
-    write_mesh(argv[1], mesh);
-    HexMesh back = read_hex_mesh(argv[1]);
-    if (back.num_hexes() != 1) return 1;
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: consumer IN OUT\n");
+    return 2;
   }
-  std::puts("consumer: ok");
-  return 0;
+  try {
+    ReadOptions read;
+    read.validation.fix_orientation = true;  // as hexflow improve reads its input
+    ReadResult in = read_mesh(argv[1], read);
+    const PipelineOptions options;  // defaults: mode combined, fallback, final smart pass
+    const bool hex = in.kind == MeshKind::hex;
+    const PipelineReport r = hex ? run_pipeline(in.hex, options) : run_pipeline(in.quad, options);
+    if (r.after.inverted > r.before.inverted) return 1;
+    if (hex) write_mesh(argv[2], in.hex);
+    else write_mesh(argv[2], in.quad);
+    std::printf("consumer (HexFlow %s): %s -> %s, selected %s, inverted %zu -> %zu\n",
+                HEXFLOW_VERSION, argv[1], argv[2], r.selected.c_str(), r.before.inverted,
+                r.after.inverted);
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "consumer: %s\n", e.what());
+    return 2;
+  }
 }
