@@ -17,6 +17,7 @@ struct ConvertArgs {
   std::string gmsh_version = "4.1";
   bool fix_orientation = false;
   bool no_fields = false;
+  bool drop_other_cells = false;
 };
 
 bool same_file(const std::string& a, const std::string& b) {
@@ -42,6 +43,8 @@ void setup(CLI::App& root) {
   cmd->add_flag("--fix-orientation", args->fix_orientation,
                 "Flip the elements when all are negatively oriented (or a closed surface faces inward)");
   cmd->add_flag("--no-fields", args->no_fields, "Do not write point and cell fields");
+  cmd->add_flag("--drop-other-cells", args->drop_other_cells,
+                "Drop the non-hex cells of a hex mesh (tetra, pyramid, wedge, ...) instead of writing them");
   cmd->callback([args] {
     if (!is_supported_extension(args->out))
       throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .obj .off .ply)");
@@ -51,6 +54,7 @@ void setup(CLI::App& root) {
       throw UsageError("OUT is the same file as IN (" + args->out + "); refusing to overwrite the input");
     ReadOptions ro;
     ro.validation.fix_orientation = args->fix_orientation;
+    ro.keep_other_cells = !args->drop_other_cells;
     const ReadResult r = read_mesh(args->in, ro);
     if (r.kind == MeshKind::hex && !extension_holds_hexes(args->out))
       throw UsageError(args->out + ": " + args->out.substr(args->out.find_last_of('.')) +
@@ -68,8 +72,9 @@ void setup(CLI::App& root) {
       throw WorkFailed(e.what());
     }
     if (r.kind == MeshKind::hex)
-      std::cout << "wrote " << args->out << ": " << r.hex.num_hexes() << " hexes, " << r.hex.num_vertices()
-                << " vertices\n";
+      std::cout << "wrote " << args->out << ": " << r.hex.num_hexes() << " hexes, "
+                << (r.hex.other_cells().empty() ? "" : r.hex.other_cells().describe() + ", ")
+                << r.hex.num_vertices() << " vertices\n";
     else
       std::cout << "wrote " << args->out << ": " << r.quad.num_quads() << " quads, " << r.quad.num_vertices()
                 << " vertices\n";

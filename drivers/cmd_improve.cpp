@@ -22,6 +22,7 @@ struct ImproveArgs {
   PipelineFlags flags;
   bool quiet = false, json = false, allow_more_inverted = false, binary = false;
   bool quality_fields = false;
+  bool drop_other_cells = false;
 };
 
 std::string num(double v) { return metric_text(v, "{:.4g}"); }
@@ -69,6 +70,7 @@ void run(const ImproveArgs& a) {
   if (!is_supported_extension(a.output)) throw UsageError("unsupported output extension: " + a.output);
   ReadOptions ro;
   ro.validation.fix_orientation = true;
+  ro.keep_other_cells = !a.drop_other_cells;
   ReadResult in = read_mesh(a.input, ro);
   if (!a.quiet)
     for (const std::string& w : in.warnings) std::cerr << "hexflow: warning: " << w << "\n";
@@ -171,6 +173,9 @@ void setup(CLI::App& root) {
   cmd->add_flag("--binary", args->binary, "binary output (.vtk binary, .vtu base64, .ply binary)");
   cmd->add_flag("--quality-fields", args->quality_fields,
                 "add per-cell fields scaled_jacobian, condition, oddy, inverted, degenerate");
+  cmd->add_flag("--drop-other-cells", args->drop_other_cells,
+                "drop the input's non-hex cells (tetra, pyramid, wedge, ...) instead of writing "
+                "them back unchanged");
   cmd->callback([args] { run(*args); });
 }
 

@@ -48,6 +48,12 @@ nlohmann::ordered_json info_json(const ReadResult& r, const std::string& path) {
     j["kind"] = "hex";
     j["vertices"] = m.num_vertices();
     j["hexes"] = m.num_hexes();
+    j["other_cells"] = m.num_other_cells();
+    {
+      nlohmann::ordered_json oc = nlohmann::ordered_json::object();
+      for (const auto& [name, n] : m.other_cells().counts()) oc[name] = n;
+      j["other_cell_types"] = oc;
+    }
     j["boundary_faces"] = t.boundary_faces.size();
     j["boundary_vertices"] = t.boundary_vertices.size();
     j["bounding_box"] = bbox_json(m.points());
@@ -93,6 +99,13 @@ void print_table(const nlohmann::ordered_json& j) {
   row("vertices", std::to_string(j["vertices"].get<std::size_t>()));
   if (j["kind"] == "hex") {
     row("hexes", std::to_string(j["hexes"].get<std::size_t>()));
+    if (j["other_cells"].get<std::size_t>() > 0) {
+      std::string kinds;
+      for (const auto& [k, n] : j["other_cell_types"].items())
+        kinds += (kinds.empty() ? "" : ", ") + std::to_string(n.get<std::size_t>()) + " " + k;
+      row("other cells", std::to_string(j["other_cells"].get<std::size_t>()) + " (" + kinds +
+                             "; kept unchanged, not in the quality metrics)");
+    }
     row("boundary faces", std::to_string(j["boundary_faces"].get<std::size_t>()));
     row("boundary vertices", std::to_string(j["boundary_vertices"].get<std::size_t>()));
   } else {

@@ -1,9 +1,13 @@
-// hexflow quality MESH [--format table|csv|json] [--cells OUT]: the paper's table row (Fig. 10)
+// hexflow quality MESH [--format table|csv|json] [--cells OUT] [--worst N] [--below SJ]: the
+// paper's table row (Fig. 10)
 // for one mesh: (best, average, worst) of scaled Jacobian, condition number and Oddy, the
 // inverted and degenerate counts (metrics/mesh_quality.h, Verdict's values). --cells writes the
 // mesh with per-cell fields scaled_jacobian, condition, oddy, inverted (and degenerate) for
-// ParaView.
+// ParaView. --worst / --below list the worst elements (metrics/worst_elements.h): with csv only
+// that list is printed, with json it is "worst_elements".
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -14,12 +18,16 @@
 #include "drivers/command.h"
 #include "mesh/io/mesh_io.h"
 #include "metrics/mesh_quality.h"
+#include "metrics/worst_elements.h"
 
 namespace hexflow::cli {
 namespace {
 
 struct QualityArgs {
   std::string mesh, format = "table", cells;
+  std::size_t worst = 0;  // 0: not asked
+  double below = std::numeric_limits<double>::quiet_NaN();  // NaN: not asked
+  bool list() const { return worst > 0 || !std::isnan(below); }
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -33,6 +41,29 @@ std::string ext_of(const std::string& path) {
 }
 
 std::string g(double v) { return fmt::format("{:.6g}", v); }
+// The elements chosen by --worst / --below, worst first.
+void print_elements(const std::vector<ElementQuality>& list, const std::string& element, bool csv) {
+  if (csv) {
+    std::cout << "id,id_1based,centroid_x,centroid_y,centroid_z,scaled_jacobian,condition,oddy,"
+                 "inverted,degenerate\n";
+    for (const ElementQuality& e : list)
+      std::cout << fmt::format("{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{}\n", e.id,
+                               e.id + 1, e.centroid.x(), e.centroid.y(), e.centroid.z(),
+                               e.scaled_jacobian, e.condition, e.oddy, e.inverted ? 1 : 0,
+                               e.degenerate ? 1 : 0);
+    return;
+  }
+  std::cout << fmt::format("\n{} worst {} (by scaled Jacobian; id 0-based, #1-based):\n", list.size(),
+                           element == "quad" ? "quads" : "hexes");
+  std::cout << fmt::format("{:>9} {:>9}  {:<40} {:>12} {:>12} {:>12} {:>8}\n", "id", "#", "centroid",
+                           "scaled Jac.", "condition", "Oddy", "inverted");
+  for (const ElementQuality& e : list)
+    std::cout << fmt::format("{:>9} {:>9}  {:<40} {:>12} {:>12} {:>12} {:>8}\n", e.id, e.id + 1,
+                             fmt::format("({}, {}, {})", g(e.centroid.x()), g(e.centroid.y()),
+                                         g(e.centroid.z())),
+                             g(e.scaled_jacobian), g(e.condition), g(e.oddy),
+                             e.inverted ? "yes" : (e.degenerate ? "degen." : "no"));
+}
 
 void print_table(const std::string& name, const QualitySummary& s) {
   const auto triple = [](const MetricStats& m) {
@@ -58,16 +89,18 @@ void print_table(const std::string& name, const QualitySummary& s) {
             << fmt::format("{:.1f} %, condition {:.1f} %, Oddy {:.1f} %)\n",
                            100 * s.scaled_jacobian.acceptable, 100 * s.condition.acceptable,
                            100 * s.oddy.acceptable);
+  std::cout << fmt::format("(standard deviation: scaled Jacobian {}, condition {}, Oddy {})\n",
+                           g(s.scaled_jacobian.stddev), g(s.condition.stddev), g(s.oddy.stddev));
 }
 
 void print_csv(const std::string& name, const QualitySummary& s) {
   std::cout << "mesh,element,elements,inverted,degenerate";
   for (const char* m : {"scaled_jacobian", "condition", "oddy"})
-    for (const char* k : {"best", "average", "worst"}) std::cout << "," << m << "_" << k;
+    for (const char* k : {"best", "average", "worst", "stddev"}) std::cout << "," << m << "_" << k;
   std::cout << "\n" << name << "," << s.element << "," << s.elements << "," << s.inverted << ","
             << s.degenerate;
   for (const MetricStats* m : {&s.scaled_jacobian, &s.condition, &s.oddy})
-    std::cout << fmt::format(",{:.17g},{:.17g},{:.17g}", m->best, m->average, m->worst);
+    std::cout << fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g}", m->best, m->average, m->worst, m->stddev);
   std::cout << "\n";
 }
 
@@ -85,6 +118,11 @@ void setup(CLI::App& root) {
   cmd->add_option("--cells", args->cells,
                   "Write the mesh with cell fields scaled_jacobian, condition, oddy, inverted, "
                   "degenerate (.vtu or .vtk)");
+  cmd->add_option("--worst", args->worst,
+                  "List the N elements with the lowest scaled Jacobian (id, centroid, qualities)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--below", args->below,
+                  "List the elements with scaled Jacobian below SJ (with --worst: at most N of them)");
   cmd->callback([args] {
     if (!args->cells.empty()) {
       const std::string e = ext_of(args->cells);
@@ -114,6 +152,13 @@ void setup(CLI::App& root) {
       qq = quad_mesh_quality(r.quad);
       s = summarize(qq);
     }
+    std::vector<ElementQuality> list;
+    if (args->list()) {
+      WorstSelection sel;
+      if (args->worst > 0) sel.worst = args->worst;
+      if (!std::isnan(args->below)) sel.below = args->below;
+      list = r.kind == MeshKind::hex ? worst_elements(r.hex, hq, sel) : worst_elements(r.quad, qq, sel);
+    }
     const double metrics_s = seconds_since(t0);
 
     if (!args->cells.empty()) {
@@ -140,11 +185,22 @@ void setup(CLI::App& root) {
       j["warnings"] = r.warnings;
       j["timing"] = {{"read_seconds", read_s}, {"metrics_seconds", metrics_s}};
       if (!args->cells.empty()) j["cells"] = args->cells;
+      if (args->list()) {
+        nlohmann::json a = nlohmann::json::array();
+        for (const ElementQuality& e : list) a.push_back(e.to_json());
+        j["worst_elements"] = a;
+        j["worst_elements_selection"] = {
+            {"worst", args->worst > 0 ? nlohmann::json(args->worst) : nlohmann::json(nullptr)},
+            {"below", std::isnan(args->below) ? nlohmann::json(nullptr) : nlohmann::json(args->below)},
+            {"order", "scaled Jacobian ascending, then id"}};
+      }
       std::cout << j.dump(2) << "\n";
     } else if (args->format == "csv") {
-      print_csv(name, s);
+      if (args->list()) print_elements(list, s.element, true);
+      else print_csv(name, s);
     } else {
       print_table(name, s);
+      if (args->list()) print_elements(list, s.element, false);
       if (!args->cells.empty()) std::cout << "wrote " << args->cells << "\n";
     }
   });

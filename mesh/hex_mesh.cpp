@@ -149,6 +149,13 @@ const HexTopology& HexMesh::topology() const {
   return *topology_;
 }
 
+std::vector<char> HexMesh::other_cell_vertex_mask() const {
+  std::vector<char> mask(points_.size(), 0);
+  for (int v : other_cells_.connectivity)
+    if (v >= 0 && static_cast<std::size_t>(v) < mask.size()) mask[v] = 1;
+  return mask;
+}
+
 QuadMesh HexMesh::boundary_surface() const {
   const HexTopology& t = topology();
   std::vector<Vec3> pts(t.surface_to_mesh.size());

@@ -4,6 +4,7 @@
 #include <memory>
 #include <vector>
 
+#include "mesh/other_cells.h"
 #include "mesh/quad_mesh.h"
 #include "mesh/types.h"
 
@@ -42,7 +43,9 @@ class HexMesh {
   const Vec3& point(int i) const { return points_[i]; }
   const std::vector<Hex>& hexes() const { return hexes_; }
   const Hex& hex(int h) const { return hexes_[h]; }
+  // A new hex count also clears other_cells().order (the other cells then follow the hexes).
   void set_hexes(std::vector<Hex> hexes) {
+    if (hexes.size() != hexes_.size()) other_cells_.order.clear();
     hexes_ = std::move(hexes);
     topology_.reset();
   }
@@ -53,6 +56,17 @@ class HexMesh {
   const Fields& point_fields() const { return point_fields_; }
   Fields& cell_fields() { return cell_fields_; }
   const Fields& cell_fields() const { return cell_fields_; }
+
+  // The mesh's cells that are not hexes (mesh/other_cells.h): carried unchanged from reading to
+  // writing. Quality metrics, flow and optimisation see the hexes only.
+  OtherCells& other_cells() { return other_cells_; }
+  const OtherCells& other_cells() const { return other_cells_; }
+  std::size_t num_other_cells() const { return other_cells_.size(); }
+  // 1 for each vertex used by a non-hex cell (those vertices must stay where they are, or the
+  // other cells change), else 0; num_vertices() entries.
+  std::vector<char> other_cell_vertex_mask() const;
+  // Forgets the other cells and their field values (a hex-only mesh).
+  void drop_other_cells() { other_cells_ = OtherCells(); }
 
   // Built on first use and cached until set_hexes(). Call once before a parallel region.
   const HexTopology& topology() const;
@@ -65,6 +79,7 @@ class HexMesh {
   std::vector<Vec3> points_;
   std::vector<Hex> hexes_;
   Fields point_fields_, cell_fields_;
+  OtherCells other_cells_;
   mutable std::shared_ptr<const HexTopology> topology_;
 };
 

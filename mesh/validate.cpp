@@ -88,8 +88,16 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
   check_points(mesh.points(), o);
   check_elements(mesh.hexes(), mesh.num_vertices(), "hex", o);
   r.unused_vertices = count_unused(mesh.hexes(), mesh.num_vertices());
+  if (r.unused_vertices && !mesh.other_cells().empty()) {
+    // Vertices of the other cells are used too.
+    std::vector<char> used = mesh.other_cell_vertex_mask();
+    for (const Hex& h : mesh.hexes())
+      for (int v : h) used[v] = 1;
+    r.unused_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
+  }
   if (r.unused_vertices)
-    r.warnings.push_back(prefix(o) + std::to_string(r.unused_vertices) + " vertices belong to no hex");
+    r.warnings.push_back(prefix(o) + std::to_string(r.unused_vertices) + " vertices belong to no " +
+                         (mesh.other_cells().empty() ? "hex" : "cell"));
 
   r.orientation = hex_orientation(mesh);
   const OrientationCounts& oc = r.orientation;

@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #if defined(__linux__)
@@ -238,6 +239,35 @@ QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
     st.acceptable =
         qs.empty() ? 0.0 : static_cast<double>(all.accept[m]) / static_cast<double>(qs.size());
   }
+  // Second pass: squared deviations from the averages (the same runs, merged in order, so the
+  // result does not depend on the thread count).
+  std::vector<std::array<double, 6>> sq(parts.size(), std::array<double, 6>{});
+#pragma omp parallel for schedule(static) if (runs > 1)
+  for (long r = 0; r < static_cast<long>(runs); ++r) {
+    const std::size_t b = static_cast<std::size_t>(r) * kRun, e = std::min(qs.size(), b + kRun);
+    std::array<double, 6>& acc = sq[static_cast<std::size_t>(r)];
+    for (std::size_t i = b; i < e; ++i) {
+      const Q& q = qs[i];
+      if (q.degenerate) continue;
+      const double v[3] = {q.scaled_jacobian, q.condition, q.oddy};
+      for (int m = 0; m < 3; ++m) {
+        const double d = v[m] - stats[m]->average;
+        acc[m] += d * d;
+        if (!q.inverted) {
+          const double dv = v[m] - stats[m]->average_valid;
+          acc[3 + m] += dv * dv;
+        }
+      }
+    }
+  }
+  std::array<double, 6> total{};
+  for (const auto& a : sq)
+    for (int k = 0; k < 6; ++k) total[k] += a[k];
+  for (int m = 0; m < 3; ++m) {
+    stats[m]->stddev = all.n_ok ? std::sqrt(total[m] / static_cast<double>(all.n_ok)) : 0.0;
+    stats[m]->stddev_valid =
+        all.n_valid ? std::sqrt(total[3 + m] / static_cast<double>(all.n_valid)) : 0.0;
+  }
   return s;
 }
 
@@ -255,6 +285,8 @@ nlohmann::json stats_json(const MetricStats& s, const MetricSpec& spec) {
   j["worst"] = s.worst;
   j["worst_valid"] = s.worst_valid;
   j["average_valid"] = s.average_valid;
+  j["stddev"] = s.stddev;
+  j["stddev_valid"] = s.stddev_valid;
   j["valid_over"] = "elements neither inverted nor degenerate";
   j["average_over"] = "non-degenerate elements";
   j["acceptable_range"] = {spec.acceptable.lo, spec.acceptable.hi};

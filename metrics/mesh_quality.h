@@ -10,6 +10,8 @@
 //   worst         over all elements; a degenerate element enters with scaled Jacobian
 //                 min(value, 0) (Verdict's 1e30 for a zero-length edge is not "good") and with
 //                 its condition / Oddy as Verdict reports them (often 1e30).
+//   stddev        standard deviation over the same elements as average (stddev_valid: as
+//                 average_valid).
 //   worst_valid, average_valid  over the elements that are neither inverted nor degenerate
 //                 (an inverted hex has Verdict condition 1e30/3 and Oddy 1e30, which swamp the
 //                 plain average exactly as in ParaView's).
@@ -51,6 +53,9 @@ struct MetricStats {
   double best = 0, average = 0, worst = 0;
   double worst_valid = 0;    // worst over elements neither inverted nor degenerate
   double average_valid = 0;  // average over elements neither inverted nor degenerate
+  // Standard deviations (population: sqrt of the mean squared deviation) over the same elements
+  // as average and average_valid.
+  double stddev = 0, stddev_valid = 0;
   double acceptable = 0;   // share (0..1) of all elements inside the acceptable range
   // Histogram of the non-degenerate elements' values: bins of equal width over
   // [hist_lo, hist_hi]; values outside are clamped into the first / last bin.

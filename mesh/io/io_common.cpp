@@ -279,7 +279,15 @@ std::string token_name(const std::string& name) {
 
 void check_view(const std::string& path, const MeshView& m) {
   const std::size_t nv = m.points->size();
-  for (std::size_t c = 0; c < m.ncells; ++c)
+  if (m.mixed)
+    for (std::size_t c = 0; c + 1 < m.mixed->offsets.size(); ++c)
+      for (int i = m.mixed->offsets[c]; i < m.mixed->offsets[c + 1]; ++i) {
+        const int v = m.mixed->conn[static_cast<std::size_t>(i)];
+        if (v < 0 || static_cast<std::size_t>(v) >= nv)
+          throw MeshError(path + ": cannot write: cell " + std::to_string(c) + " has vertex index " +
+                          std::to_string(v) + " out of range (" + std::to_string(nv) + " vertices)");
+      }
+  for (std::size_t c = 0; !m.mixed && c < m.ncells; ++c)
     for (int k = 0; k < m.nodes_per_cell; ++k) {
       const int v = m.cell(c, k);
       if (v < 0 || static_cast<std::size_t>(v) >= nv)

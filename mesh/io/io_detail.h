@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mesh/errors.h"
+#include "mesh/other_cells.h"
 #include "mesh/types.h"
 
 namespace hexflow::io {
@@ -21,7 +22,8 @@ struct RawMesh {
   std::vector<Vec3> points;
   std::vector<Hex> hexes;
   std::vector<Quad> quads;
-  // One entry per cell of the file, in file order: 0 hex, 1 quad, -1 other.
+  // One entry per cell of the file, in file order: 0 hex, 1 quad, 2 other cell kept with its
+  // vertices (kept_other), -1 other cell of which only the name is known.
   std::vector<signed char> cell_kind;
   std::map<std::string, std::size_t> other_cells;  // cell type name -> count
   Fields point_fields;
@@ -38,8 +40,20 @@ struct RawMesh {
   }
   void add_other(const std::string& name) {
     ++other_cells[name];
+    ++unkept_other[name];
     cell_kind.push_back(-1);
   }
+  // An other cell with its VTK type and vertices, kept (cell_kind 2) for a hex mesh's output.
+  template <class Int>
+  void add_other(const std::string& name, int vtk_type, const Int* v, std::size_t n) {
+    ++other_cells[name];
+    cell_kind.push_back(2);
+    scratch.assign(v, v + n);
+    kept_other.add(vtk_type, scratch.data(), static_cast<int>(n));
+  }
+  OtherCells kept_other;  // the cells of kind 2, in file order
+  std::map<std::string, std::size_t> unkept_other;  // the cells of kind -1 by name
+  std::vector<int> scratch;
   std::size_t num_cells() const { return cell_kind.size(); }
 };
 
@@ -48,7 +62,16 @@ RawMesh read_vtk_legacy(const std::string& path);
 RawMesh read_vtu(const std::string& path);
 RawMesh read_gmsh(const std::string& path);
 RawMesh read_medit(const std::string& path);
+RawMesh read_abaqus(const std::string& path);  // .inp
 RawMesh read_surface(const std::string& path);  // .obj .off .ply (own parsers: exact doubles)
+
+// All cells of a mixed volume mesh in output order.
+struct MixedCells {
+  std::vector<int> types;       // VTK cell types
+  std::vector<int> offsets{0};  // cell c is conn[offsets[c] .. offsets[c+1])
+  std::vector<int> conn;
+  Fields cell_fields;           // one value per cell of this list
+};
 
 // What a writer gets: points, cells of one kind (8 or 4 vertices each), fields.
 struct MeshView {
@@ -58,6 +81,10 @@ struct MeshView {
   int nodes_per_cell;  // 8 (hex) or 4 (quad)
   const Fields* point_fields;
   const Fields* cell_fields;
+  // A volume mesh with cells other than hexes: every cell in output order (VTK types and node
+  // order; cells/nodes_per_cell are then unused, ncells is the number of all cells and
+  // cell_fields hold one value per cell of this list).
+  const MixedCells* mixed = nullptr;
   bool hex() const { return nodes_per_cell == 8; }
   int cell(std::size_t c, int k) const { return cells[c * nodes_per_cell + k]; }
 };
@@ -73,6 +100,7 @@ void write_vtk_legacy(const std::string& path, const MeshView& m, const WriteFla
 void write_vtu(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_gmsh(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_medit(const std::string& path, const MeshView& m, const WriteFlags& f);
+void write_abaqus(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_surface(const std::string& path, const MeshView& m, const WriteFlags& f);
 
 // Text scanner over a whole file: whitespace-separated tokens, with the line of the last token

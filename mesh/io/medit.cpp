@@ -1,5 +1,6 @@
-// MEDIT .mesh reader and writer (ASCII): Vertices, Quadrilaterals, Hexahedra; other sections are
-// read and their elements reported. Vertex and element references become the fields "medit:ref".
+// MEDIT .mesh reader and writer (ASCII): Vertices, Quadrilaterals, Hexahedra; the other linear
+// element sections (Edges, Triangles, Tetrahedra, Prisms, Pyramids) are kept as other cells of a
+// hex mesh and written back one section per type; the remaining sections are read and reported. Vertex and element references become the fields "medit:ref".
 #include <cmath>
 
 #include "mesh/io/atomic_file.h"
@@ -27,6 +28,20 @@ const std::pair<const char*, int> kLists[] = {
     {"RequiredTriangles", 1}, {"RequiredQuadrilaterals", 1}, {"Normals", 3},  {"Tangents", 3},
     {"NormalAtVertices", 2}, {"TangentAtVertices", 2}, {"NormalAtTriangleVertices", 3},
     {"NormalAtQuadrilateralVertices", 3}, {"Identifier", 0}, {"Geometry", 0}};
+
+// The linear MEDIT sections kept as other cells of a hex mesh, with their VTK types (0: not kept).
+struct MeditKept {
+  const char* key;
+  int vtk;
+};
+const MeditKept kKept[] = {{"Edges", 3},    {"Triangles", 5}, {"Quadrilaterals", 9}, {"Tetrahedra", 10},
+                           {"Prisms", 13},  {"Pyramids", 14}, {"Hexahedra", 12}};
+
+int medit_vtk_type(std::string_view key) {
+  for (const MeditKept& k : kKept)
+    if (key == k.key) return k.vtk;
+  return 0;
+}
 
 }  // namespace
 
@@ -96,6 +111,7 @@ RawMesh read_medit(const std::string& path) {
         const double ref = static_cast<double>(s.integer("an element reference"));
         if (hex) m.add_hex({ids[0], ids[1], ids[2], ids[3], ids[4], ids[5], ids[6], ids[7]});
         else if (quad) m.add_quad({ids[0], ids[1], ids[2], ids[3]});
+        else if (const int vt = medit_vtk_type(sec->key)) m.add_other(sec->name, vt, ids.data(), ids.size());
         else m.add_other(sec->name);
         cref.push_back(ref);
       }
@@ -143,6 +159,28 @@ void write_medit(const std::string& path, const MeshView& m, const WriteFlags& f
     }
     append_int(out, vref ? static_cast<std::int64_t>((*vref)[i]) : 0);
     out.push_back('\n');
+  }
+  if (const MixedCells* mx = m.mixed) {
+    // One section per cell type (in kKept order), each keeping the cells' order.
+    for (const MeditKept& sec : kKept) {
+      std::size_t n = 0;
+      for (int t : mx->types) n += t == sec.vtk;
+      if (n == 0) continue;
+      out += std::string(sec.key) + "\n" + std::to_string(n) + "\n";
+      for (std::size_t c = 0; c < nc; ++c) {
+        if (mx->types[c] != sec.vtk) continue;
+        for (int i = mx->offsets[c]; i < mx->offsets[c + 1]; ++i) {
+          append_int(out, mx->conn[static_cast<std::size_t>(i)] + 1);
+          out.push_back(' ');
+        }
+        append_int(out, cref ? static_cast<std::int64_t>((*cref)[c]) : 0);
+        out.push_back('\n');
+      }
+    }
+    out += "End\n";
+    write_atomically(path, [&](std::ostream& os) { os.write(out.data(), static_cast<std::streamsize>(out.size())); },
+                     true);
+    return;
   }
   out += m.hex() ? "Hexahedra\n" : "Quadrilaterals\n";
   out += std::to_string(nc) + "\n";

@@ -16,6 +16,7 @@ std::string format_of(const std::string& ext) {
   if (ext == ".vtu") return "vtu";
   if (ext == ".msh") return "gmsh";
   if (ext == ".mesh") return "medit";
+  if (ext == ".inp") return "abaqus";
   if (ext == ".obj") return "obj";
   if (ext == ".off") return "off";
   if (ext == ".ply") return "ply";
@@ -38,6 +39,83 @@ Fields filter_cells(const Fields& all, const std::vector<signed char>& kind, sig
   return out;
 }
 
+// The quads and kept other cells of a file with hexes, in file order, with their field values.
+OtherCells kept_other_cells(const RawMesh& raw) {
+  OtherCells o;
+  std::size_t quad = 0, other = 0;
+  bool interleaved = false, seen_other = false;
+  for (signed char k : raw.cell_kind) {
+    if (k == 1) {
+      o.add(9, raw.quads[quad++].data(), 4);
+    } else if (k == 2) {
+      o.add(raw.kept_other.types[other], raw.kept_other.cell(other), raw.kept_other.cell_size(other));
+      ++other;
+    }
+    if (k == 1 || k == 2) seen_other = true;
+    else if (k == 0 && seen_other) interleaved = true;
+  }
+  if (o.empty()) return o;
+  for (const auto& [name, values] : raw.cell_fields) {
+    std::vector<double>& v = o.fields[name];
+    for (std::size_t c = 0; c < raw.cell_kind.size(); ++c)
+      if (raw.cell_kind[c] == 1 || raw.cell_kind[c] == 2) v.push_back(values[c]);
+  }
+  if (interleaved)
+    for (signed char k : raw.cell_kind)
+      if (k == 0 || k == 1 || k == 2) o.order.push_back(k == 0 ? 0 : 1);
+  return o;
+}
+
+// Every cell of a hex mesh with other cells, in output order, with merged cell fields (a field
+// missing on one side is 0 there).
+io::MixedCells mixed_cells(const HexMesh& mesh, const Fields& hex_fields, bool with_fields) {
+  const OtherCells& o = mesh.other_cells();
+  io::MixedCells m;
+  const std::size_t nh = mesh.num_hexes(), no = o.size();
+  std::vector<signed char> order = o.order;
+  std::size_t order_hexes = 0;
+  for (signed char k : order) order_hexes += k == 0;
+  if (order.size() != nh + no || order_hexes != nh) {
+    order.assign(nh, 0);
+    order.resize(nh + no, 1);
+  }
+  m.types.reserve(nh + no);
+  m.conn.reserve(nh * 8 + o.connectivity.size());
+  std::vector<std::pair<signed char, std::size_t>> source;  // (kind, index) of each output cell
+  source.reserve(nh + no);
+  std::size_t h = 0, c = 0;
+  for (signed char k : order) {
+    if (k == 0) {
+      m.types.push_back(12);
+      m.conn.insert(m.conn.end(), mesh.hex(static_cast<int>(h)).begin(), mesh.hex(static_cast<int>(h)).end());
+      source.emplace_back(0, h++);
+    } else {
+      m.types.push_back(o.types[c]);
+      m.conn.insert(m.conn.end(), o.cell(c), o.cell(c) + o.cell_size(c));
+      source.emplace_back(1, c++);
+    }
+    m.offsets.push_back(static_cast<int>(m.conn.size()));
+  }
+  if (!with_fields) return m;
+  std::vector<std::string> names;
+  for (const auto& f : hex_fields) names.push_back(f.first);
+  for (const auto& f : o.fields)
+    if (!hex_fields.count(f.first)) names.push_back(f.first);
+  for (const std::string& name : names) {
+    const auto hi = hex_fields.find(name);
+    const auto oi = o.fields.find(name);
+    const std::vector<double>* hv = hi == hex_fields.end() ? nullptr : &hi->second;
+    const std::vector<double>* ov = oi == o.fields.end() ? nullptr : &oi->second;
+    std::vector<double>& v = m.cell_fields[name];
+    v.reserve(nh + no);
+    for (const auto& [kind, i] : source) {
+      const std::vector<double>* src = kind == 0 ? hv : ov;
+      v.push_back(src && i < src->size() ? (*src)[i] : 0.0);
+    }
+  }
+  return m;
+}
+
 }  // namespace
 
 bool is_supported_extension(const std::string& path) {
@@ -46,7 +124,7 @@ bool is_supported_extension(const std::string& path) {
 
 bool extension_holds_hexes(const std::string& path) {
   const std::string e = io::extension_of(path);
-  return e == ".vtk" || e == ".vtu" || e == ".msh" || e == ".mesh";
+  return e == ".vtk" || e == ".vtu" || e == ".msh" || e == ".mesh" || e == ".inp";
 }
 
 ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
@@ -54,12 +132,13 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
   const std::string format = format_of(ext);
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
-                  "' (known: .vtk .vtu .msh .mesh .obj .off .ply)");
+                  "' (known: .vtk .vtu .msh .mesh .inp .obj .off .ply)");
   RawMesh raw;
   if (format == "vtk-legacy") raw = io::read_vtk_legacy(path);
   else if (format == "vtu") raw = io::read_vtu(path);
   else if (format == "gmsh") raw = io::read_gmsh(path);
   else if (format == "medit") raw = io::read_medit(path);
+  else if (format == "abaqus") raw = io::read_abaqus(path);
   else raw = io::read_surface(path);
 
   ReadResult r;
@@ -82,8 +161,9 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
                     (raw.num_cells() == 0 ? ")" : " a hex or quad)"));
   }
   // Everything not kept, in one warning.
-  std::map<std::string, std::size_t> dropped = raw.other_cells;
-  if (hex && !raw.quads.empty()) dropped["quad"] += raw.quads.size();
+  const bool keep_others = hex && options.keep_other_cells;
+  std::map<std::string, std::size_t> dropped = keep_others ? raw.unkept_other : raw.other_cells;
+  if (hex && !keep_others && !raw.quads.empty()) dropped["quad"] += raw.quads.size();
   if (!dropped.empty()) {
     std::size_t total = 0;
     std::string parts;
@@ -103,6 +183,7 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
     r.hex = HexMesh(std::move(raw.points), std::move(raw.hexes));
     r.hex.point_fields() = std::move(raw.point_fields);
     r.hex.cell_fields() = filter_cells(raw.cell_fields, raw.cell_kind, 0);
+    if (keep_others) r.hex.other_cells() = kept_other_cells(raw);
     if (options.validate) r.validation = validate(r.hex, vopt);
   } else {
     r.kind = MeshKind::quad;
@@ -137,7 +218,7 @@ void write_view(const std::string& path, const io::MeshView& view, const WriteOp
   const std::string format = format_of(ext);
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
-                  "' (known: .vtk .vtu .msh .mesh .obj .off .ply)");
+                  "' (known: .vtk .vtu .msh .mesh .inp .obj .off .ply)");
   if (o.gmsh_version != "2.2" && o.gmsh_version != "4.1")
     throw OptionsError("gmsh_version must be \"2.2\" or \"4.1\", not \"" + o.gmsh_version + "\"");
   io::check_view(path, view);
@@ -153,6 +234,7 @@ void write_view(const std::string& path, const io::MeshView& view, const WriteOp
   else if (format == "vtu") io::write_vtu(path, view, f);
   else if (format == "gmsh") io::write_gmsh(path, view, f);
   else if (format == "medit") io::write_medit(path, view, f);
+  else if (format == "abaqus") io::write_abaqus(path, view, f);
   else {
     if (view.hex())
       throw MeshError(path + ": " + format + " holds only surfaces; cannot write a hex mesh there");
@@ -166,6 +248,25 @@ void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions
   io::MeshView v{&mesh.points(), mesh.hexes().empty() ? nullptr : mesh.hexes().data()->data(),
                  mesh.num_hexes(), 8, options.write_fields ? &mesh.point_fields() : &none,
                  options.write_fields ? &mesh.cell_fields() : &none};
+  if (mesh.other_cells().empty()) return write_view(path, v, options);
+  const std::string format = format_of(io::extension_of(path));
+  if (format != "vtk-legacy" && format != "vtu" && format != "abaqus" && format != "medit" && !format.empty())
+    throw MeshError(path + ": cannot write the " + std::to_string(mesh.num_other_cells()) +
+                    " non-hex cells (" + mesh.other_cells().describe() + ") to " + format +
+                    "; write .vtk, .vtu, .inp or .mesh, or drop them (--drop-other-cells)");
+  for (const auto& [name, values] : *v.cell_fields)
+    if (values.size() != mesh.num_hexes())
+      throw MeshError(path + ": cannot write: cell field '" + name + "' has " + std::to_string(values.size()) +
+                      " values for " + std::to_string(mesh.num_hexes()) + " hexes");
+  for (const auto& [name, values] : mesh.other_cells().fields)
+    if (values.size() != mesh.num_other_cells())
+      throw MeshError(path + ": cannot write: cell field '" + name + "' has " + std::to_string(values.size()) +
+                      " values for " + std::to_string(mesh.num_other_cells()) + " non-hex cells");
+  const io::MixedCells mixed = mixed_cells(mesh, *v.cell_fields, options.write_fields);
+  v.mixed = &mixed;
+  v.ncells = mixed.types.size();
+  v.cells = nullptr;
+  v.cell_fields = &mixed.cell_fields;
   write_view(path, v, options);
 }
 

@@ -11,8 +11,12 @@
 //         float precision; PLY ASCII or binary, any endianness)
 // ASCII output writes the shortest decimal form that reads back to the same double, so every
 // text format round-trips coordinates exactly. .vtk 5.1 writes integer fields as vtktypeint64.
-// A file with hexes gives a hex mesh (other cells are dropped with one warning giving their
-// count); a file with quads and no hexes gives a quad surface; a file with neither is an error.
+// A file with hexes gives a hex mesh; its other cells (tetra, pyramid, wedge, quads...) are
+// kept in HexMesh::other_cells() and written back unchanged in the file's cell order by the
+// .vtk and .vtu writers (writing them to another format is a MeshError); cells that cannot be
+// kept (VTK polyhedra, or all of them with ReadOptions::keep_other_cells = false) are dropped
+// with one warning giving their count. A file with quads and no hexes gives a quad surface; a
+// file with neither is an error.
 // Malformed input throws ParseError naming the file and line (or byte offset).
 // Writing is atomic: a temporary file beside the target is renamed over it when complete.
 #pragma once
@@ -29,6 +33,10 @@ enum class MeshKind { hex, quad };
 
 struct ReadOptions {
   bool validate = true;                // run validate() on the result
+  // A hex mesh keeps the file's other cells (tetra, pyramid, wedge, quad...) in
+  // HexMesh::other_cells(), with their cell-field values and the file's cell order; false drops
+  // them with one warning giving their count.
+  bool keep_other_cells = true;
   ValidationOptions validation;        // source is filled in with the path
 };
 

@@ -431,7 +431,8 @@ RawMesh read_vtk_legacy(const std::string& path) {
         need(4);
         m.add_quad({int(v[0]), int(v[1]), int(v[3]), int(v[2])});
       } else if (const char* name = cell_type_name(t)) {
-        m.add_other(name);
+        if (t == 42) m.add_other(name);  // polyhedron: a face stream, not kept
+        else m.add_other(name, static_cast<int>(t), v, static_cast<std::size_t>(n));
       } else {
         r.fail_value(types_block, c, "cell " + std::to_string(c) + ": unknown cell type " + std::to_string(t));
       }
@@ -518,8 +519,16 @@ void write_vtk_legacy(const std::string& path, const MeshView& m, const WriteFla
   const bool bin = f.binary;
   const std::size_t np = m.points->size(), nc = m.ncells;
   const int k = m.nodes_per_cell;
+  // Cell c: its size, vertex j and VTK type (one kind of cell, or the mixed list).
+  const MixedCells* mx = m.mixed;
+  const auto csize = [&](std::size_t c) { return mx ? mx->offsets[c + 1] - mx->offsets[c] : k; };
+  const auto cvert = [&](std::size_t c, int j) {
+    return mx ? mx->conn[static_cast<std::size_t>(mx->offsets[c] + j)] : m.cell(c, j);
+  };
+  const auto ctype = [&](std::size_t c) { return mx ? mx->types[c] : (m.hex() ? 12 : 9); };
+  const std::size_t nconn = mx ? mx->conn.size() : nc * k;
   std::string out;
-  out.reserve(bin ? np * 24 + nc * (k + 1) * 8 + 1024 : np * 60 + nc * k * 8 + 1024);
+  out.reserve(bin ? np * 24 + (nc + nconn) * 8 + 1024 : np * 60 + nconn * 8 + 1024);
   out += f.vtk_legacy_51 ? "# vtk DataFile Version 5.1\n" : "# vtk DataFile Version 4.2\n";
   out += "HexFlow mesh\n";
   out += bin ? "BINARY\n" : "ASCII\n";
@@ -532,24 +541,27 @@ void write_vtk_legacy(const std::string& path, const MeshView& m, const WriteFla
   }
   if (bin) out.push_back('\n');
   if (f.vtk_legacy_51) {
-    out += "CELLS " + std::to_string(nc + 1) + " " + std::to_string(nc * k) + "\n";
+    out += "CELLS " + std::to_string(nc + 1) + " " + std::to_string(nconn) + "\n";
     out += "OFFSETS vtktypeint64\n";
-    for (std::size_t c = 0; c <= nc; ++c) put_i64(out, bin, static_cast<std::int64_t>(c * k), '\n');
+    std::int64_t off = 0;
+    put_i64(out, bin, 0, '\n');
+    for (std::size_t c = 0; c < nc; ++c) put_i64(out, bin, off += csize(c), '\n');
     if (bin) out.push_back('\n');
     out += "CONNECTIVITY vtktypeint64\n";
     for (std::size_t c = 0; c < nc; ++c)
-      for (int j = 0; j < k; ++j) put_i64(out, bin, m.cell(c, j), j + 1 == k ? '\n' : ' ');
+      for (int j = 0, n = csize(c); j < n; ++j) put_i64(out, bin, cvert(c, j), j + 1 == n ? '\n' : ' ');
     if (bin) out.push_back('\n');
   } else {
-    out += "CELLS " + std::to_string(nc) + " " + std::to_string(nc * (k + 1)) + "\n";
+    out += "CELLS " + std::to_string(nc) + " " + std::to_string(nc + nconn) + "\n";
     for (std::size_t c = 0; c < nc; ++c) {
-      put_i32(out, bin, k, ' ');
-      for (int j = 0; j < k; ++j) put_i32(out, bin, m.cell(c, j), j + 1 == k ? '\n' : ' ');
+      const int n = csize(c);
+      put_i32(out, bin, n, ' ');
+      for (int j = 0; j < n; ++j) put_i32(out, bin, cvert(c, j), j + 1 == n ? '\n' : ' ');
     }
     if (bin) out.push_back('\n');
   }
   out += "CELL_TYPES " + std::to_string(nc) + "\n";
-  for (std::size_t c = 0; c < nc; ++c) put_i32(out, bin, m.hex() ? 12 : 9, '\n');
+  for (std::size_t c = 0; c < nc; ++c) put_i32(out, bin, ctype(c), '\n');
   if (bin) out.push_back('\n');
   if (f.write_fields && !m.point_fields->empty()) {
     out += "POINT_DATA " + std::to_string(np) + "\n";

@@ -471,7 +471,9 @@ RawMesh read_vtu(const std::string& path) {
       static const char* names[] = {"", "vertex", "poly_vertex", "line", "poly_line", "triangle",
                                     "triangle_strip", "polygon", "pixel", "quad", "tetra", "voxel",
                                     "hexahedron", "wedge", "pyramid", "pentagonal_prism", "hexagonal_prism"};
-      m.add_other(t2 <= 16 ? names[t2] : "higher_order_cell");
+      const char* name = t2 <= 16 ? names[t2] : "higher_order_cell";
+      if (t2 == 42) m.add_other(name);  // polyhedron: needs faces/faceoffsets, not kept
+      else m.add_other(name, static_cast<int>(t2), v, static_cast<std::size_t>(n));
     } else {
       doc.fail(types->content_begin, "cell " + std::to_string(c) + ": unknown cell type " + std::to_string(t2));
     }
@@ -567,11 +569,20 @@ void write_vtu(const std::string& path, const MeshView& m, const WriteFlags& f) 
   out += "      </Points>\n";
   out += "      <Cells>\n";
   {
-    std::vector<std::int64_t> conn(nc * k), offs(nc);
+    std::vector<std::int64_t> conn, offs(nc);
     std::vector<std::uint8_t> types(nc, static_cast<std::uint8_t>(m.hex() ? 12 : 9));
-    for (std::size_t c = 0; c < nc; ++c) {
-      for (int j = 0; j < k; ++j) conn[c * k + j] = m.cell(c, j);
-      offs[c] = static_cast<std::int64_t>((c + 1) * k);
+    if (const MixedCells* mx = m.mixed) {
+      conn.assign(mx->conn.begin(), mx->conn.end());
+      for (std::size_t c = 0; c < nc; ++c) {
+        types[c] = static_cast<std::uint8_t>(mx->types[c]);
+        offs[c] = mx->offsets[c + 1];
+      }
+    } else {
+      conn.resize(nc * k);
+      for (std::size_t c = 0; c < nc; ++c) {
+        for (int j = 0; j < k; ++j) conn[c * k + j] = m.cell(c, j);
+        offs[c] = static_cast<std::int64_t>((c + 1) * k);
+      }
     }
     put_array(out, "Int64", "connectivity", 1, conn, bin);
     put_array(out, "Int64", "offsets", 1, offs, bin);

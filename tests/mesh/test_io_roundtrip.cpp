@@ -36,6 +36,7 @@ std::vector<Case> hex_cases() {
   o.gmsh_version = "2.2";
   c.push_back({".msh", o, false, false});
   c.push_back({".mesh", WriteOptions{}, false, false});
+  c.push_back({".inp", WriteOptions{}, false, false});
   return c;
 }
 
@@ -117,10 +118,22 @@ TEST_CASE("the Mesquite sample hexes_4by2by2.vtk reads as 16 hexes on 45 vertice
   CHECK(r.warnings.empty());
 }
 
-TEST_CASE("a mixed hex/pyramid/tet file keeps its 305 hexes and reports the 635 other cells in one warning", "[io]") {
+TEST_CASE("a mixed hex/pyramid/tet file keeps its 305 hexes and its 635 other cells (no warning)", "[io]") {
   const ReadResult r = read_mesh(hexflow::test::data_file("mixed-hex-pyr-tet.vtk"));
   REQUIRE(r.kind == MeshKind::hex);
   CHECK(r.hex.num_hexes() == 305);
+  CHECK(r.hex.num_other_cells() == 635);
+  CHECK(r.hex.other_cells().describe() == "190 pyramid, 445 tetra");
+  for (const auto& w : r.warnings) CHECK(w.find("dropped") == std::string::npos);
+}
+
+TEST_CASE("with keep_other_cells = false the 635 other cells of the mixed file are dropped in one warning", "[io]") {
+  ReadOptions ro;
+  ro.keep_other_cells = false;
+  const ReadResult r = read_mesh(hexflow::test::data_file("mixed-hex-pyr-tet.vtk"), ro);
+  REQUIRE(r.kind == MeshKind::hex);
+  CHECK(r.hex.num_hexes() == 305);
+  CHECK(r.hex.num_other_cells() == 0);
   int mentions = 0;
   for (const auto& w : r.warnings)
     if (w.find("dropped 635 other cells") != std::string::npos) {
@@ -131,7 +144,7 @@ TEST_CASE("a mixed hex/pyramid/tet file keeps its 305 hexes and reports the 635 
   CHECK(mentions == 1);
 }
 
-TEST_CASE("a MEDIT file with hexes and boundary quads keeps the hexes and reports the quads", "[io]") {
+TEST_CASE("a MEDIT file with 1 hex and 1 boundary quad keeps both and writes both back", "[io]") {
   TempDir tmp;
   hexflow::test::write_text(tmp.file("hq.mesh"),
                             "MeshVersionFormatted 2\nDimension 3\nVertices\n8\n"
@@ -140,8 +153,16 @@ TEST_CASE("a MEDIT file with hexes and boundary quads keeps the hexes and report
   const ReadResult r = read_mesh(tmp.file("hq.mesh"));
   REQUIRE(r.kind == MeshKind::hex);
   CHECK(r.hex.num_hexes() == 1);
-  REQUIRE(r.warnings.size() == 1);
-  CHECK(r.warnings[0].find("1 quad") != std::string::npos);
+  CHECK(r.warnings.empty());
+  REQUIRE(r.hex.num_other_cells() == 1);
+  CHECK(r.hex.other_cells().types[0] == 9);
+  CHECK(r.hex.other_cells().connectivity == std::vector<int>{0, 3, 2, 1});
+  write_mesh(tmp.file("back.mesh"), r.hex);
+  const ReadResult b = read_mesh(tmp.file("back.mesh"));
+  CHECK(b.hex.hexes() == r.hex.hexes());
+  CHECK(b.hex.other_cells().connectivity == r.hex.other_cells().connectivity);
+  CHECK(b.hex.cell_fields() == r.hex.cell_fields());
+  CHECK(b.hex.other_cells().fields == r.hex.other_cells().fields);
 }
 
 TEST_CASE("VTK voxels and pixels are converted to hexes and quads in VTK node order", "[io]") {

@@ -5,3 +5,7 @@ target_compile_definitions(test_metrics PRIVATE HEXFLOW_DATA_DIR="${HEXFLOW_TEST
   HEXFLOW_EXE="$<TARGET_FILE:hexflow>")
 add_dependencies(test_metrics hexflow)
 catch_discover_tests(test_metrics)
+# `quality --worst` lists the ids that sorting VTK's vtkMeshQuality scaled Jacobian gives.
+add_test(NAME metrics.quality_worst_10_ids_match_vtk_mesh_quality
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_worst_check.py $<TARGET_FILE:hexflow>
+          ${HEXFLOW_TEST_DATA}/molecule.vtk 10)
