@@ -33,7 +33,7 @@ void setup(CLI::App& root) {
       "convert", "Convert a mesh between .vtk .vtu .msh .mesh (hex or quad) and .obj .off .ply (quad surfaces)");
   cmd->add_option("IN", args->in, "Input mesh")->required();
   cmd->add_option("OUT", args->out, "Output mesh; the format follows the extension")->required();
-  cmd->add_flag("--binary", args->binary, "Binary output (.vtk big-endian, .vtu base64, .ply)");
+  cmd->add_flag("--binary", args->binary, "Binary output (.vtk big-endian, .vtu base64, .ply, .msh 4.1)");
   cmd->add_option("--vtk-version", args->vtk_version, "Legacy .vtk layout: 4.2 (CELLS) or 5.1 (OFFSETS/CONNECTIVITY)")
       ->check(CLI::IsMember({"4.2", "5.1"}))
       ->capture_default_str();
@@ -59,6 +59,10 @@ void setup(CLI::App& root) {
     if (r.kind == MeshKind::hex && !extension_holds_hexes(args->out))
       throw UsageError(args->out + ": " + args->out.substr(args->out.find_last_of('.')) +
                        " holds quad surfaces only; cannot write a hex mesh there (use .vtk .vtu .msh .mesh)");
+    if (r.kind == MeshKind::hex && r.hex.num_other_cells() > 0 && !extension_holds_other_cells(args->out))
+      throw UsageError(args->out + ": this format cannot hold the input's " +
+                       std::to_string(r.hex.num_other_cells()) + " non-hex cells (" +
+                       r.hex.other_cells().describe() + "; use .vtk .vtu .inp .mesh, or --drop-other-cells)");
     for (const auto& w : r.warnings) std::cerr << "hexflow: warning: " << w << "\n";
     WriteOptions wo;
     wo.binary = args->binary;

@@ -76,6 +76,9 @@ void run(const ImproveArgs& a) {
     for (const std::string& w : in.warnings) std::cerr << "hexflow: warning: " << w << "\n";
   if (in.kind == MeshKind::hex && !extension_holds_hexes(a.output))
     throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh)");
+  if (in.kind == MeshKind::hex && in.hex.num_other_cells() > 0 && !extension_holds_other_cells(a.output))
+    throw UsageError(a.output + ": this format cannot hold the input's " + std::to_string(in.hex.num_other_cells()) +
+                     " non-hex cells (use .vtk, .vtu, .inp, .mesh, or --drop-other-cells)");
 
   const QuadMesh input_surface = in.kind == MeshKind::hex ? in.hex.boundary_surface() : in.quad;
 

@@ -1,4 +1,5 @@
-// Gmsh .msh reader and writer, format 2.2 and 4.1 ASCII (hex = type 5, quad = type 3).
+// Gmsh .msh reader and writer, format 2.2 and 4.1 ASCII (hex = type 5, quad = type 3); binary
+// 4.1 files go to gmsh_binary.cpp.
 // Physical tags become the integer cell field "gmsh:physical", elementary (entity) tags
 // "gmsh:geometrical".
 #include <cmath>
@@ -102,7 +103,7 @@ RawMesh read_gmsh(const std::string& path) {
   s.integer("the data size");
   if (version != "2.2" && version != "4.1" && version != "2" && version != "2.1" && version != "4")
     s.fail("unsupported Gmsh format version " + version + " (2.2 and 4.1 are read)");
-  if (file_type != 0) s.fail("binary .msh files are not supported (write ASCII: gmsh -format msh22 or -bin 0)");
+  if (file_type != 0) return read_gmsh_binary(path, data);
   expect_end(s, "$EndMeshFormat");
   const bool v4 = version[0] == '4';
 
@@ -239,6 +240,7 @@ RawMesh read_gmsh(const std::string& path) {
 }
 
 void write_gmsh(const std::string& path, const MeshView& m, const WriteFlags& f) {
+  if (f.binary) return write_gmsh_binary(path, m, f);
   const std::size_t np = m.points->size(), nc = m.ncells;
   const int k = m.nodes_per_cell;
   const int type = m.hex() ? 5 : 3;

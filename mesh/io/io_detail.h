@@ -63,6 +63,7 @@ RawMesh read_vtu(const std::string& path);
 RawMesh read_gmsh(const std::string& path);
 RawMesh read_medit(const std::string& path);
 RawMesh read_abaqus(const std::string& path);  // .inp
+RawMesh read_gmsh_binary(const std::string& path, const std::string& data);  // 4.1 binary .msh
 RawMesh read_surface(const std::string& path);  // .obj .off .ply (own parsers: exact doubles)
 
 // All cells of a mixed volume mesh in output order.
@@ -101,6 +102,7 @@ void write_vtu(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_gmsh(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_medit(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_abaqus(const std::string& path, const MeshView& m, const WriteFlags& f);
+void write_gmsh_binary(const std::string& path, const MeshView& m, const WriteFlags& f);  // 4.1
 void write_surface(const std::string& path, const MeshView& m, const WriteFlags& f);
 
 // Text scanner over a whole file: whitespace-separated tokens, with the line of the last token

@@ -127,6 +127,11 @@ bool extension_holds_hexes(const std::string& path) {
   return e == ".vtk" || e == ".vtu" || e == ".msh" || e == ".mesh" || e == ".inp";
 }
 
+bool extension_holds_other_cells(const std::string& path) {
+  const std::string e = io::extension_of(path);
+  return e == ".vtk" || e == ".vtu" || e == ".inp" || e == ".mesh";
+}
+
 ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
   const std::string ext = io::extension_of(path);
   const std::string format = format_of(ext);
@@ -221,6 +226,8 @@ void write_view(const std::string& path, const io::MeshView& view, const WriteOp
                   "' (known: .vtk .vtu .msh .mesh .inp .obj .off .ply)");
   if (o.gmsh_version != "2.2" && o.gmsh_version != "4.1")
     throw OptionsError("gmsh_version must be \"2.2\" or \"4.1\", not \"" + o.gmsh_version + "\"");
+  if (format == "gmsh" && o.binary && o.gmsh_version != "4.1")
+    throw OptionsError(path + ": binary .msh is written in version 4.1 only (--gmsh-version 4.1)");
   io::check_view(path, view);
   for (const Vec3& p : *view.points)
     if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()))
@@ -250,7 +257,7 @@ void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions
                  options.write_fields ? &mesh.cell_fields() : &none};
   if (mesh.other_cells().empty()) return write_view(path, v, options);
   const std::string format = format_of(io::extension_of(path));
-  if (format != "vtk-legacy" && format != "vtu" && format != "abaqus" && format != "medit" && !format.empty())
+  if (!extension_holds_other_cells(path) && !format.empty())
     throw MeshError(path + ": cannot write the " + std::to_string(mesh.num_other_cells()) +
                     " non-hex cells (" + mesh.other_cells().describe() + ") to " + format +
                     "; write .vtk, .vtu, .inp or .mesh, or drop them (--drop-other-cells)");

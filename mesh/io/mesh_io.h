@@ -3,10 +3,11 @@
 //         POLYDATA quads, classic CELLS layout (2.0-4.2) and 5.1 OFFSETS/CONNECTIVITY layout
 //   .vtu  VTK XML unstructured grid, ASCII or base64 binary (also read: appended raw/base64 data
 //         and zlib-compressed arrays, as VTK/ParaView and meshio write by default)
-//   .msh  Gmsh 2.2 and 4.1 ASCII (hex = 5, quad = 3; physical tags -> integer cell field
+//   .msh  Gmsh 2.2 and 4.1 ASCII, 4.1 binary (hex = 5, quad = 3; physical tags -> integer cell field
 //         "gmsh:physical", elementary tags -> "gmsh:geometrical")
 //   .mesh MEDIT (Vertices, Quadrilaterals, Hexahedra; vertex refs -> point field "medit:ref",
 //         element refs -> cell field "medit:ref")
+//   .inp  ABAQUS (*NODE, *ELEMENT, *ELSET, *NSET; sets -> 0/1 fields "elset:NAME", "nset:NAME")
 //   .obj .off .ply quad surfaces (parsed here, not with OpenMesh's readers, which keep only
 //         float precision; PLY ASCII or binary, any endianness)
 // ASCII output writes the shortest decimal form that reads back to the same double, so every
@@ -55,7 +56,7 @@ HexMesh read_hex_mesh(const std::string& path, const ReadOptions& options = {});
 QuadMesh read_quad_mesh(const std::string& path, const ReadOptions& options = {});
 
 struct WriteOptions {
-  bool binary = false;          // .vtk: binary; .vtu: base64 binary; .ply: binary
+  bool binary = false;          // .vtk: binary; .vtu: base64 binary; .ply: binary; .msh: 4.1 binary
   bool vtk_legacy_51 = false;   // .vtk: write the 5.1 OFFSETS/CONNECTIVITY layout (else 4.2)
   std::string gmsh_version = "4.1";  // .msh: "2.2" or "4.1"
   bool write_fields = true;
@@ -68,5 +69,7 @@ void write_mesh(const std::string& path, const QuadMesh& mesh, const WriteOption
 // only quad surfaces.
 bool is_supported_extension(const std::string& path);
 bool extension_holds_hexes(const std::string& path);
+// True if the format writes a hex mesh's other cells (.vtk .vtu .inp .mesh).
+bool extension_holds_other_cells(const std::string& path);
 
 }  // namespace hexflow

@@ -50,7 +50,7 @@ def write(src, out, writer, opts):
     kwargs = dict(o.split("=", 1) for o in opts if o)
     kwargs = {k: value(v) for k, v in kwargs.items()}
     module = {"vtk": meshio.vtk, "vtu": meshio.vtu, "gmsh": meshio.gmsh, "medit": meshio.medit,
-              "obj": meshio.obj, "ply": meshio.ply, "off": meshio.off}[writer]
+              "obj": meshio.obj, "ply": meshio.ply, "off": meshio.off, "abaqus": meshio.abaqus}[writer]
     module.write(out, m, **kwargs)
 
 

@@ -84,6 +84,10 @@ std::vector<Out> volume_outputs() {
   o.gmsh_version = "2.2";
   v.push_back({"g22.msh", o});
   v.push_back({"m.mesh", WriteOptions{}});
+  v.push_back({"a.inp", WriteOptions{}});
+  o = WriteOptions{};
+  o.binary = true;
+  v.push_back({"gb41.msh", o});
   return v;
 }
 
@@ -152,6 +156,8 @@ const MeshioOut kMeshioOutputs[] = {
     {"m22.msh", "gmsh", "fmt_version=2.2,binary=False"},
     {"m41.msh", "gmsh", "fmt_version=4.1,binary=False"},
     {"m.mesh", "medit", ""},
+    {"mb41.msh", "gmsh", "fmt_version=4.1,binary=True"},
+    {"m.inp", "abaqus", ""},
 };
 
 // meshio writes each output from `src`; returns nothing, REQUIREs success.
@@ -202,15 +208,16 @@ TEST_CASE("HexFlow reads every quad file meshio writes with identical points (0 
   }
 }
 
-TEST_CASE("gmsh opens HexFlow's .msh 2.2 and 4.1 files without an error (exit code 0)", "[io][interop]") {
+TEST_CASE("gmsh opens HexFlow's .msh 2.2, 4.1 and binary 4.1 files without an error (exit code 0)", "[io][interop]") {
   TempDir tmp;
   REQUIRE(std::filesystem::exists("/usr/bin/gmsh"));
   HexMesh m = hexflow::test::grid_hex(3, 2, 2);
   m.cell_fields()["gmsh:physical"] = std::vector<double>(m.num_hexes(), 4.0);
   const QuadMesh q = hexflow::test::grid_quad(3, 3);
-  for (const char* v : {"2.2", "4.1"}) {
+  for (const char* v : {"2.2", "4.1", "4.1b"}) {
     WriteOptions o;
-    o.gmsh_version = v;
+    o.gmsh_version = std::string(v).substr(0, 3);
+    o.binary = std::string(v) == "4.1b";
     for (int kind = 0; kind < 2; ++kind) {
       const std::string path = tmp.file(std::string("g") + v + (kind ? "q" : "h") + ".msh");
       if (kind) write_mesh(path, q, o);

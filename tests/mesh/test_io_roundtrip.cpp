@@ -37,6 +37,9 @@ std::vector<Case> hex_cases() {
   c.push_back({".msh", o, false, false});
   c.push_back({".mesh", WriteOptions{}, false, false});
   c.push_back({".inp", WriteOptions{}, false, false});
+  o = WriteOptions{};
+  o.binary = true;
+  c.push_back({".msh", o, false, false});
   return c;
 }
 
