@@ -2,8 +2,8 @@
 // CUBIT and gmsh write):
 //   *NODE            "id, x, y[, z]" (any positive ids; written 1..n)
 //   *ELEMENT, TYPE=  C3D8 C3D8R C3D8I C3D8H C3D8RH C3D8IH -> hex (VTK node order, as ABAQUS);
-//                    C3D4 tetra, C3D6 wedge, C3D5 pyramid, C3D10, C3D20(R), S4/S4R/CPS4/CPE4/M3D4
-//                    quad, S3/S3R/CPS3/CPE3/M3D3 triangle, T3D2/B31 line; written as C3D8, C3D4,
+//                    C3D4 tetra, C3D6 wedge, C3D5 pyramid, C3D10, C3D20(R), S4/S4R/CPS4/CPE4/M3D4/
+//                    CAX4/CAX4P (meshio's choice for quads) quad, S3/S3R/CPS3/CPE3/M3D3 triangle, T3D2/B31 line; written as C3D8, C3D4,
 //                    C3D6, C3D5, C3D10, C3D20, S4R, S3R, T3D2
 //   *ELSET, ELSET=   element sets (ids, names of earlier sets, or GENERATE ranges) and the ELSET=
 //                    of *ELEMENT: the cell field "elset:NAME" (1 for members, else 0);
@@ -38,7 +38,8 @@ const ElementType kRead[] = {
     {"C3D5", 14, 5},  {"C3D5H", 14, 5},  {"C3D10", 24, 10}, {"C3D10H", 24, 10}, {"C3D10M", 24, 10},
     {"C3D20", 25, 20}, {"C3D20R", 25, 20}, {"C3D20H", 25, 20}, {"C3D20RH", 25, 20}, {"S4", 9, 4},
     {"S4R", 9, 4},    {"CPS4", 9, 4},    {"CPS4R", 9, 4},   {"CPE4", 9, 4},     {"CPE4R", 9, 4},
-    {"M3D4", 9, 4},   {"M3D4R", 9, 4},   {"R3D4", 9, 4},    {"SFM3D4", 9, 4},   {"S3", 5, 3},
+    {"M3D4", 9, 4},   {"M3D4R", 9, 4},   {"R3D4", 9, 4},    {"SFM3D4", 9, 4},   {"CAX4", 9, 4},
+    {"CAX4R", 9, 4},  {"CAX4P", 9, 4},   {"CPE4P", 9, 4},   {"CAX3", 5, 3},     {"S3", 5, 3},
     {"S3R", 5, 3},    {"CPS3", 5, 3},    {"CPE3", 5, 3},    {"M3D3", 5, 3},     {"R3D3", 5, 3},
     {"T3D2", 3, 2},   {"B31", 3, 2},     {"T2D2", 3, 2},    {"B21", 3, 2}};
 

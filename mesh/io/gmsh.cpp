@@ -6,7 +6,7 @@
 #include <unordered_map>
 
 #include "mesh/io/atomic_file.h"
-#include "mesh/io/io_detail.h"
+#include "mesh/io/gmsh_detail.h"
 
 namespace hexflow::io {
 
@@ -285,41 +285,10 @@ void write_gmsh(const std::string& path, const MeshView& m, const WriteFlags& f)
     }
     out += "$EndElements\n";
   } else {
-    // Entities: one per (physical, geometrical) pair; the geometrical tag is kept as the entity
-    // tag when each one has a single physical tag.
-    std::vector<std::int64_t> ent(nc, 1);
-    std::map<std::int64_t, std::int64_t> geom_phys;
-    bool keep_geom = geom != nullptr;
-    for (std::size_t c = 0; c < nc && keep_geom; ++c) {
-      const auto g = static_cast<std::int64_t>((*geom)[c]);
-      const std::int64_t p = phys ? static_cast<std::int64_t>((*phys)[c]) : 0;
-      if (g <= 0) keep_geom = false;
-      auto [it, fresh] = geom_phys.emplace(g, p);
-      if (!fresh && it->second != p) keep_geom = false;
-    }
-    std::map<std::int64_t, std::int64_t> ent_phys;  // entity tag -> physical (0 none)
-    if (keep_geom) {
-      for (std::size_t c = 0; c < nc; ++c) ent[c] = static_cast<std::int64_t>((*geom)[c]);
-      ent_phys = geom_phys;
-    } else {
-      std::map<std::int64_t, std::int64_t> by_phys;
-      for (std::size_t c = 0; c < nc; ++c) {
-        const std::int64_t p = phys ? static_cast<std::int64_t>((*phys)[c]) : 0;
-        auto [it, fresh] = by_phys.emplace(p, static_cast<std::int64_t>(by_phys.size() + 1));
-        ent[c] = it->second;
-        ent_phys[it->second] = p;
-      }
-    }
-    if (nc == 0) ent_phys[1] = 0;
-    std::map<std::int64_t, std::pair<Vec3, Vec3>> box;
-    for (std::size_t c = 0; c < nc; ++c) {
-      auto [it, fresh] = box.emplace(ent[c], std::make_pair(Vec3::Constant(INFINITY), Vec3::Constant(-INFINITY)));
-      for (int j = 0; j < k; ++j) {
-        const Vec3& p = (*m.points)[static_cast<std::size_t>(m.cell(c, j))];
-        it->second.first = it->second.first.cwiseMin(p);
-        it->second.second = it->second.second.cwiseMax(p);
-      }
-    }
+    const GmshEntities g = gmsh_entities(m, f);
+    const std::vector<std::int64_t>& ent = g.of_cell;
+    const std::map<std::int64_t, std::int64_t>& ent_phys = g.physical;
+    const auto& box = g.box;
     out += "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n";
     out += m.hex() ? "0 0 0 " + std::to_string(ent_phys.size()) + "\n" : "0 0 " + std::to_string(ent_phys.size()) + " 0\n";
     for (const auto& [tag, p] : ent_phys) {
@@ -344,14 +313,7 @@ void write_gmsh(const std::string& path, const MeshView& m, const WriteFlags& f)
       for (std::size_t i = 0; i < np; ++i) pt(i);
     }
     out += "$EndNodes\n$Elements\n";
-    // Blocks: runs of consecutive cells with the same entity, so the cell order is kept.
-    std::vector<std::pair<std::size_t, std::size_t>> runs;
-    for (std::size_t c = 0; c < nc;) {
-      std::size_t e = c;
-      while (e < nc && ent[e] == ent[c]) ++e;
-      runs.emplace_back(c, e);
-      c = e;
-    }
+    const auto& runs = g.runs;
     out += std::to_string(runs.size()) + " " + std::to_string(nc) + " 1 " + std::to_string(nc) + "\n";
     for (const auto& [b, e] : runs) {
       out += std::to_string(dim) + " " + std::to_string(ent[b]) + " " + std::to_string(type) + " " +

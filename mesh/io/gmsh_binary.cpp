@@ -10,7 +10,7 @@
 #include <unordered_map>
 
 #include "mesh/io/atomic_file.h"
-#include "mesh/io/io_detail.h"
+#include "mesh/io/gmsh_detail.h"
 
 namespace hexflow::io {
 
@@ -233,68 +233,26 @@ void put(std::string& out, T v) {
 }
 }  // namespace
 
-// One entity per physical tag (entity tag = the geometrical tag when each has one physical tag,
-// as the ASCII writer does); element blocks are runs of consecutive cells of one entity, so the
-// cell order is kept. Written in the host's byte order (gmsh and meshio read either).
+// Entities and element blocks as the ASCII writer makes them (gmsh_entities). Written in the
+// host's byte order (gmsh and meshio read either).
 void write_gmsh_binary(const std::string& path, const MeshView& m, const WriteFlags& f) {
   const std::size_t np = m.points->size(), nc = m.ncells;
   const int k = m.nodes_per_cell;
   const int type = m.hex() ? 5 : 3, dim = m.hex() ? 3 : 2;
-  const Fields& cf = *m.cell_fields;
-  auto field = [&](const char* name) -> const std::vector<double>* {
-    auto it = cf.find(name);
-    return it != cf.end() && f.write_fields && all_integers(it->second) ? &it->second : nullptr;
-  };
-  const std::vector<double>* phys = field("gmsh:physical");
-  const std::vector<double>* geom = field("gmsh:geometrical");
-  std::vector<std::int32_t> ent(nc, 1);
-  std::map<std::int32_t, std::int32_t> ent_phys;
-  {
-    std::map<std::int32_t, std::int32_t> geom_phys;
-    bool keep_geom = geom != nullptr;
-    for (std::size_t c = 0; c < nc && keep_geom; ++c) {
-      const auto g = static_cast<std::int32_t>((*geom)[c]);
-      const std::int32_t p = phys ? static_cast<std::int32_t>((*phys)[c]) : 0;
-      if (g <= 0) keep_geom = false;
-      auto [it, fresh] = geom_phys.emplace(g, p);
-      if (!fresh && it->second != p) keep_geom = false;
-    }
-    if (keep_geom) {
-      for (std::size_t c = 0; c < nc; ++c) ent[c] = static_cast<std::int32_t>((*geom)[c]);
-      ent_phys = geom_phys;
-    } else {
-      std::map<std::int32_t, std::int32_t> by_phys;
-      for (std::size_t c = 0; c < nc; ++c) {
-        const std::int32_t p = phys ? static_cast<std::int32_t>((*phys)[c]) : 0;
-        auto [it, fresh] = by_phys.emplace(p, static_cast<std::int32_t>(by_phys.size() + 1));
-        ent[c] = it->second;
-        ent_phys[it->second] = p;
-      }
-    }
-    if (nc == 0) ent_phys[1] = 0;
-  }
-  std::map<std::int32_t, std::pair<Vec3, Vec3>> box;
-  for (std::size_t c = 0; c < nc; ++c) {
-    auto [it, fresh] = box.emplace(ent[c], std::make_pair(Vec3::Constant(INFINITY), Vec3::Constant(-INFINITY)));
-    for (int j = 0; j < k; ++j) {
-      const Vec3& p = (*m.points)[static_cast<std::size_t>(m.cell(c, j))];
-      it->second.first = it->second.first.cwiseMin(p);
-      it->second.second = it->second.second.cwiseMax(p);
-    }
-  }
+  const GmshEntities g = gmsh_entities(m, f);
   std::string out;
   out.reserve(np * 32 + nc * (k + 1) * 8 + 1024);
   out += "$MeshFormat\n4.1 1 8\n";
   put<std::int32_t>(out, 1);
   out += "\n$EndMeshFormat\n$Entities\n";
-  for (int d = 0; d < 4; ++d) put<std::uint64_t>(out, d == dim ? ent_phys.size() : 0);
-  for (const auto& [tag, p] : ent_phys) {
-    put<std::int32_t>(out, tag);
-    const auto it = box.find(tag);
+  for (int d = 0; d < 4; ++d) put<std::uint64_t>(out, d == dim ? g.physical.size() : 0);
+  for (const auto& [tag, p] : g.physical) {
+    put<std::int32_t>(out, static_cast<std::int32_t>(tag));
+    const auto it = g.box.find(tag);
     for (int j = 0; j < 6; ++j)
-      put<double>(out, it == box.end() ? 0.0 : (j < 3 ? it->second.first[j] : it->second.second[j - 3]));
+      put<double>(out, it == g.box.end() ? 0.0 : (j < 3 ? it->second.first[j] : it->second.second[j - 3]));
     put<std::uint64_t>(out, p != 0 ? 1 : 0);
-    if (p != 0) put<std::int32_t>(out, p);
+    if (p != 0) put<std::int32_t>(out, static_cast<std::int32_t>(p));
     put<std::uint64_t>(out, 0);  // no bounding entities
   }
   out += "\n$EndEntities\n$Nodes\n";
@@ -304,7 +262,7 @@ void write_gmsh_binary(const std::string& path, const MeshView& m, const WriteFl
   put<std::uint64_t>(out, np);
   if (np) {
     put<std::int32_t>(out, dim);
-    put<std::int32_t>(out, nc ? ent[0] : 1);
+    put<std::int32_t>(out, static_cast<std::int32_t>(nc ? g.of_cell[0] : 1));
     put<std::int32_t>(out, 0);
     put<std::uint64_t>(out, np);
     for (std::size_t i = 0; i < np; ++i) put<std::uint64_t>(out, i + 1);
@@ -312,20 +270,13 @@ void write_gmsh_binary(const std::string& path, const MeshView& m, const WriteFl
       for (int c = 0; c < 3; ++c) put<double>(out, p[c]);
   }
   out += "\n$EndNodes\n$Elements\n";
-  std::vector<std::pair<std::size_t, std::size_t>> runs;
-  for (std::size_t c = 0; c < nc;) {
-    std::size_t e = c;
-    while (e < nc && ent[e] == ent[c]) ++e;
-    runs.emplace_back(c, e);
-    c = e;
-  }
-  put<std::uint64_t>(out, runs.size());
+  put<std::uint64_t>(out, g.runs.size());
   put<std::uint64_t>(out, nc);
   put<std::uint64_t>(out, 1);
   put<std::uint64_t>(out, nc);
-  for (const auto& [b, e] : runs) {
+  for (const auto& [b, e] : g.runs) {
     put<std::int32_t>(out, dim);
-    put<std::int32_t>(out, ent[b]);
+    put<std::int32_t>(out, static_cast<std::int32_t>(g.of_cell[b]));
     put<std::int32_t>(out, type);
     put<std::uint64_t>(out, e - b);
     for (std::size_t c = b; c < e; ++c) {
@@ -336,6 +287,57 @@ void write_gmsh_binary(const std::string& path, const MeshView& m, const WriteFl
   out += "\n$EndElements\n";
   write_atomically(path, [&](std::ostream& os) { os.write(out.data(), static_cast<std::streamsize>(out.size())); },
                    true);
+}
+
+GmshEntities gmsh_entities(const MeshView& m, const WriteFlags& f) {
+  const std::size_t nc = m.ncells;
+  const int k = m.nodes_per_cell;
+  const Fields& cf = *m.cell_fields;
+  auto field = [&](const char* name) -> const std::vector<double>* {
+    auto it = cf.find(name);
+    return it != cf.end() && f.write_fields && all_integers(it->second) ? &it->second : nullptr;
+  };
+  const std::vector<double>* phys = field("gmsh:physical");
+  const std::vector<double>* geom = field("gmsh:geometrical");
+  GmshEntities g;
+  g.of_cell.assign(nc, 1);
+  std::map<std::int64_t, std::int64_t> geom_phys;
+  bool keep_geom = geom != nullptr;
+  for (std::size_t c = 0; c < nc && keep_geom; ++c) {
+    const auto t = static_cast<std::int64_t>((*geom)[c]);
+    const std::int64_t p = phys ? static_cast<std::int64_t>((*phys)[c]) : 0;
+    if (t <= 0) keep_geom = false;
+    auto [it, fresh] = geom_phys.emplace(t, p);
+    if (!fresh && it->second != p) keep_geom = false;
+  }
+  if (keep_geom) {
+    for (std::size_t c = 0; c < nc; ++c) g.of_cell[c] = static_cast<std::int64_t>((*geom)[c]);
+    g.physical = geom_phys;
+  } else {
+    std::map<std::int64_t, std::int64_t> by_phys;
+    for (std::size_t c = 0; c < nc; ++c) {
+      const std::int64_t p = phys ? static_cast<std::int64_t>((*phys)[c]) : 0;
+      auto [it, fresh] = by_phys.emplace(p, static_cast<std::int64_t>(by_phys.size() + 1));
+      g.of_cell[c] = it->second;
+      g.physical[it->second] = p;
+    }
+  }
+  if (nc == 0) g.physical[1] = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    auto [it, fresh] = g.box.emplace(g.of_cell[c], std::make_pair(Vec3::Constant(INFINITY), Vec3::Constant(-INFINITY)));
+    for (int j = 0; j < k; ++j) {
+      const Vec3& p = (*m.points)[static_cast<std::size_t>(m.cell(c, j))];
+      it->second.first = it->second.first.cwiseMin(p);
+      it->second.second = it->second.second.cwiseMax(p);
+    }
+  }
+  for (std::size_t c = 0; c < nc;) {
+    std::size_t e = c;
+    while (e < nc && g.of_cell[e] == g.of_cell[c]) ++e;
+    g.runs.emplace_back(c, e);
+    c = e;
+  }
+  return g;
 }
 
 }  // namespace hexflow::io

@@ -82,37 +82,7 @@ struct CellList {
 };
 
 const char* cell_type_name(std::int64_t t) {
-  switch (t) {
-    case 1: return "vertex";
-    case 2: return "poly_vertex";
-    case 3: return "line";
-    case 4: return "poly_line";
-    case 5: return "triangle";
-    case 6: return "triangle_strip";
-    case 7: return "polygon";
-    case 8: return "pixel";
-    case 9: return "quad";
-    case 10: return "tetra";
-    case 11: return "voxel";
-    case 12: return "hexahedron";
-    case 13: return "wedge";
-    case 14: return "pyramid";
-    case 15: return "pentagonal_prism";
-    case 16: return "hexagonal_prism";
-    case 21: return "quadratic_edge";
-    case 22: return "quadratic_triangle";
-    case 23: return "quadratic_quad";
-    case 24: return "quadratic_tetra";
-    case 25: return "quadratic_hexahedron";
-    case 26: return "quadratic_wedge";
-    case 27: return "quadratic_pyramid";
-    case 28: return "biquadratic_quad";
-    case 29: return "triquadratic_hexahedron";
-    case 42: return "polyhedron";
-    default: break;
-  }
-  if ((t >= 30 && t <= 41) || (t >= 51 && t <= 82)) return "higher_order_cell";
-  return nullptr;
+  return t < 0 || t > 255 ? nullptr : vtk_cell_type_name(static_cast<int>(t));
 }
 
 void read_cells(Reader& r, CellList& cl, std::int64_t npoints, const char* what) {

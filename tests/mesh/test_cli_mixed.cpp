@@ -38,7 +38,7 @@ TEST_CASE("improve on the mixed file writes all 940 cells, the CELLS and CELL_TY
   CHECK(r.point_fields().count("fixed") == 1);
 }
 
-TEST_CASE("--drop-other-cells gives 305 hexes; .msh output of a mixed mesh is refused with exit 2 and no file", "[cli][mixed]") {
+TEST_CASE("with --drop-other-cells convert writes 305 hexes, without it .msh output of the mixed mesh exits 2 with no file", "[cli][mixed]") {
   TempDir tmp;
   const std::string in = hexflow::test::data_file("mixed-hex-pyr-tet.vtk");
   REQUIRE(hexflow_run("convert --drop-other-cells " + in + " " + tmp.file("d.vtu"), tmp.file("o"), tmp.file("e")) == 0);
