@@ -160,37 +160,28 @@ void write_medit(const std::string& path, const MeshView& m, const WriteFlags& f
     append_int(out, vref ? static_cast<std::int64_t>((*vref)[i]) : 0);
     out.push_back('\n');
   }
-  if (const MixedCells* mx = m.mixed) {
-    // One section per cell type (in kKept order), each keeping the cells' order.
-    for (const MeditKept& sec : kKept) {
-      std::size_t n = 0;
-      for (int t : mx->types) n += t == sec.vtk;
-      if (n == 0) continue;
-      out += std::string(sec.key) + "\n" + std::to_string(n) + "\n";
-      for (std::size_t c = 0; c < nc; ++c) {
-        if (mx->types[c] != sec.vtk) continue;
-        for (int i = mx->offsets[c]; i < mx->offsets[c + 1]; ++i) {
-          append_int(out, mx->conn[static_cast<std::size_t>(i)] + 1);
-          out.push_back(' ');
-        }
-        append_int(out, cref ? static_cast<std::int64_t>((*cref)[c]) : 0);
-        out.push_back('\n');
+  // One section per cell type (kKept order), each keeping the cells' order; a mesh of one kind
+  // writes its section even when empty.
+  const MixedCells* mx = m.mixed;
+  const auto type = [&](std::size_t c) { return mx ? mx->types[c] : (m.hex() ? 12 : 9); };
+  const auto size = [&](std::size_t c) { return mx ? mx->offsets[c + 1] - mx->offsets[c] : k; };
+  const auto vertex = [&](std::size_t c, int j) {
+    return mx ? mx->conn[static_cast<std::size_t>(mx->offsets[c] + j)] : m.cell(c, j);
+  };
+  for (const MeditKept& sec : kKept) {
+    std::size_t n = 0;
+    for (std::size_t c = 0; c < nc; ++c) n += type(c) == sec.vtk;
+    if (n == 0 && (mx || sec.vtk != type(0))) continue;
+    out += std::string(sec.key) + "\n" + std::to_string(n) + "\n";
+    for (std::size_t c = 0; c < nc; ++c) {
+      if (type(c) != sec.vtk) continue;
+      for (int j = 0, e = size(c); j < e; ++j) {
+        append_int(out, vertex(c, j) + 1);
+        out.push_back(' ');
       }
+      append_int(out, cref ? static_cast<std::int64_t>((*cref)[c]) : 0);
+      out.push_back('\n');
     }
-    out += "End\n";
-    write_atomically(path, [&](std::ostream& os) { os.write(out.data(), static_cast<std::streamsize>(out.size())); },
-                     true);
-    return;
-  }
-  out += m.hex() ? "Hexahedra\n" : "Quadrilaterals\n";
-  out += std::to_string(nc) + "\n";
-  for (std::size_t c = 0; c < nc; ++c) {
-    for (int j = 0; j < k; ++j) {
-      append_int(out, m.cell(c, j) + 1);
-      out.push_back(' ');
-    }
-    append_int(out, cref ? static_cast<std::int64_t>((*cref)[c]) : 0);
-    out.push_back('\n');
   }
   out += "End\n";
   write_atomically(path, [&](std::ostream& os) { os.write(out.data(), static_cast<std::streamsize>(out.size())); },
