@@ -51,6 +51,25 @@ add_subdirectory(optimize)
 add_subdirectory(improve)
 add_subdirectory(drivers)
 
+# The Python module hexflow (python/), built for the system's python3: on Debian, numpy, meshio
+# and VTK are packages of /usr/bin/python3, so that interpreter is taken over another python3
+# earlier on PATH (pass -DPython3_EXECUTABLE=... to choose one).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+if(Python3_FOUND AND pybind11_FOUND)
+  set(HEXFLOW_PYTHON_DEFAULT ON)
+else()
+  set(HEXFLOW_PYTHON_DEFAULT OFF)
+endif()
+option(HEXFLOW_BUILD_PYTHON "Build the Python module hexflow (needs pybind11 and Python 3 headers)"
+  ${HEXFLOW_PYTHON_DEFAULT})
+if(HEXFLOW_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(HEXFLOW_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
@@ -61,6 +80,9 @@ if(HEXFLOW_BUILD_TESTS)
   include(CTest)
   include(Catch)
   add_subdirectory(tests)
+  if(HEXFLOW_BUILD_PYTHON)
+    add_subdirectory(tests/python)
+  endif()
 endif()
 
 # CMake package: find_package(HexFlow) gives HexFlow::mesh, HexFlow::metrics, ...

@@ -242,12 +242,14 @@ HexQuality hex_quality(const std::array<Vec3, 8>& p) {
   return q;
 }
 
-void hex_quality_range(const HexMesh& mesh, std::size_t begin, std::size_t end, HexQuality* out) {
-  const auto& hexes = mesh.hexes();
-  const auto& pts = mesh.points();
+void hex_quality_range(const Vec3* points, const Hex* hexes, std::size_t n, HexQuality* out) {
   evaluate_many(
-      end - begin, [&](std::size_t i) -> const Hex& { return hexes[begin + i]; },
-      [&](int v) -> const Vec3& { return pts[v]; }, out);
+      n, [&](std::size_t i) -> const Hex& { return hexes[i]; },
+      [&](int v) -> const Vec3& { return points[v]; }, out);
+}
+
+void hex_quality_range(const HexMesh& mesh, std::size_t begin, std::size_t end, HexQuality* out) {
+  hex_quality_range(mesh.points().data(), mesh.hexes().data() + begin, end - begin, out);
 }
 
 void hex_quality_of(const HexMesh& mesh, const int* ids, std::size_t n, int moved_vertex,

@@ -49,6 +49,8 @@ double hex_min_corner_jacobian(const std::array<Vec3, 8>& p);  // min over the 8
 // Many hexes at once (vectorised over blocks of 8; same values as hex_quality):
 // hexes begin..end-1 of `mesh` into out[0 .. end-begin).
 void hex_quality_range(const HexMesh& mesh, std::size_t begin, std::size_t end, HexQuality* out);
+// The same on raw arrays: hexes[0..n) (vertex ids into `points`, not checked) into out[0..n).
+void hex_quality_range(const Vec3* points, const Hex* hexes, std::size_t n, HexQuality* out);
 // The hexes ids[0..n) into out[0..n), with vertex `moved_vertex` (-1: none) at `moved_to`.
 void hex_quality_of(const HexMesh& mesh, const int* ids, std::size_t n, int moved_vertex,
                     const Vec3& moved_to, HexQuality* out);

@@ -33,7 +33,11 @@ void size_output(std::vector<T>& out, std::size_t n) {
 }  // namespace
 
 void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out) {
-  const std::size_t n = mesh.num_hexes();
+  hex_mesh_quality(mesh.points().data(), mesh.hexes().data(), mesh.num_hexes(), out);
+}
+
+void hex_mesh_quality(const Vec3* points, const Hex* hexes, std::size_t n,
+                      std::vector<HexQuality>& out) {
   size_output(out, n);
   constexpr std::size_t kChunk = 2048;
   const long chunks = static_cast<long>((n + kChunk - 1) / kChunk);
@@ -41,7 +45,7 @@ void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out) {
   for (long c = 0; c < chunks; ++c) {
     const std::size_t b = static_cast<std::size_t>(c) * kChunk;
     const std::size_t e = std::min(n, b + kChunk);
-    hex_quality_range(mesh, b, e, out.data() + b);
+    hex_quality_range(points, hexes + b, e - b, out.data() + b);
   }
 }
 

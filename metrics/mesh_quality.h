@@ -32,6 +32,10 @@ std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh);
 // The same into `out` (resized to num_hexes()); reusing the buffer across calls (an optimiser's
 // loop) saves the allocation and first-touch of a fresh 40-byte-per-hex vector.
 void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out);
+// The same on raw arrays, without a HexMesh: hexes[0..n) whose vertex ids (not checked) index
+// `points` (e.g. buffers a caller shares instead of copying them into a mesh).
+void hex_mesh_quality(const Vec3* points, const Hex* hexes, std::size_t n,
+                      std::vector<HexQuality>& out);
 
 // Quads of a surface: inversion judged against the surface's orientation, from
 // quad_reference_normals(). Values are Verdict's except for quads folded against the surface.

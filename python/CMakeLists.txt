@@ -1,0 +1,26 @@
+# The Python module hexflow: the C++ extension hexflow._core (pybind11) and the package's Python
+# files, laid out as an importable package in the build tree: build/python/hexflow/. Putting
+# build/python on sys.path (scripts/setup.sh does it with a .pth file) makes `import hexflow`
+# work; `cmake --install` copies the package into Python3_SITEARCH below the prefix.
+pybind11_add_module(hexflow_python NO_EXTRAS
+  src/module.cpp src/arrays.cpp src/options.cpp src/json_py.cpp)
+target_include_directories(hexflow_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(hexflow_python PRIVATE HexFlow::improve HexFlow::mesh HexFlow::metrics
+  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+target_compile_options(hexflow_python PRIVATE -Wall -Wextra)
+set(HEXFLOW_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR} CACHE INTERNAL "build/python: holds the package hexflow")
+set_target_properties(hexflow_python PROPERTIES OUTPUT_NAME _core
+  LIBRARY_OUTPUT_DIRECTORY ${HEXFLOW_PYTHON_DIR}/hexflow)
+
+file(GLOB HEXFLOW_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hexflow/*.py)
+foreach(f ${HEXFLOW_PYTHON_FILES})
+  get_filename_component(name ${f} NAME)
+  configure_file(${f} ${HEXFLOW_PYTHON_DIR}/hexflow/${name} COPYONLY)
+endforeach()
+
+# Relative to the prefix, e.g. lib/python3/dist-packages on Debian.
+execute_process(COMMAND ${Python3_EXECUTABLE} -c
+  "import sysconfig; print(sysconfig.get_path('platlib', vars={'base': '', 'platbase': ''}).lstrip('/'))"
+  OUTPUT_VARIABLE HEXFLOW_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+install(TARGETS hexflow_python LIBRARY DESTINATION ${HEXFLOW_PYTHON_INSTALL_DIR}/hexflow)
+install(FILES ${HEXFLOW_PYTHON_FILES} DESTINATION ${HEXFLOW_PYTHON_INSTALL_DIR}/hexflow)

@@ -1,0 +1,157 @@
+#include "arrays.h"
+
+#include <atomic>
+#include <climits>
+#include <cmath>
+#include <cstdint>
+
+#include "mesh/errors.h"
+
+namespace py = pybind11;
+
+namespace hexflow::py_bindings {
+
+namespace {
+
+std::atomic<std::size_t> g_copies{0};
+
+std::string shape_text(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+std::string dtype_text(const py::array& a) { return py::str(a.dtype()).cast<std::string>(); }
+
+py::array as_array(py::handle obj, const char* name) {
+  if (py::isinstance<py::array>(obj)) return py::reinterpret_borrow<py::array>(obj);
+  try {
+    return py::module_::import("numpy").attr("asarray")(obj);
+  } catch (py::error_already_set&) {
+    throw py::value_error(std::string(name) + ": not an array of numbers");
+  }
+}
+
+bool native_c_contiguous(const py::array& a, char kind, py::ssize_t itemsize) {
+  const py::dtype dt = a.dtype();
+  return dt.kind() == kind && dt.itemsize() == itemsize && dt.attr("isnative").cast<bool>() &&
+         (a.flags() & py::array::c_style) &&
+         reinterpret_cast<std::uintptr_t>(a.data()) % static_cast<std::uintptr_t>(itemsize) == 0;
+}
+
+py::array converted(const py::array& a, const char* dtype) {
+  ++g_copies;
+  return py::module_::import("numpy").attr("ascontiguousarray")(a, py::arg("dtype") = dtype);
+}
+
+}  // namespace
+
+std::size_t input_copies() { return g_copies.load(); }
+
+PointsArg points_arg(py::handle obj, const char* name) {
+  py::array a = as_array(obj, name);
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw py::value_error(std::string(name) + ": expected an array of shape (n, 3), got shape " +
+                          shape_text(a));
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::value_error(std::string(name) + ": expected real coordinates (float64), got dtype " +
+                          dtype_text(a));
+  if (!native_c_contiguous(a, 'f', 8)) a = converted(a, "float64");
+  PointsArg p;
+  p.data = reinterpret_cast<const Vec3*>(a.data());
+  p.size = static_cast<std::size_t>(a.shape(0));
+  p.keep = a;
+  const double* x = static_cast<const double*>(a.data());
+  const long n = static_cast<long>(3 * p.size);
+  long first_bad = LONG_MAX;
+#pragma omp parallel for reduction(min : first_bad) if (n > 300000)
+  for (long i = 0; i < n; ++i)
+    if (!std::isfinite(x[i]) && i < first_bad) first_bad = i;
+  if (first_bad != LONG_MAX)
+    throw MeshError(std::string(name) + ": vertex " + std::to_string(first_bad / 3) +
+                    " has a non-finite coordinate");
+  return p;
+}
+
+CellsArg cells_arg(py::handle obj, const char* name, std::size_t num_points) {
+  py::array a = as_array(obj, name);
+  if (a.ndim() != 2 || (a.shape(1) != 8 && a.shape(1) != 4))
+    throw py::value_error(std::string(name) +
+                          ": expected an array of shape (n, 8) (hexahedra) or (n, 4) (quads), got "
+                          "shape " + shape_text(a));
+  const char kind = a.dtype().kind();
+  if (kind != 'i' && kind != 'u')
+    throw py::value_error(std::string(name) + ": expected integer vertex ids, got dtype " +
+                          dtype_text(a));
+  CellsArg c;
+  c.width = static_cast<int>(a.shape(1));
+  c.size = static_cast<std::size_t>(a.shape(0));
+  if (c.size == 0) throw MeshError(std::string(name) + ": no " + (c.width == 8 ? "hexes" : "quads"));
+  const long total = static_cast<long>(c.size) * c.width;
+  const long long nv = static_cast<long long>(num_points);
+  long first_bad = LONG_MAX;  // first flat index with a vertex id out of range
+  if (native_c_contiguous(a, 'i', sizeof(int))) {
+    c.data = static_cast<const int*>(a.data());
+#pragma omp parallel for reduction(min : first_bad) if (total > 400000)
+    for (long i = 0; i < total; ++i)
+      if ((c.data[i] < 0 || c.data[i] >= nv) && i < first_bad) first_bad = i;
+  } else {
+    if (!native_c_contiguous(a, 'i', 8)) a = converted(a, "int64");
+    else ++g_copies;  // converted to int32 below
+    const auto* src = static_cast<const std::int64_t*>(a.data());
+    c.converted.resize(static_cast<std::size_t>(total));
+    int* dst = c.converted.data();
+#pragma omp parallel for reduction(min : first_bad) if (total > 400000)
+    for (long i = 0; i < total; ++i) {
+      const std::int64_t v = src[i];
+      if ((v < 0 || v >= nv) && i < first_bad) first_bad = i;
+      dst[i] = static_cast<int>(v);
+    }
+    c.data = dst;
+    if (first_bad != LONG_MAX) {
+      const long cell = first_bad / c.width;
+      throw MeshError(std::string(name) + ": " + c.kind() + " " + std::to_string(cell) +
+                      ": vertex index " + std::to_string(src[first_bad]) + " out of range (" +
+                      std::to_string(num_points) + " vertices)");
+    }
+  }
+  if (first_bad != LONG_MAX)
+    throw MeshError(std::string(name) + ": " + c.kind() + " " + std::to_string(first_bad / c.width) +
+                    ": vertex index " + std::to_string(c.data[first_bad]) + " out of range (" +
+                    std::to_string(num_points) + " vertices)");
+  c.keep = a;
+  return c;
+}
+
+std::vector<Hex> CellsArg::hexes() const {
+  const Hex* h = reinterpret_cast<const Hex*>(data);
+  return std::vector<Hex>(h, h + size);
+}
+
+std::vector<Quad> CellsArg::quads() const {
+  const Quad* q = reinterpret_cast<const Quad*>(data);
+  return std::vector<Quad>(q, q + size);
+}
+
+py::array_t<double> points_array(std::vector<Vec3>&& points) {
+  const auto n = static_cast<py::ssize_t>(points.size());
+  return owning_array(std::move(points), py::dtype::of<double>(), {n, 3});
+}
+
+py::array_t<int> cells_array(std::vector<Hex>&& cells) {
+  const auto n = static_cast<py::ssize_t>(cells.size());
+  return owning_array(std::move(cells), py::dtype::of<int>(), {n, 8});
+}
+
+py::array_t<int> cells_array(std::vector<Quad>&& cells) {
+  const auto n = static_cast<py::ssize_t>(cells.size());
+  return owning_array(std::move(cells), py::dtype::of<int>(), {n, 4});
+}
+
+py::array_t<double> values_array(std::vector<double>&& values) {
+  const auto n = static_cast<py::ssize_t>(values.size());
+  return owning_array(std::move(values), py::dtype::of<double>(), {n});
+}
+
+}  // namespace hexflow::py_bindings

@@ -1,0 +1,74 @@
+// numpy arrays in and out of the library's types.
+//
+// In: points as an (n, 3) array of real numbers; a C-contiguous, aligned float64 array is read
+// in place (no copy), anything else (float32, integers, Fortran order, strided views, lists) is
+// converted once into a float64 copy. Cells as an (m, 8) (hexahedra) or (m, 4) (quads) array of
+// integers; C-contiguous int32 is read in place, other integer types are converted. A wrong
+// shape or dtype throws pybind11::value_error naming the argument; vertex ids out of range and
+// non-finite coordinates throw MeshError with validate()'s messages.
+// Out: std::vectors are moved into numpy arrays that own them (no copy).
+#pragma once
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "mesh/types.h"
+
+namespace hexflow::py_bindings {
+
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+static_assert(sizeof(Hex) == 8 * sizeof(int) && sizeof(Quad) == 4 * sizeof(int),
+              "Hex and Quad must be packed ints");
+
+// Number of input arrays converted (copied) so far; the tests read it to check that the
+// zero-copy path is taken (hexflow._core._input_copies()).
+std::size_t input_copies();
+
+struct PointsArg {
+  const Vec3* data = nullptr;
+  std::size_t size = 0;
+  pybind11::object keep;  // the array read (the caller's, or the converted copy)
+  std::vector<Vec3> vector() const { return std::vector<Vec3>(data, data + size); }
+};
+
+struct CellsArg {
+  int width = 0;          // 8: hexahedra, 4: quads
+  const int* data = nullptr;
+  std::size_t size = 0;   // number of cells
+  pybind11::object keep;
+  std::vector<int> converted;  // when the input was not C-contiguous int32
+  const char* kind() const { return width == 8 ? "hex" : "quad"; }
+  std::vector<Hex> hexes() const;
+  std::vector<Quad> quads() const;
+};
+
+// Call with the GIL held. Checks the shape and dtype (and, for points, finiteness; for cells,
+// that there is at least one and that every vertex id is in [0, num_points)).
+PointsArg points_arg(pybind11::handle obj, const char* name);
+CellsArg cells_arg(pybind11::handle obj, const char* name, std::size_t num_points);
+
+// Arrays that own the vector's memory (GIL held).
+pybind11::array_t<double> points_array(std::vector<Vec3>&& points);
+pybind11::array_t<int> cells_array(std::vector<Hex>&& cells);
+pybind11::array_t<int> cells_array(std::vector<Quad>&& cells);
+pybind11::array_t<double> values_array(std::vector<double>&& values);
+
+// Wraps an owned std::vector<T> as a numpy array of the given shape and dtype.
+template <class T>
+pybind11::array owning_array(std::vector<T>&& v, pybind11::dtype dtype,
+                             std::vector<pybind11::ssize_t> shape) {
+  auto* heap = new std::vector<T>(std::move(v));
+  pybind11::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  std::vector<pybind11::ssize_t> strides(shape.size());
+  pybind11::ssize_t s = dtype.itemsize();
+  for (std::size_t i = shape.size(); i-- > 0;) {
+    strides[i] = s;
+    s *= shape[i];
+  }
+  return pybind11::array(dtype, shape, strides, heap->data(), owner);
+}
+
+}  // namespace hexflow::py_bindings

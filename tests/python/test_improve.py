@@ -1,0 +1,121 @@
+"""hexflow.improve() and hexflow.compare(): the same points as the CLI, bit for bit."""
+
+import json
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import hexflow
+from conftest import cli_json, run_cli
+
+MESH = "pave2.e.vtk"  # 2,704 hexes, 609 inverted (Mesquite's tangled mesh)
+
+
+@pytest.mark.parametrize("mode,flags,kwargs", [
+    ("combined", [], {}),
+    ("combined", ["--free-boundary", "--denoise", "--tangent-steps", "5"],
+     {"free_boundary": True, "denoise": True, "tangent_steps": 5}),
+    ("flow", ["--no-tangent", "--interior-steps", "7"], {"no_tangent": True, "interior_steps": 7}),
+    ("optimize", ["--min-scaled-jacobian", "0.3", "--max-condition", "5"],
+     {"min_scaled_jacobian": 0.3, "max_condition": 5.0}),
+])
+def test_improve_points_equal_the_cli_output_bit_for_bit(data, tmp_path, mode, flags, kwargs):
+    out = tmp_path / "out.vtu"
+    report_file = tmp_path / "report.json"
+    run_cli("improve", data / MESH, out, "--mode", mode, "--quiet", "--binary",
+            "--report", report_file, *flags)
+    cli = hexflow.read(out)
+    cli_report = json.loads(report_file.read_text())
+    mesh = hexflow.read(data / MESH)
+    before = mesh.points.copy()
+    points, report = hexflow.improve(mesh.points, mesh.cells, mode=mode, **kwargs)
+    assert np.array_equal(mesh.points, before)  # the input is not modified
+    assert points.shape == before.shape and points.dtype == np.float64
+    assert np.array_equal(points, cli.points)
+    assert not np.array_equal(points, before)
+    d = report.to_dict()
+    assert d["quality_after"] == cli_report["quality_after"]
+    assert d["quality_before"] == cli_report["quality_before"]
+    assert d.get("selected") == cli_report.get("selected")
+    for key, value in cli_report["options"].items():
+        if key in d["options"]:
+            assert d["options"][key] == value, key
+    assert report.after.inverted <= report.before.inverted == 609
+
+
+def test_compare_rows_equal_the_cli_meshes_and_table_json(data, tmp_path):
+    run_cli("compare", data / MESH, "--out", tmp_path, "--quiet", "--free-boundary")
+    table = json.loads((tmp_path / "table.json").read_text())
+    mesh = hexflow.read(data / MESH)
+    comparison = hexflow.compare(mesh.points, mesh.cells, free_boundary=True)
+    assert [r.mode for r in comparison] == ["original", "optimize", "flow", "combined"]
+    for row in comparison:
+        cli = hexflow.read(tmp_path / "pave2.e-{}.vtu".format(row.mode))
+        assert np.array_equal(row.points, cli.points), row.mode
+        assert np.array_equal(row.cells["scaled_jacobian"], cli.cell_fields["scaled_jacobian"])
+        want = dict(table["modes"][row.mode])
+        got = row.to_dict()
+        for d in (want, got):
+            d.pop("seconds")
+            d.pop("mesh", None)
+            for s in d.get("stages", []):
+                s.pop("seconds")
+        assert got == want, row.mode
+    assert comparison["combined"].quality.inverted == 0
+    assert comparison.options == {k: v for k, v in table["options"].items()
+                                  if k in comparison.options}
+    lines = comparison.table().splitlines()
+    assert len(lines) == 6 and lines[2].startswith("| arrays | original | 2704 | 609 |")
+
+
+def test_quad_surface_improve_equals_the_cli(data, tmp_path):
+    out = tmp_path / "out.vtk"
+    run_cli("improve", data / "molecule_surface.vtk", out, "--quiet", "--binary")
+    mesh = hexflow.read(data / "molecule_surface.vtk")
+    points, report = hexflow.improve(mesh.points, mesh.cells)
+    assert report.element == "quad"
+    assert np.array_equal(points, hexflow.read(out).points)
+
+
+def test_progress_callback_sees_every_stage_and_its_exception_stops_the_run(data):
+    mesh = hexflow.read(data / MESH)
+    seen = []
+    hexflow.improve(mesh.points, mesh.cells, progress=lambda *a: seen.append(a))
+    stages = {s for s, _, _ in seen}
+    assert {"flow", "optimize", "fallback", "smart"} <= stages
+    assert all(isinstance(step, int) and isinstance(total, int) for _, step, total in seen)
+
+    class Stop(Exception):
+        pass
+
+    def stop(stage, step, total):
+        if stage == "optimize":
+            raise Stop("stopped at " + stage)
+
+    with pytest.raises(Stop, match="stopped at optimize"):
+        hexflow.improve(mesh.points, mesh.cells, progress=stop)
+
+
+def test_the_gil_is_released_so_another_thread_runs_100_times_during_improve(data):
+    mesh = hexflow.read(data / MESH)
+    done = threading.Event()
+    result = {}
+
+    def work():
+        result["out"] = hexflow.improve(mesh.points, mesh.cells)
+        done.set()
+
+    ticks = 0
+    t = threading.Thread(target=work)
+    start = time.perf_counter()
+    t.start()
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    t.join()
+    elapsed = time.perf_counter() - start
+    assert elapsed > 0.3  # the run is long enough for the count to mean something
+    assert ticks >= 100, (ticks, elapsed)
+    assert result["out"][1].after.inverted == 0
