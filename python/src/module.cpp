@@ -187,7 +187,8 @@ std::vector<CompareRow> compare_modes(const Mesh& input, const PipelineOptions& 
                                                  : 0.0;
       r.stages = rep.stages;
       r.json["stages"] = nlohmann::json::array();
-      for (const auto& s : rep.to_json()["stages"]) {
+      const nlohmann::json j = rep.to_json();
+      for (const auto& s : j["stages"]) {
         nlohmann::json e = s;
         e.erase("report");
         e.erase("quality_after");

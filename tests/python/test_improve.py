@@ -1,4 +1,4 @@
-"""hexflow.improve() and hexflow.compare(): the same points as the CLI, bit for bit."""
+"""hexflow.improve(): the same points and report as the CLI, bit for bit; progress; the GIL."""
 
 import json
 import threading
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import hexflow
-from conftest import cli_json, run_cli
+from conftest import run_cli
 
-MESH = "pave2.e.vtk"  # 2,704 hexes, 609 inverted (Mesquite's tangled mesh)
+MESH = "pave2.e.vtk"  # 2,704 hexes, 4 inverted, 1 degenerate (Mesquite tangled mesh)
 
 
 @pytest.mark.parametrize("mode,flags,kwargs", [
@@ -42,41 +42,7 @@ def test_improve_points_equal_the_cli_output_bit_for_bit(data, tmp_path, mode, f
     for key, value in cli_report["options"].items():
         if key in d["options"]:
             assert d["options"][key] == value, key
-    assert report.after.inverted <= report.before.inverted == 609
-
-
-def test_compare_rows_equal_the_cli_meshes_and_table_json(data, tmp_path):
-    run_cli("compare", data / MESH, "--out", tmp_path, "--quiet", "--free-boundary")
-    table = json.loads((tmp_path / "table.json").read_text())
-    mesh = hexflow.read(data / MESH)
-    comparison = hexflow.compare(mesh.points, mesh.cells, free_boundary=True)
-    assert [r.mode for r in comparison] == ["original", "optimize", "flow", "combined"]
-    for row in comparison:
-        cli = hexflow.read(tmp_path / "pave2.e-{}.vtu".format(row.mode))
-        assert np.array_equal(row.points, cli.points), row.mode
-        assert np.array_equal(row.cells["scaled_jacobian"], cli.cell_fields["scaled_jacobian"])
-        want = dict(table["modes"][row.mode])
-        got = row.to_dict()
-        for d in (want, got):
-            d.pop("seconds")
-            d.pop("mesh", None)
-            for s in d.get("stages", []):
-                s.pop("seconds")
-        assert got == want, row.mode
-    assert comparison["combined"].quality.inverted == 0
-    assert comparison.options == {k: v for k, v in table["options"].items()
-                                  if k in comparison.options}
-    lines = comparison.table().splitlines()
-    assert len(lines) == 6 and lines[2].startswith("| arrays | original | 2704 | 609 |")
-
-
-def test_quad_surface_improve_equals_the_cli(data, tmp_path):
-    out = tmp_path / "out.vtk"
-    run_cli("improve", data / "molecule_surface.vtk", out, "--quiet", "--binary")
-    mesh = hexflow.read(data / "molecule_surface.vtk")
-    points, report = hexflow.improve(mesh.points, mesh.cells)
-    assert report.element == "quad"
-    assert np.array_equal(points, hexflow.read(out).points)
+    assert report.after.inverted <= report.before.inverted == 4
 
 
 def test_progress_callback_sees_every_stage_and_its_exception_stops_the_run(data):

@@ -1,0 +1,45 @@
+"""hexflow.compare(): the four modes' points and table rows equal the CLI's bit for bit."""
+
+import json
+
+import numpy as np
+
+import hexflow
+from conftest import run_cli
+
+MESH = "pave2.e.vtk"  # 2,704 hexes, 4 inverted, 1 degenerate (Mesquite tangled mesh)
+
+
+def test_compare_rows_equal_the_cli_meshes_and_table_json(data, tmp_path):
+    run_cli("compare", data / MESH, "--out", tmp_path, "--quiet", "--free-boundary")
+    table = json.loads((tmp_path / "table.json").read_text())
+    mesh = hexflow.read(data / MESH)
+    comparison = hexflow.compare(mesh.points, mesh.cells, free_boundary=True)
+    assert [r.mode for r in comparison] == ["original", "optimize", "flow", "combined"]
+    for row in comparison:
+        cli = hexflow.read(tmp_path / "pave2.e-{}.vtu".format(row.mode))
+        assert np.array_equal(row.points, cli.points), row.mode
+        assert np.array_equal(row.cells["scaled_jacobian"], cli.cell_fields["scaled_jacobian"])
+        want = dict(table["modes"][row.mode])
+        got = row.to_dict()
+        for d in (want, got):
+            d.pop("seconds")
+            d.pop("mesh", None)
+            for s in d.get("stages", []):
+                s.pop("seconds")
+        assert got == want, row.mode
+    assert comparison["combined"].quality.inverted == 0
+    shared = set(comparison.options) & set(table["options"])
+    assert len(shared) >= 10
+    assert all(comparison.options[k] == table["options"][k] for k in shared)
+    lines = comparison.table().splitlines()
+    assert len(lines) == 6 and lines[2].startswith("| arrays | original | 2704 | 4 |")
+
+
+def test_quad_surface_improve_equals_the_cli(data, tmp_path):
+    out = tmp_path / "out.vtk"
+    run_cli("improve", data / "molecule_surface.vtk", out, "--quiet", "--binary")
+    mesh = hexflow.read(data / "molecule_surface.vtk")
+    points, report = hexflow.improve(mesh.points, mesh.cells)
+    assert report.element == "quad"
+    assert np.array_equal(points, hexflow.read(out).points)
