@@ -6,16 +6,19 @@
 Writes an N^3-hex grid with jittered interior vertices (default N = 100: 1,000,000 hexes) as
 binary .vtk in a temporary folder, then times, interleaved, R times each:
   C++      `hexflow quality MESH --format json`: its timing.metrics_seconds (metrics + summary);
+  C++      the same library pass inside this Python process (hexflow._core._library_quality_seconds);
   Python   hexflow.quality(points, cells) on the same mesh as read by hexflow.read()
            (float64 points and int32 cells, both read in place), wall time of the call;
   Python   the same with int64 cells (as meshio gives them: converted once per call).
-Prints the minimum of each and the overhead (Python - C++) / C++. The module is found on
+Prints the minimum and median of each and the overhead (Python - C++) / C++. OMP_NUM_THREADS
+applies to both (e.g. OMP_NUM_THREADS=1 for a figure less disturbed by other load). The module is found on
 sys.path (scripts/setup.sh puts build/python there) or through PYTHONPATH=build/python.
 """
 
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -57,12 +60,13 @@ def main():
         hexflow.write(path, points, cells, binary=True)
         mesh = hexflow.read(path)
         cells64 = mesh.cells.astype(np.int64)
-        cpp, py32, py64 = [], [], []
+        cpp, lib, py32, py64 = [], [], [], []
         for _ in range(args.repeat):
             out = subprocess.run([args.exe, "quality", path, "--format", "json"],
                                  capture_output=True, text=True, check=True).stdout
             j = json.loads(out)
             cpp.append(j["timing"]["metrics_seconds"])
+            lib.append(hexflow._core._library_quality_seconds(mesh.points, mesh.cells))
             t0 = time.perf_counter()
             q = hexflow.quality(mesh.points, mesh.cells)
             py32.append(time.perf_counter() - t0)
@@ -72,14 +76,17 @@ def main():
             del q64
         assert q.summary.to_dict() == {k: v for k, v in j.items()
                                        if k not in ("mesh", "vertices", "warnings", "timing")}
-    c = min(cpp)
-    print("hexes {:,}, threads {}".format(len(cells), os.cpu_count()))
-    print("C++    hexflow quality metrics_seconds  min {:.4f} s  (runs: {})".format(
-        c, " ".join("{:.4f}".format(t) for t in cpp)))
+    c, cm = min(cpp), statistics.median(cpp)
+    print("hexes {:,}, OMP_NUM_THREADS {}, runs {}".format(
+        len(cells), os.environ.get("OMP_NUM_THREADS", "unset"), args.repeat))
+    print("C++    hexflow quality metrics_seconds   min {:.4f} s  median {:.4f} s".format(c, cm))
+    print("C++    the same pass inside this process  min {:.4f} s  median {:.4f} s".format(
+        min(lib), statistics.median(lib)))
     for name, ts in (("int32 cells", py32), ("int64 cells", py64)):
-        p = min(ts)
-        print("Python hexflow.quality, {}      min {:.4f} s  overhead {:+.1f} %  (runs: {})".format(
-            name, p, 100 * (p - c) / c, " ".join("{:.4f}".format(t) for t in ts)))
+        p, pm = min(ts), statistics.median(ts)
+        print("Python hexflow.quality, {}       min {:.4f} s  median {:.4f} s  overhead min "
+              "{:+.1f} %, median {:+.1f} %".format(name, p, pm, 100 * (p - c) / c,
+                                                    100 * (pm - cm) / cm))
 
 
 if __name__ == "__main__":

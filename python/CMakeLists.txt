@@ -18,9 +18,17 @@ foreach(f ${HEXFLOW_PYTHON_FILES})
   configure_file(${f} ${HEXFLOW_PYTHON_DIR}/hexflow/${name} COPYONLY)
 endforeach()
 
-# Relative to the prefix, e.g. lib/python3/dist-packages on Debian.
-execute_process(COMMAND ${Python3_EXECUTABLE} -c
-  "import sysconfig; print(sysconfig.get_path('platlib', vars={'base': '', 'platbase': ''}).lstrip('/'))"
-  OUTPUT_VARIABLE HEXFLOW_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+# Relative to the prefix: on Debian lib/python3.X/dist-packages (on sys.path of /usr/bin/python3
+# for the prefix /usr/local), elsewhere the interpreter's posix_prefix site-packages.
+if(NOT HEXFLOW_PYTHON_INSTALL_DIR)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c [=[
+import sys, sysconfig
+if "posix_local" in sysconfig.get_scheme_names():
+    print("lib/python%d.%d/dist-packages" % sys.version_info[:2])
+else:
+    print(sysconfig.get_path("platlib", "posix_prefix", vars={"base": "", "platbase": ""}).lstrip("/"))
+]=] OUTPUT_VARIABLE dir OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(HEXFLOW_PYTHON_INSTALL_DIR ${dir} CACHE PATH "Where cmake --install puts the package hexflow (relative to the prefix)")
+endif()
 install(TARGETS hexflow_python LIBRARY DESTINATION ${HEXFLOW_PYTHON_INSTALL_DIR}/hexflow)
 install(FILES ${HEXFLOW_PYTHON_FILES} DESTINATION ${HEXFLOW_PYTHON_INSTALL_DIR}/hexflow)

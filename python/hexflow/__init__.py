@@ -16,12 +16,11 @@ ValueError (an array of the wrong shape or dtype, naming the argument), ImproveE
 refused its result); all but ValueError derive from hexflow.Error. The messages are the CLI's.
 """
 
-import numpy as np
 
 from . import _core
 from ._core import (Error, ImproveReport, IoError, MeshError, MetricStats, OptionsError,
                     ParseError, QualitySummary, Stage)
-from ._results import Comparison, CompareRow, ImproveError, Mesh, Quality
+from ._results import Comparison, CompareRow, ImproveError, Mesh, Quality, mesh_parts
 from ._interop import from_meshio, from_pyvista, from_vtk, to_meshio, to_pyvista, to_vtk
 
 __all__ = [
@@ -31,16 +30,13 @@ __all__ = [
     "CompareRow", "Error", "ParseError", "IoError", "MeshError", "OptionsError", "ImproveError",
 ]
 
-MODES = ("combined", "flow", "optimize")
 
 
 def _mesh_args(points, cells):
     """(points, cells, name) from arrays or from a Mesh given as the first argument."""
-    if cells is None and isinstance(points, Mesh):
-        return points.points, points.cells, points.name
-    if cells is None:
-        raise TypeError("cells: missing (give points and cells, or a hexflow.Mesh)")
-    return points, cells, "arrays"
+    name = points.name if cells is None and isinstance(points, Mesh) else "arrays"
+    points, cells, _, _ = mesh_parts(points, cells, None, None)
+    return points, cells, name
 
 
 def quality(points, cells=None):
@@ -134,12 +130,8 @@ def write(path, points, cells=None, *, point_fields=None, cell_fields=None, bina
     .vtu base64, .ply binary. vtk_version: "4.2" or "5.1" (.vtk). gmsh_version: "2.2" or "4.1".
     fields=False writes no fields. The mesh is checked first (MeshError, nothing written).
     """
-    if cells is None and isinstance(points, Mesh):
-        mesh = points
-        points, cells = mesh.points, mesh.cells
-        point_fields = mesh.point_fields if point_fields is None else point_fields
-        cell_fields = mesh.cell_fields if cell_fields is None else cell_fields
-    points, cells, _ = _mesh_args(points, cells)
+    points, cells, point_fields, cell_fields = mesh_parts(points, cells, point_fields,
+                                                          cell_fields)
     _core.write(str(path), points, cells, point_fields, cell_fields, bool(binary),
                 str(vtk_version), str(gmsh_version), bool(fields))
 

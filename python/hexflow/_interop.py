@@ -4,7 +4,7 @@ package is installed; the import happens on first use)."""
 import numpy as np
 
 from ._core import MeshError
-from ._results import Mesh
+from ._results import Mesh, mesh_parts
 
 # VTK cell types and the node order of VTK's voxel / pixel relative to hexahedron / quad.
 _VTK_HEXAHEDRON, _VTK_VOXEL, _VTK_QUAD, _VTK_PIXEL = 12, 11, 9, 8
@@ -57,11 +57,8 @@ def from_meshio(mesh):
 def to_meshio(points, cells=None, point_fields=None, cell_fields=None):
     """A meshio.Mesh with one "hexahedron" or "quad" block (or from a hexflow.Mesh)."""
     import meshio
-    if cells is None and isinstance(points, Mesh):
-        m = points
-        points, cells = m.points, m.cells
-        point_fields = m.point_fields if point_fields is None else point_fields
-        cell_fields = m.cell_fields if cell_fields is None else cell_fields
+    points, cells, point_fields, cell_fields = mesh_parts(points, cells, point_fields,
+                                                          cell_fields)
     cells = np.asarray(cells)
     kind = "hexahedron" if cells.shape[-1] == 8 else "quad"
     return meshio.Mesh(np.asarray(points), [(kind, cells)],
@@ -76,11 +73,8 @@ def to_vtk(points, cells=None, point_fields=None, cell_fields=None):
     from vtkmodules.util import numpy_support as ns
     from vtkmodules.vtkCommonCore import vtkPoints
     from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkUnstructuredGrid
-    if cells is None and isinstance(points, Mesh):
-        m = points
-        points, cells = m.points, m.cells
-        point_fields = m.point_fields if point_fields is None else point_fields
-        cell_fields = m.cell_fields if cell_fields is None else cell_fields
+    points, cells, point_fields, cell_fields = mesh_parts(points, cells, point_fields,
+                                                          cell_fields)
     pts = np.ascontiguousarray(points, dtype=np.float64)
     cells = np.asarray(cells)
     width = cells.shape[1]

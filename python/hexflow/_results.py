@@ -113,6 +113,18 @@ class Mesh:
             self.name, len(self.points), len(self.cells), self.kind)
 
 
+def mesh_parts(points, cells, point_fields, cell_fields):
+    """(points, cells, point_fields, cell_fields): the arguments as given, or, when `points` is
+    a Mesh and cells is None, its arrays and (unless given) its fields."""
+    if cells is None and isinstance(points, Mesh):
+        m = points
+        return (m.points, m.cells, m.point_fields if point_fields is None else point_fields,
+                m.cell_fields if cell_fields is None else cell_fields)
+    if cells is None:
+        raise TypeError("cells: missing (give points and cells, or a hexflow.Mesh)")
+    return points, cells, point_fields, cell_fields
+
+
 class ImproveError(_core.Error):
     """improve() refused its result: a stage failed (mode flow or optimize), or the result has
     more inverted elements than the input and allow_more_inverted was not given. The message is

@@ -1,7 +1,7 @@
 #include "arrays.h"
 
+#include <algorithm>
 #include <atomic>
-#include <climits>
 #include <cmath>
 #include <cstdint>
 
@@ -44,6 +44,17 @@ py::array converted(const py::array& a, const char* dtype) {
   return py::module_::import("numpy").attr("ascontiguousarray")(a, py::arg("dtype") = dtype);
 }
 
+// The first vertex id out of [0, num_points) in ids[0..total), as validate() words it.
+template <class T>
+[[noreturn]] void throw_out_of_range(const T* ids, std::size_t total, const CellsArg& c,
+                                     const char* name, std::size_t num_points) {
+  std::size_t i = 0;
+  while (i + 1 < total && ids[i] >= 0 && static_cast<std::uint64_t>(ids[i]) < num_points) ++i;
+  throw MeshError(std::string(name) + ": " + c.kind() + " " + std::to_string(i / c.width) +
+                  ": vertex index " + std::to_string(ids[i]) + " out of range (" +
+                  std::to_string(num_points) + " vertices)");
+}
+
 }  // namespace
 
 std::size_t input_copies() { return g_copies.load(); }
@@ -62,15 +73,18 @@ PointsArg points_arg(py::handle obj, const char* name) {
   p.data = reinterpret_cast<const Vec3*>(a.data());
   p.size = static_cast<std::size_t>(a.shape(0));
   p.keep = a;
+  // Serial SIMD passes, no parallel region: on a loaded machine every region's barrier costs
+  // a scheduling delay, more than these memory-bound scans.
   const double* x = static_cast<const double*>(a.data());
-  const long n = static_cast<long>(3 * p.size);
-  long first_bad = LONG_MAX;
-#pragma omp parallel for reduction(min : first_bad) if (n > 300000)
-  for (long i = 0; i < n; ++i)
-    if (!std::isfinite(x[i]) && i < first_bad) first_bad = i;
-  if (first_bad != LONG_MAX)
-    throw MeshError(std::string(name) + ": vertex " + std::to_string(first_bad / 3) +
-                    " has a non-finite coordinate");
+  const std::size_t n = 3 * p.size;
+  double acc = 0;  // NaN when some coordinate is not finite (inf * 0 is NaN)
+#pragma omp simd reduction(+ : acc)
+  for (std::size_t i = 0; i < n; ++i) acc += x[i] * 0.0;
+  if (acc != 0)
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isfinite(x[i]))
+        throw MeshError(std::string(name) + ": vertex " + std::to_string(i / 3) +
+                        " has a non-finite coordinate");
   return p;
 }
 
@@ -88,38 +102,37 @@ CellsArg cells_arg(py::handle obj, const char* name, std::size_t num_points) {
   c.width = static_cast<int>(a.shape(1));
   c.size = static_cast<std::size_t>(a.shape(0));
   if (c.size == 0) throw MeshError(std::string(name) + ": no " + (c.width == 8 ? "hexes" : "quads"));
-  const long total = static_cast<long>(c.size) * c.width;
-  const long long nv = static_cast<long long>(num_points);
-  long first_bad = LONG_MAX;  // first flat index with a vertex id out of range
+  const std::size_t total = c.size * static_cast<std::size_t>(c.width);
+  std::int64_t lo = 0, hi = 0;  // smallest and largest vertex id
   if (native_c_contiguous(a, 'i', sizeof(int))) {
     c.data = static_cast<const int*>(a.data());
-#pragma omp parallel for reduction(min : first_bad) if (total > 400000)
-    for (long i = 0; i < total; ++i)
-      if ((c.data[i] < 0 || c.data[i] >= nv) && i < first_bad) first_bad = i;
+    int l = c.data[0], h = c.data[0];
+#pragma omp simd reduction(min : l) reduction(max : h)
+    for (std::size_t i = 0; i < total; ++i) {
+      l = std::min(l, c.data[i]);
+      h = std::max(h, c.data[i]);
+    }
+    lo = l, hi = h;
   } else {
     if (!native_c_contiguous(a, 'i', 8)) a = converted(a, "int64");
     else ++g_copies;  // converted to int32 below
     const auto* src = static_cast<const std::int64_t*>(a.data());
-    c.converted.resize(static_cast<std::size_t>(total));
+    c.converted.resize(total);
     int* dst = c.converted.data();
-#pragma omp parallel for reduction(min : first_bad) if (total > 400000)
-    for (long i = 0; i < total; ++i) {
-      const std::int64_t v = src[i];
-      if ((v < 0 || v >= nv) && i < first_bad) first_bad = i;
-      dst[i] = static_cast<int>(v);
+    std::int64_t l = src[0], h = src[0];
+#pragma omp simd reduction(min : l) reduction(max : h)
+    for (std::size_t i = 0; i < total; ++i) {
+      l = std::min(l, src[i]);
+      h = std::max(h, src[i]);
+      dst[i] = static_cast<int>(src[i]);
     }
+    lo = l, hi = h;
     c.data = dst;
-    if (first_bad != LONG_MAX) {
-      const long cell = first_bad / c.width;
-      throw MeshError(std::string(name) + ": " + c.kind() + " " + std::to_string(cell) +
-                      ": vertex index " + std::to_string(src[first_bad]) + " out of range (" +
-                      std::to_string(num_points) + " vertices)");
-    }
+    if (lo < 0 || hi >= static_cast<std::int64_t>(num_points))
+      throw_out_of_range(src, total, c, name, num_points);
   }
-  if (first_bad != LONG_MAX)
-    throw MeshError(std::string(name) + ": " + c.kind() + " " + std::to_string(first_bad / c.width) +
-                    ": vertex index " + std::to_string(c.data[first_bad]) + " out of range (" +
-                    std::to_string(num_points) + " vertices)");
+  if (lo < 0 || hi >= static_cast<std::int64_t>(num_points))
+    throw_out_of_range(c.data, total, c, name, num_points);
   c.keep = a;
   return c;
 }

@@ -1,6 +1,7 @@
 // hexflow._core: the library's quality, pipeline and file functions on numpy arrays. The public
 // module is the package hexflow (python/hexflow/__init__.py), which wraps these with keyword
 // arguments, docstrings and result classes. Every call releases the GIL while the library works.
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <memory>
@@ -410,6 +411,21 @@ void write_file(const std::string& path, py::handle points_obj, py::handle cells
   }
 }
 
+// For bench/bench_python_quality.py: seconds of the library's own quality pass on a HexMesh
+// built from the arrays (the copy not timed), as `hexflow quality` times it (metrics + summary).
+double library_quality_seconds(py::handle points_obj, py::handle cells_obj) {
+  const PointsArg pts = points_arg(points_obj, "points");
+  const CellsArg cells = cells_arg(cells_obj, "cells", pts.size);
+  if (cells.width != 8) throw py::value_error("cells: expected hexahedra");
+  return without_gil([&] {
+    const HexMesh mesh(pts.vector(), cells.hexes());
+    const auto t0 = std::chrono::steady_clock::now();
+    const QualitySummary s = summarize(hex_mesh_quality(mesh));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return s.elements > 0 ? seconds : 0.0;
+  });
+}
+
 py::list options() {
   py::list l;
   for (const OptionInfo& o : option_infos()) l.append(py::make_tuple(o.name, o.type, o.help, o.default_value));
@@ -535,6 +551,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("point_fields"), py::arg("cell_fields"), py::arg("binary"),
         py::arg("vtk_version"), py::arg("gmsh_version"), py::arg("fields"));
   m.def("options", &options);
+  m.def("_library_quality_seconds", &library_quality_seconds, py::arg("points"), py::arg("cells"));
   m.def("_input_copies", &input_copies,
         "How many input arrays were converted (copied) so far; a C-contiguous float64 points "
         "array and a C-contiguous int32 cells array are read in place.");
