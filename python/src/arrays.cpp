@@ -73,8 +73,8 @@ PointsArg points_arg(py::handle obj, const char* name) {
   p.data = reinterpret_cast<const Vec3*>(a.data());
   p.size = static_cast<std::size_t>(a.shape(0));
   p.keep = a;
-  // Serial SIMD passes, no parallel region: on a loaded machine every region's barrier costs
-  // a scheduling delay, more than these memory-bound scans.
+  // Serial SIMD scans, no parallel region: on a loaded machine a region's barrier can cost a
+  // scheduling delay, more than these memory-bound scans of the caller's arrays.
   const double* x = static_cast<const double*>(a.data());
   const std::size_t n = 3 * p.size;
   double acc = 0;  // NaN when some coordinate is not finite (inf * 0 is NaN)
@@ -117,10 +117,11 @@ CellsArg cells_arg(py::handle obj, const char* name, std::size_t num_points) {
     if (!native_c_contiguous(a, 'i', 8)) a = converted(a, "int64");
     else ++g_copies;  // converted to int32 below
     const auto* src = static_cast<const std::int64_t*>(a.data());
-    c.converted.resize(total);
-    int* dst = c.converted.data();
+    // Real work (a copy of twice the cells' size): in parallel, first touch included.
+    c.converted.reset(new int[total]);
+    int* dst = c.converted.get();
     std::int64_t l = src[0], h = src[0];
-#pragma omp simd reduction(min : l) reduction(max : h)
+#pragma omp parallel for simd reduction(min : l) reduction(max : h) if (total > 400000)
     for (std::size_t i = 0; i < total; ++i) {
       l = std::min(l, src[i]);
       h = std::max(h, src[i]);

@@ -9,6 +9,7 @@
 // Out: std::vectors are moved into numpy arrays that own them (no copy).
 #pragma once
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,7 @@ struct CellsArg {
   const int* data = nullptr;
   std::size_t size = 0;   // number of cells
   pybind11::object keep;
-  std::vector<int> converted;  // when the input was not C-contiguous int32
+  std::unique_ptr<int[]> converted;  // when the input was not C-contiguous int32
   const char* kind() const { return width == 8 ? "hex" : "quad"; }
   std::vector<Hex> hexes() const;
   std::vector<Quad> quads() const;
