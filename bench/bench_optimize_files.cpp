@@ -1,5 +1,5 @@
 // Optimisation (issue 6) on mesh files: before/after rows and time.
-//   bench_optimize_files [--free-boundary] [--scale S] [--max-seconds S] [--max-rings R]
+//   bench_optimize_files [--fixed-boundary] [--surface-tolerance D] [--scale S] [--max-seconds S] [--max-rings R]
 //                        [--max-patch-elements N] [--feature-angle A] [--json] FILE...
 // Prints one row per file: elements, inverted before -> after, worst scaled Jacobian and worst
 // (valid) condition number before -> after, seconds, stop reason, unfixable elements.
@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   bool json = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--free-boundary")) options.free_boundary = true;
+    if (!std::strcmp(argv[i], "--fixed-boundary")) options.fixed_boundary = true;
+    else if (!std::strcmp(argv[i], "--surface-tolerance") && i + 1 < argc) options.surface_tolerance = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--scale") && i + 1 < argc) scale = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-seconds") && i + 1 < argc) options.max_seconds = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-rings") && i + 1 < argc) options.max_rings = std::stoi(argv[++i]);
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
                r.inverted_before, r.inverted_after, r.worst_scaled_jacobian_before,
                r.worst_scaled_jacobian_after, r.worst_condition_before, r.worst_condition_after,
                r.seconds, r.stop_reason, r.unfixable.size());
-    if (options.free_boundary)
+    if (!options.fixed_boundary)
       fmt::print("  max surface distance {:.3g} ({:.3g} of the mean edge length)\n",
                  r.max_surface_distance, r.max_surface_distance_relative);
     if (json) fmt::print("{}\n", r.to_json().dump(1));

@@ -297,14 +297,18 @@ void run(const CompareArgs& a) {
     res.input = a.inputs[i];
     res.stem = unique_stem(a.inputs[i], used);
     try {
+      PipelineOptions mo = base;
+      SurfaceInputs si;  // target surface and pinned vertices of this mesh
       if (inputs[i].kind == MeshKind::hex) {
+        load_surface_inputs(a.flags, &inputs[i].hex, si, mo);
         res.element = "hex";
         res.elements = inputs[i].hex.num_hexes();
-        run_modes(inputs[i].hex, base, a.out, res, progress);
+        run_modes(inputs[i].hex, mo, a.out, res, progress);
       } else {
+        load_surface_inputs(a.flags, nullptr, si, mo);
         res.element = "quad";
         res.elements = inputs[i].quad.num_quads();
-        run_modes(inputs[i].quad, base, a.out, res, progress);
+        run_modes(inputs[i].quad, mo, a.out, res, progress);
       }
     } catch (const IoError& e) {
       throw WorkFailed(e.what());

@@ -79,6 +79,9 @@ void run(const ImproveArgs& a) {
 
   Progress progress(!a.quiet && !a.json);
   PipelineOptions o = base;
+  SurfaceInputs surface_inputs;
+  load_surface_inputs(a.flags, in.kind == MeshKind::hex ? &in.hex : nullptr, surface_inputs, o);
+  const std::vector<Vec3> input_points = in.kind == MeshKind::hex ? in.hex.points() : in.quad.points();
   o.progress = progress.callback();
   PipelineReport r = in.kind == MeshKind::hex ? run_pipeline(in.hex, o) : run_pipeline(in.quad, o);
   progress.clear();
@@ -88,7 +91,18 @@ void run(const ImproveArgs& a) {
   j["input"] = a.input;
   j["output"] = a.output;
   j["options"] = options_json(o);
+  if (!a.flags.surface.empty()) j["options"]["surface"] = a.flags.surface;
   j.update(r.to_json());
+  {
+    // Pinned vertices: where they came from, how many, how many moved (0 by construction).
+    const std::vector<char>& pinned = o.surface_domain.pinned;
+    const std::vector<Vec3>& out = in.kind == MeshKind::hex ? in.hex.points() : in.quad.points();
+    std::size_t moved = 0;
+    for (std::size_t v = 0; v < pinned.size(); ++v) moved += pinned[v] && out[v] != input_points[v];
+    j["fixed_vertices"] = {{"from", surface_inputs.pinned_from},
+                           {"count", surface_inputs.pinned},
+                           {"moved", moved}};
+  }
   {
     const double d = in.kind == MeshKind::hex
                          ? max_distance_to_input(input_surface, in.hex.boundary_surface())
@@ -148,6 +162,17 @@ void run(const ImproveArgs& a) {
     fmt::print("  largest distance of the surface from the input: {:.3g} ({:.3g} of the diagonal)\n",
                j["max_distance_to_input"].get<double>(),
                j["max_distance_to_input_relative"].get<double>());
+    if (!r.surface.is_null()) {
+      const nlohmann::json& sd = r.surface;
+      fmt::print("  surface{}: {} corners, {} curve, {} face vertices, {} pinned ({}); {} boundary "
+                 "vertices off it, largest distance {:.3g} of its diagonal\n",
+                 a.flags.surface.empty() ? "" : " " + a.flags.surface, sd["corners"].get<long>(),
+                 sd["curve_vertices"].get<long>(), sd["face_vertices"].get<long>(),
+                 sd["pinned"].get<long>(),
+                 surface_inputs.pinned_from.empty() ? "none given" : surface_inputs.pinned_from,
+                 sd["boundary_vertices_off_surface"].get<long>(),
+                 sd["max_surface_distance_diagonal"].get<double>());
+    }
     fmt::print("  {:.2f} s\n", r.seconds);
   }
   if (!refusal.empty()) throw WorkFailed(refusal);

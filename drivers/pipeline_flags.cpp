@@ -1,5 +1,7 @@
 #include "drivers/pipeline_flags.h"
 
+#include <algorithm>
+
 #include "mesh/errors.h"
 
 namespace hexflow::cli {
@@ -25,13 +27,27 @@ void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode) {
   app.add_option("--dt", o.flow.surface.dt, "surface diffusion time step; 0 = automatic (h^4/2)")
       ->capture_default_str();
   app.add_option("--feature-angle", flags.feature_angle,
-                 "dihedral angle (degrees) above which an edge is a sharp feature (default: flow " +
-                     std::to_string(static_cast<int>(o.flow.surface.feature_angle_deg)) +
-                     ", optimisation " + std::to_string(static_cast<int>(o.optimize.feature_angle)) +
-                     ")");
+                 "dihedral angle (degrees) above which an edge is a sharp feature, for the flow "
+                 "and the optimiser alike (default " +
+                     std::to_string(static_cast<int>(o.surface_domain.feature_angle)) + ")");
   app.add_flag("--no-tangent", flags.no_tangent, "no tangent movement of surface vertices");
-  app.add_flag("--free-boundary", o.optimize.free_boundary,
-               "optimisation may slide boundary vertices on the input surface");
+  app.add_flag("--fixed-boundary", o.optimize.fixed_boundary,
+               "the optimiser holds boundary vertices (by default they slide on the surface: "
+               "corners fixed, curve vertices on their curves, face vertices on the surface)");
+  app.add_flag("--free-boundary", flags.free_boundary,
+               "boundary vertices slide on the surface (the default; kept for old scripts)");
+  app.add_option("--surface-tolerance", o.optimize.surface_tolerance,
+                 "distance (mesh units) a boundary vertex may keep from the surface when that "
+                 "untangles; 0 = exactly on it")
+      ->capture_default_str();
+  app.add_option("--surface", flags.surface,
+                 "target surface of the boundary instead of the input's own (.obj .stl .ply .off "
+                 ".vtk, triangles or quads); features detected on it by angle");
+  app.add_option("--fixed-field", flags.fixed_field,
+                 "point field whose nonzero values pin vertices (never moved)")
+      ->capture_default_str();
+  app.add_option("--fixed-ids", flags.fixed_ids,
+                 "file of vertex ids to pin (one 0-based id per line); replaces --fixed-field");
   app.add_option("--max-seconds", o.optimize.max_seconds,
                  "time budget of each optimisation run (seconds)")
       ->capture_default_str();
@@ -54,15 +70,39 @@ void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode) {
 PipelineOptions pipeline_options(const PipelineFlags& flags) {
   PipelineOptions o = flags.options;
   o.mode = parse_pipeline_mode(flags.mode);
-  if (flags.feature_angle >= 0) {
-    o.flow.surface.feature_angle_deg = flags.feature_angle;
-    o.optimize.feature_angle = flags.feature_angle;
-  }
+  // One feature angle for the domain, the flow of quad surfaces and the optimiser.
+  if (flags.feature_angle >= 0) o.surface_domain.feature_angle = flags.feature_angle;
+  o.flow.surface.feature_angle_deg = o.surface_domain.feature_angle;
+  o.optimize.feature_angle = o.surface_domain.feature_angle;
   if (flags.no_tangent) o.flow.surface.tangent = false;
   if (flags.no_fallback) o.fallback = false;
   if (flags.no_keep_grading) o.flow.keep_grading = false;
   o.validate();
   return o;
+}
+
+void load_surface_inputs(const PipelineFlags& flags, const HexMesh* mesh, SurfaceInputs& in,
+                         PipelineOptions& options) {
+  SurfaceDomainOptions& d = options.surface_domain;
+  if (!mesh) {
+    if (!flags.surface.empty() || !flags.fixed_ids.empty())
+      throw OptionsError("--surface and --fixed-ids apply to hex meshes only");
+    return;
+  }
+  if (!flags.surface.empty()) {
+    in.target = read_triangle_surface(flags.surface);
+    d.target = &in.target;
+  }
+  if (!flags.fixed_ids.empty()) {
+    d.pinned = read_vertex_ids(flags.fixed_ids, mesh->num_vertices());
+    in.pinned_from = "file " + flags.fixed_ids;
+  } else {
+    d.pinned = pinned_from_field(*mesh, flags.fixed_field);
+    if (!d.pinned.empty()) in.pinned_from = "field " + flags.fixed_field;
+    else if (flags.fixed_field != "fixed")
+      throw OptionsError("--fixed-field: the mesh has no point field '" + flags.fixed_field + "'");
+  }
+  in.pinned = static_cast<std::size_t>(std::count(d.pinned.begin(), d.pinned.end(), 1));
 }
 
 nlohmann::json options_json(const PipelineOptions& o) {
@@ -73,10 +113,10 @@ nlohmann::json options_json(const PipelineOptions& o) {
   j["tangent_steps"] = o.flow.surface.tangent_steps;
   j["interior_steps"] = o.flow.interior_steps;
   j["dt"] = o.flow.surface.dt;
-  j["feature_angle_flow"] = o.flow.surface.feature_angle_deg;
-  j["feature_angle_optimize"] = o.optimize.feature_angle;
+  j["feature_angle"] = o.surface_domain.feature_angle;
   j["tangent"] = o.flow.surface.tangent;
-  j["free_boundary"] = o.optimize.free_boundary;
+  j["fixed_boundary"] = o.optimize.fixed_boundary;
+  j["surface_tolerance"] = o.optimize.surface_tolerance;
   j["max_seconds"] = o.optimize.max_seconds;
   j["min_scaled_jacobian"] = o.optimize.min_scaled_jacobian;
   j["max_condition"] = o.optimize.max_condition;

@@ -101,6 +101,7 @@ struct HexFlowRun::State {
   Features features;
   std::unique_ptr<SurfaceProjector> input_projector, denoised_projector;
   const SurfaceProjector* projector = nullptr;
+  const SurfaceProjector* reference_projector = nullptr;  // the domain's or input_projector
   std::unique_ptr<SurfaceDiffusion> diffusion;
   double dt = 0;
   InteriorRelaxationOptions relax;
@@ -135,6 +136,15 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
   s.smart.validate();
 
   s.interior = interior_vertices(mesh);
+  const SurfaceDomain* domain = options.domain;
+  if (domain && (domain->pinned_flags().size() != mesh.num_vertices() ||
+                 domain->surface_to_mesh() != topo.surface_to_mesh))
+    throw MeshError("flow_hex: the surface domain was built for another mesh");
+  auto unpinned = [&](std::vector<int> vs) {
+    if (domain) vs.erase(std::remove_if(vs.begin(), vs.end(), [&](int v) { return domain->pinned(v); }), vs.end());
+    return vs;
+  };
+  s.interior = unpinned(s.interior);
   s.interior_colours = colour_vertices(mesh, s.interior);
   s.move_boundary = options.move_boundary && !topo.boundary_vertices.empty();
   s.tangent_steps = (s.move_boundary && options.surface.tangent) ? options.surface.tangent_steps : 0;
@@ -143,11 +153,16 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
   s.surface = mesh.boundary_surface();
   if (s.surface.num_quads() > 0) {
     s.surface.topology();
-    s.features = detect_features(s.surface, options.surface.feature_options());
-    s.input_projector = std::make_unique<SurfaceProjector>(s.surface, s.features);
+    if (domain) {
+      s.features = domain->features();
+    } else {
+      s.features = detect_features(s.surface, options.surface.feature_options());
+      s.input_projector = std::make_unique<SurfaceProjector>(s.surface, s.features);
+    }
   }
-  s.projector = s.input_projector.get();
-  if (s.move_boundary) s.boundary_colours = colour_vertices(mesh, topo.boundary_vertices);
+  s.reference_projector = domain ? &domain->projector() : s.input_projector.get();
+  s.projector = s.reference_projector;
+  if (s.move_boundary) s.boundary_colours = colour_vertices(mesh, unpinned(topo.boundary_vertices));
 
   // Normal movement set-up: feature vertices stay (those of a feature curve of two or more edges,
   // feature_diffusion_fixed(), and vertices with three or more feature edges or corners with two
@@ -270,9 +285,9 @@ HexFlowReport HexFlowRun::finish() {
   }
   const double volume_after = boundary_volume(mesh);
   double max_distance = 0;
-  if (s.input_projector)
+  if (s.reference_projector)
     for (int v : topo.boundary_vertices)
-      max_distance = std::max(max_distance, s.input_projector->distance(mesh.point(v)));
+      max_distance = std::max(max_distance, s.reference_projector->distance(mesh.point(v)));
 
   HexFlowReport r;
   auto& d = r.data;
@@ -296,7 +311,7 @@ HexFlowReport HexFlowRun::finish() {
   d["volume_change_relative"] =
       s.volume_before != 0 ? (volume_after - s.volume_before) / s.volume_before : 0.0;
   d["max_distance_to_input"] = max_distance;
-  d["bounding_box_diagonal"] = s.input_projector ? s.input_projector->diagonal() : 0.0;
+  d["bounding_box_diagonal"] = s.reference_projector ? s.reference_projector->diagonal() : 0.0;
   d["inverted_before"] = s.before.inverted;
   d["inverted_after"] = after.inverted;
   d["quality_before"] = s.before.to_json();

@@ -27,6 +27,7 @@
 #include "flow/surface_flow.h"
 #include "mesh/errors.h"
 #include "mesh/hex_mesh.h"
+#include "mesh/surface_domain.h"
 
 namespace hexflow {
 
@@ -50,6 +51,10 @@ struct HexFlowOptions {
   bool keep_grading = true;
   int grading_passes = 6;
   bool move_boundary = true;   // false: boundary vertices stay where they are
+  // The run's surface domain (docs/METHOD.md §10; not owned, built for this mesh): its boundary
+  // features and exact projector replace the flow's own (surface.feature_angle_deg is then
+  // not used), and its pinned vertices never move. Null: features detected here.
+  const SurfaceDomain* domain = nullptr;
   // Smart acceptance of every move. Off when either this or surface.smart is false (plain flow;
   // the end-of-run guarantee still holds and throws if the plain flow inverts a hex).
   bool smart = true;

@@ -2,8 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "mesh/errors.h"
+#include "optimize/surface_constraint.h"
 
 namespace hexflow {
 
@@ -96,9 +98,44 @@ struct Candidate {
   QualitySummary summary;
 };
 
+// The run's surface domain (docs/METHOD.md §10), built once on the input and passed to both
+// stages: hex meshes only (a quad surface is its own surface).
+std::unique_ptr<SurfaceDomain> make_domain(const HexMesh& m, const PipelineOptions& o) {
+  return std::make_unique<SurfaceDomain>(m, o.surface_domain);
+}
+std::unique_ptr<SurfaceDomain> make_domain(const QuadMesh&, const PipelineOptions& o) {
+  if (o.surface_domain.target || !o.surface_domain.pinned.empty())
+    throw OptionsError("--surface and fixed vertices apply to hex meshes only");
+  return nullptr;
+}
+
+// Where the boundary ended: the domain's counts, boundary_vertices_off_surface (farther than
+// max(surface_tolerance, 1e-9 of the diagonal)), max_surface_distance_diagonal.
+nlohmann::json surface_report(const HexMesh& m, const SurfaceDomain* d, const OptimizeOptions& o) {
+  nlohmann::json j = surface_domain_json(*d);
+  const double tol = std::max(o.surface_tolerance, 1e-9 * d->diagonal());
+  double worst = 0;
+  long off = 0;
+  for (int v : m.topology().boundary_vertices) {
+    const double x = d->distance(m.point(v));
+    worst = std::max(worst, x);
+    off += x > tol;
+  }
+  j["boundary_vertices_off_surface"] = off;
+  j["max_surface_distance_diagonal"] = d->diagonal() > 0 ? worst / d->diagonal() : 0.0;
+  return j;
+}
+nlohmann::json surface_report(const QuadMesh&, const SurfaceDomain*, const OptimizeOptions&) {
+  return nullptr;
+}
+
 template <class Mesh>
-PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
-  options.validate();
+PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
+  options_in.validate();
+  const std::unique_ptr<SurfaceDomain> domain = make_domain(mesh, options_in);
+  PipelineOptions options = options_in;
+  options.flow.domain = domain.get();
+  options.optimize.domain = domain.get();
   const auto t_all = Clock::now();
   PipelineReport rep;
   rep.mode = options.mode;
@@ -217,6 +254,7 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
     rep.selected = "input";
   }
   rep.measure_after = measure(mesh);
+  if (domain) rep.surface = surface_report(mesh, domain.get(), options.optimize);
   rep.seconds = since(t_all) + t_extra;
   return rep;
 }
@@ -245,6 +283,7 @@ PipelineMode parse_pipeline_mode(const std::string& name) {
 }
 
 void PipelineOptions::validate() const {
+  surface_domain.validate();
   flow.validate();
   optimize.validate();
   if (final_pass_steps < 0)
@@ -276,6 +315,7 @@ nlohmann::json PipelineReport::to_json() const {
     st.push_back(std::move(e));
   }
   j["stages"] = std::move(st);
+  if (!surface.is_null()) j["surface_domain"] = surface;
   if (!selected.empty()) j["selected"] = selected;
   if (!failed.empty()) j["failed"] = failed;
   j["seconds"] = seconds;

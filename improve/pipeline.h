@@ -62,6 +62,10 @@ struct PipelineOptions {
   PipelineMode mode = PipelineMode::combined;
   HexFlowOptions flow;        // hex meshes; quad surfaces use flow.surface
   OptimizeOptions optimize;   // thresholds min_scaled_jacobian / max_condition define "bad"
+  // The surface domain (docs/METHOD.md §10) of a hex mesh, built once from these options and
+  // passed to the flow and the optimiser (their own domain pointers are then overwritten):
+  // feature_angle, the target surface (--surface), the pinned vertices.
+  SurfaceDomainOptions surface_domain;
   bool fallback = true;       // combined: also optimise the input alone (step 3)
   int final_pass_steps = 5;   // combined: steps of the final smart pass (0: none)
   const PrecomputedFallback* precomputed_fallback = nullptr;  // combined: see above
@@ -92,6 +96,10 @@ struct PipelineReport {
   std::string selected;  // combined: which candidate is the result ("input", "flow",
                          // "flow+optimize", "optimize"), plus "+smart" when the pass was kept
   std::string failed;    // single modes: non-empty when the stage failed (mesh unchanged)
+  // Hex meshes: the surface domain's counts (surface_domain_json of optimize/surface_constraint.h)
+  // and where the result's boundary is: boundary_vertices_off_surface,
+  // max_surface_distance_diagonal (the largest distance relative to the surface's diagonal).
+  nlohmann::json surface;
   double seconds = 0;
   nlohmann::json to_json() const;
 };

@@ -31,6 +31,8 @@ void OptimizeOptions::validate() const {
   if (max_rings < rings) fail("max_rings must be >= rings, got " + std::to_string(max_rings));
   if (!(feature_angle > 0 && feature_angle < 180))
     fail("feature_angle must be in (0, 180) degrees, got " + std::to_string(feature_angle));
+  if (!(surface_tolerance >= 0))
+    fail("surface_tolerance must be >= 0, got " + std::to_string(surface_tolerance));
   if (!(max_seconds > 0)) fail("max_seconds must be > 0, got " + std::to_string(max_seconds));
   if (max_rounds < 1) fail("max_rounds must be >= 1, got " + std::to_string(max_rounds));
   if (solver_iterations < 1)
@@ -120,9 +122,9 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
           ids += (k ? ", " : "") + std::to_string(ev[e * n + corner_vertex(n, c, k)]);
         u.reason = std::string(n == 8 ? "hex " : "quad ") + std::to_string(e) + ": corner " +
                    std::to_string(c) + " has a Jacobian <= 0 and all its vertices (" + ids +
-                   ") are fixed" + (options.free_boundary ? "" : " on the boundary") +
+                   ") are fixed" + (options.fixed_boundary ? " on the boundary" : "") +
                    ", so no move of the free vertices can fix it" +
-                   (options.free_boundary ? "" : " (try --free-boundary)");
+                   (options.fixed_boundary ? " (try without --fixed-boundary)" : "");
         report.unfixable.push_back(u);
         break;
       }
@@ -368,7 +370,7 @@ double mean_edge_length(const std::vector<Vec3>& pts, const std::vector<int>& ev
 // to keep such folds out of the untangling energy, it left 5 of the molecule's 89 inverted
 // instead of 2: near a non-convex boundary the test is not a proof.)
 void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom>& freedom,
-                            bool free_boundary, OptimizeReport& report) {
+                            bool boundary_moves, OptimizeReport& report) {
   const HexTopology& topo = mesh.topology();
   const std::vector<Vec3>& p = mesh.points();
   std::vector<char> listed(mesh.num_hexes(), 0);
@@ -402,8 +404,8 @@ void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom
                  "convex there: the Jacobian is positive only if interior vertex " +
                  std::to_string(w) + " crosses the boundary's plane at that corner to the " +
                  "outside, which the fixed boundary" +
-                 (free_boundary ? " (a feature corner)" : "") + " around it does not allow" +
-                 (free_boundary ? "" : " (try --free-boundary)");
+                 (boundary_moves ? " (a feature corner)" : "") + " around it does not allow" +
+                 (boundary_moves ? "" : " (try without --fixed-boundary)");
       report.unfixable.push_back(u);
       break;
     }
@@ -430,47 +432,66 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   for (int v : ev) used[v] = 1;
   for (std::size_t v = 0; v < nv; ++v)
     if (used[v] && !topo.is_boundary_vertex[v]) freedom[v].dofs = 3;
+  // The surface domain (docs/METHOD.md §10): the run's, or one of the mesh's own boundary.
+  std::unique_ptr<SurfaceDomain> own_domain;
+  const SurfaceDomain* domain = options.domain;
+  if (!domain) {
+    SurfaceDomainOptions so;
+    so.feature_angle = options.feature_angle;
+    own_domain = std::make_unique<SurfaceDomain>(mesh, so);
+    domain = own_domain.get();
+  }
+  if (domain->pinned_flags().size() != nv || domain->surface_to_mesh() != topo.surface_to_mesh)
+    throw MeshError("optimize_hex: the surface domain was built for another mesh");
+  for (std::size_t v = 0; v < nv; ++v)
+    if (domain->pinned(static_cast<int>(v))) freedom[v].dofs = 0;
   std::unique_ptr<SurfaceConstraint> surface;
-  if (options.free_boundary) {
-    surface = std::make_unique<SurfaceConstraint>(mesh.boundary_surface(), options.feature_angle,
-                                                  true);
+  if (!options.fixed_boundary) {
+    surface = std::make_unique<SurfaceConstraint>(*domain);
     for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s)
       freedom[topo.surface_to_mesh[s]] = surface->freedom(static_cast<int>(s));
     report.data["feature_curve_vertices"] = surface->num_feature_vertices();
     report.data["feature_corner_vertices"] = surface->num_corner_vertices();
   }
+  report.data["surface_domain"] = surface_domain_json(*domain);
   ElementMeshView view;
   view.nodes = 8;
   view.element_vertices = &ev;
   view.freedom = &freedom;
   view.surface = surface.get();
   view.surface_index = &topo.mesh_to_surface;
-  view.soft_surface = options.free_boundary;
-
+  view.soft_surface = !options.fixed_boundary && options.surface_tolerance > 0;
+  // On the surface within this distance (mesh units).
+  const double on_surface = std::max(options.surface_tolerance, 1e-9 * domain->diagonal());
   const std::vector<Vec3> input = mesh.points();
+  // A target surface (--surface): the boundary is put onto it first, where that breaks nothing.
+  if (surface && domain->has_target())
+    settle_on_surface(view, mesh.points(), topo.vertex_hexes, 1e-12 * domain->diagonal());
   run_rounds(view, mesh.points(), topo.vertex_hexes, options, report, t0);
 
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) ++report.vertices_moved;
   // Only when the run ended by itself: a run cut short leaves folds it could still fix.
   if (report.stop_reason == "no_improvement" || report.stop_reason == "converged")
-    diagnose_left_inverted(mesh, freedom, options.free_boundary, report);
+    diagnose_left_inverted(mesh, freedom, !options.fixed_boundary, report);
+  // Vertices lifted off the surface by a soft-surface untangling go back within the tolerance
+  // wherever that breaks nothing.
+  if (surface && view.soft_surface)
+    settle_on_surface(view, mesh.points(), topo.vertex_hexes, options.surface_tolerance);
   if (surface) {
     // Distance of the new boundary from the input surface: moved boundary vertices and the
     // centres of the boundary faces around them.
     double dmax = 0;
     const double h_in = mean_edge_length(input, ev, 8);
-    long off_surface = 0, moved_boundary = 0;
+    long moved_boundary = 0;
     for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s) {
       const int v = topo.surface_to_mesh[s];
       if (mesh.points()[v] == input[v]) continue;
       const double d = surface->distance(static_cast<int>(s), mesh.points()[v]);
       ++moved_boundary;
-      off_surface += d > 0.01 * h_in;
       dmax = std::max(dmax, d);
     }
     report.data["boundary_vertices_moved"] = moved_boundary;
-    report.data["boundary_vertices_off_surface"] = off_surface;  // farther than 1 % of h
     for (const Quad& q : topo.surface_quads) {
       bool moved = false;
       Vec3 centre = Vec3::Zero();
@@ -488,6 +509,16 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     report.max_surface_distance = dmax;
     report.max_surface_distance_relative = h_in > 0 ? dmax / h_in : 0;
   }
+  // Every boundary vertex (moved or not) against the surface, relative to its diagonal.
+  double dall = 0;
+  long off_all = 0;
+  for (int v : topo.boundary_vertices) {
+    const double d = domain->distance(mesh.points()[v]);
+    dall = std::max(dall, d);
+    off_all += d > on_surface;
+  }
+  report.data["boundary_vertices_off_surface"] = off_all;
+  report.data["max_surface_distance_diagonal"] = domain->diagonal() > 0 ? dall / domain->diagonal() : 0.0;
   fill_summary(report, summarize(hex_mesh_quality(mesh)), false);
   report.seconds = seconds_since(t0);
   return report;
@@ -507,7 +538,7 @@ OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
   for (std::size_t q = 0; q < mesh.num_quads(); ++q)
     for (int k = 0; k < 4; ++k) ev[q * 4 + k] = mesh.quad(static_cast<int>(q))[k];
   const std::size_t nv = mesh.num_vertices();
-  SurfaceConstraint surface(mesh, options.feature_angle, options.free_boundary, &normals);
+  SurfaceConstraint surface(mesh, options.feature_angle, !options.fixed_boundary, &normals);
   std::vector<VertexFreedom> freedom(nv);
   std::vector<int> identity(nv);
   for (std::size_t v = 0; v < nv; ++v) {

@@ -6,16 +6,16 @@
 //      Jacobian <= 0), degenerate, with scaled Jacobian < min_scaled_jacobian or with condition
 //      number > max_condition. Patches: the seeds grown by `rings` vertex rings, merged into
 //      connected patches (optimize/patches.h). Free variables: the patch's vertices whose every
-//      element is in the patch and that may move (interior vertices; with free_boundary also the
-//      boundary ones, which slide in the tangent plane of the input surface, or along a feature
-//      line, and are then put back onto the input surface; corners of the feature graph stay).
+//      element is in the patch and that may move (interior vertices, and unless fixed_boundary
+//      the boundary ones, which slide in the tangent plane of the surface, or along a feature
+//      line, and are then put back onto the surface domain; corners and pinned vertices stay).
 //   2. Untangling (patches with an inverted frame): a regularised foldover-free barrier on every
 //      frame, with its regularisation eps lowered between solves until no frame determinant is
 //      <= 0 (optimize/untangle_cost.h; after Garanzha et al. 2021). Each solve is Ceres'
 //      L-BFGS (GradientProblemSolver) on analytic gradients (optimize/frame_energy.h).
 //      Patches grown from inverted elements are not size-capped: a tangled region is untangled
-//      as a whole, at a cost linear in its size. With free_boundary, boundary vertices may leave
-//      the surface during untangling, held by a penalty on their squared distance to it; after
+//      as a whole, at a cost linear in its size. With surface_tolerance > 0, boundary vertices may
+//      leave the surface during untangling, held by a penalty on their squared distance to it; after
 //      the solve each is put back onto the surface (or half way) wherever that breaks nothing,
 //      so only the vertices that a fold of the input boundary needs stay off it (reported as
 //      boundary_vertices_off_surface).
@@ -46,8 +46,8 @@
 // s is a power of two; otherwise rounding steers the non-convex solves to nearby points).
 // Quads: corner Jacobians are measured against the input surface's orientation
 // (quad_reference_normals, metrics/mesh_quality.h), vertices slide in the input surface's
-// tangent planes (exact for a planar mesh); boundary-curve vertices are fixed unless
-// free_boundary (then they slide along the boundary curve).
+// tangent planes (exact for a planar mesh); boundary-curve vertices slide along the boundary
+// curve unless fixed_boundary.
 #pragma once
 #include <functional>
 #include <string>
@@ -57,6 +57,7 @@
 
 #include "mesh/hex_mesh.h"
 #include "mesh/quad_mesh.h"
+#include "mesh/surface_domain.h"
 
 namespace hexflow {
 
@@ -67,8 +68,16 @@ struct OptimizeOptions {
   int max_rings = 6;                 // rings grow up to this for seeds that do not improve
   int max_patch_elements = 500;      // shape patches are not merged beyond this size
                                      // (optimize/patches.h); untangling patches have no cap
-  bool free_boundary = false;        // --free-boundary: boundary vertices slide on the surface
-  double feature_angle = 40.0;       // free_boundary: dihedral angle (degrees) of a feature edge
+  // Boundary (docs/METHOD.md §10): by default boundary vertices slide on the surface domain
+  // (corners and pinned vertices fixed, curve vertices on their curves, face vertices on the
+  // surface) and every accepted position is projected exactly.
+  bool fixed_boundary = false;       // --fixed-boundary: boundary vertices do not move
+  double surface_tolerance = 0;      // --surface-tolerance: distance (mesh units) a boundary
+                                     // vertex may keep from the surface (untangling may then
+                                     // lift it off, held by a penalty); 0: exactly on it
+  double feature_angle = 30.0;       // --feature-angle when no domain is given
+  const SurfaceDomain* domain = nullptr;  // the run's surface domain (not owned); null: built
+                                          // from the mesh's own boundary with feature_angle
   double max_seconds = 60;           // --max-seconds: budget for the whole run
   int max_rounds = 20;               // select -> solve rounds
   int solver_iterations = 200;       // L-BFGS iterations per solve (one eps or p value)
@@ -104,8 +113,10 @@ struct OptimizeReport {
   std::string stop_reason;  // "converged" (no bad element left that can be fixed),
                             // "no_improvement", "max_rounds", "max_seconds", "nothing to do"
   std::vector<UnfixableElement> unfixable;
-  // free_boundary: largest distance of a moved boundary vertex from the input surface (mesh
-  // units) and the same relative to the mean edge length.
+  // Largest distance of a moved boundary vertex from the surface (mesh units) and the same
+  // relative to the mean edge length. data also holds the domain's counts (surface_domain) and
+  // boundary_vertices_off_surface (farther than max(surface_tolerance, 1e-9 of the surface's
+  // diagonal)) and max_surface_distance_diagonal (relative to that diagonal).
   double max_surface_distance = 0, max_surface_distance_relative = 0;
   nlohmann::json to_json() const;
   nlohmann::json data;  // extra entries merged into to_json()

@@ -1,47 +1,58 @@
 #include "optimize/surface_constraint.h"
 
+#include "mesh/closest_point_detail.h"
 #include "mesh/features.h"
+#include "optimize/optimize_patches.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace hexflow {
-namespace {
+using detail::closest_on_segment;
+using detail::closest_on_triangle;
 
-// Closest point to p on the triangle (a, b, c), by the Voronoi regions of its vertices, edges
-// and face (barycentric tests).
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
+SurfaceConstraint::SurfaceConstraint(const SurfaceDomain& domain) : domain_(&domain) {
+  const QuadMesh& s = domain.surface();
+  const Features& f = domain.features();
+  const QuadTopology& topo = s.topology();
+  const std::size_t nv = s.num_vertices();
+  freedom_.assign(nv, VertexFreedom{});
+  std::vector<std::vector<int>> nbrs(nv);
+  for (std::size_t e = 0; e < topo.edges.size(); ++e)
+    if (f.edge_is_feature[e]) {
+      nbrs[topo.edges[e][0]].push_back(topo.edges[e][1]);
+      nbrs[topo.edges[e][1]].push_back(topo.edges[e][0]);
+    }
+  const std::vector<Vec3> vn = vertex_normals(s);
+  const auto& pts = s.points();
+  for (std::size_t v = 0; v < nv; ++v) {
+    VertexFreedom& fr = freedom_[v];
+    if (topo.vertex_quads.size(v) == 0) continue;
+    const Freedom kind = domain.freedom(domain.surface_to_mesh()[v]);
+    if (kind == Freedom::face && vn[v].squaredNorm() > 0) {
+      fr.dofs = 2;
+      fr.a = vn[v].unitOrthogonal();
+      fr.b = vn[v].cross(fr.a).normalized();
+    } else if (kind == Freedom::curve && nbrs[v].size() == 2 &&
+               (pts[nbrs[v][1]] - pts[nbrs[v][0]]).squaredNorm() > 0) {
+      fr.dofs = 1;
+      fr.a = (pts[nbrs[v][1]] - pts[nbrs[v][0]]).normalized();
+      ++num_curve_;
+    } else if (kind == Freedom::curve && nbrs[v].size() == 1 &&
+               (pts[nbrs[v][0]] - pts[v]).squaredNorm() > 0) {
+      // A mesh corner that sits on a target curve: it slides along the curve.
+      fr.dofs = 1;
+      fr.a = (pts[nbrs[v][0]] - pts[v]).normalized();
+      ++num_curve_;
+    } else {
+      ++num_corner_;
+    }
+  }
 }
 
-Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 d = b - a;
-  const double l2 = d.squaredNorm();
-  if (l2 <= 0) return a;
-  const double t = std::clamp((p - a).dot(d) / l2, 0.0, 1.0);
-  return a + t * d;
-}
-
-}  // namespace
 
 SurfaceConstraint::SurfaceConstraint(const QuadMesh& surface, double feature_angle_deg,
                                      bool move_boundary_curve,
@@ -167,6 +178,10 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& surface, double feature_ang
 }
 
 Vec3 SurfaceConstraint::project(int v, const Vec3& x) const {
+  if (domain_) {
+    if (freedom_[v].dofs == 0) return domain_->project(domain_->surface_to_mesh()[v], domain_->surface().point(v));
+    return domain_->projector().project(v, x);
+  }
   const VertexFreedom& f = freedom_[v];
   const auto& pts = input_.points();
   if (f.dofs == 0) return pts[v];
@@ -201,9 +216,63 @@ Vec3 SurfaceConstraint::project(int v, const Vec3& x) const {
 }
 
 double SurfaceConstraint::distance(int v, const Vec3& x) const {
+  if (domain_) return domain_->distance(x);
   if (projector_) return projector_->distance(x);
   if (freedom_[v].dofs == 0) return (x - input_.point(v)).norm();
   return (project(v, x) - x).norm();
+}
+
+}  // namespace hexflow
+
+namespace hexflow {
+
+nlohmann::json surface_domain_json(const SurfaceDomain& d) {
+  return {{"corners", d.count(Freedom::corner)},
+          {"curve_vertices", d.count(Freedom::curve)},
+          {"face_vertices", d.count(Freedom::face)},
+          {"pinned", d.count(Freedom::pinned)},
+          {"interior_vertices", d.count(Freedom::interior)},
+          {"reference_corners", d.reference_corners()},
+          {"reference_curves", d.reference_curves()},
+          {"target", d.has_target()},
+          {"feature_angle", d.feature_angle()},
+          {"diagonal", d.diagonal()}};
+}
+
+std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& points,
+                              const Csr& vertex_elements, double tolerance, int sweeps) {
+  if (!view.surface) return 0;
+  const std::size_t nv = points.size();
+  // Boundary vertices (a fixed one goes to its corner of a target surface, or stays).
+  auto on_surface = [&](int v) {
+    return (*view.freedom)[v].dofs < 3 && (*view.surface_index)[v] >= 0;
+  };
+  auto broken_around = [&](int v) {
+    int b = 0;
+    for (int e : vertex_elements.row(v)) b += judge_element(view, points, e).broken;
+    return b;
+  };
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    bool changed = false;
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (!on_surface(static_cast<int>(v))) continue;
+      const int s = (*view.surface_index)[v];
+      const Vec3 old = points[v];
+      const Vec3 on = view.surface->project(s, old);
+      if (on == old || (on - old).norm() <= tolerance) continue;
+      const int b0 = broken_around(static_cast<int>(v));
+      points[v] = on;
+      if (broken_around(static_cast<int>(v)) > b0) points[v] = old;
+      else changed = true;
+    }
+    if (!changed) break;
+  }
+  std::size_t off = 0;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (on_surface(static_cast<int>(v)) &&
+        view.surface->distance((*view.surface_index)[v], points[v]) > tolerance)
+      ++off;
+  return off;
 }
 
 }  // namespace hexflow

@@ -1,16 +1,21 @@
-// Where boundary vertices may go when they are freed (--free-boundary) and for quad surfaces:
-// each vertex is fixed, slides along a line (a feature curve or the boundary curve of an open
-// surface) or in a plane (the tangent plane of the input surface); after a move it is put back
-// onto the input: the closest point of the input surface near the vertex (quads split into four
-// triangles around their centroid) or of the input feature / boundary curve.
-// Internal to optimize/. Features: edges whose dihedral angle exceeds feature_angle (degrees) and
-// open-surface boundary edges; a vertex with two such edges is on a curve, with one or more than
-// two it is a corner (fixed).
+// Where boundary vertices may go in the optimiser (docs/METHOD.md §10): each vertex is fixed,
+// slides along a line (a feature curve or the boundary curve of an open surface) or in a plane
+// (the tangent plane of the surface); after a move it is put back onto the surface by project().
+// Hex meshes: built on the surface domain (mesh/surface_domain.h), the same surface, features
+// and projector as the flow's: corners and pinned vertices are fixed, curve vertices slide along
+// their curve, face vertices on the reference triangles (the boundary's own or a target's).
+// Quad surfaces: built on the surface itself with reference normals (the folds of a tangled
+// surface are not features): the closest point of the input surface near the vertex (quads
+// split into four triangles around their centroid) or of the input feature / boundary curve.
+// Internal to optimize/.
 #pragma once
 #include <memory>
+
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "mesh/quad_mesh.h"
+#include "mesh/surface_domain.h"
 #include "mesh/surface_projection.h"
 #include "mesh/types.h"
 
@@ -23,6 +28,9 @@ struct VertexFreedom {
 
 class SurfaceConstraint {
  public:
+  // Hex meshes: indexed by the domain's surface vertex (mesh_to_surface()); keeps a pointer to
+  // the domain, which must outlive the constraint.
+  explicit SurfaceConstraint(const SurfaceDomain& domain);
   // `surface`: the input surface (kept as a copy). move_boundary_curve: vertices on the open
   // boundary of the surface slide along it (else they are fixed). quad_normals: the orientation
   // of each quad used for dihedral angles and tangent planes (e.g. quad_reference_normals, so
@@ -43,6 +51,7 @@ class SurfaceConstraint {
   int num_corner_vertices() const { return num_corner_; }
 
  private:
+  const SurfaceDomain* domain_ = nullptr;
   QuadMesh input_;
   std::unique_ptr<SurfaceProjector> projector_;
   std::vector<VertexFreedom> freedom_;
@@ -52,5 +61,21 @@ class SurfaceConstraint {
   bool planar_ = false;
   Vec3 plane_point_ = Vec3::Zero(), plane_normal_ = Vec3::UnitZ();
 };
+
+struct ElementMeshView;
+
+// The domain's counts for reports: corners, curve_vertices, face_vertices, pinned,
+// interior_vertices (mesh vertices of each freedom), reference_corners, reference_curves (the
+// features of the surface projected onto), target (a --surface file or the mesh's own boundary),
+// feature_angle, diagonal.
+nlohmann::json surface_domain_json(const SurfaceDomain& domain);
+
+// Puts every boundary vertex (view.surface_index >= 0, dofs < 3) that is farther than
+// `tolerance` from where project() puts it (a fixed vertex: its corner or pinned position) there, one vertex at a time in id order, wherever that adds no
+// broken (inverted, degenerate) element around the vertex; up to `sweeps` sweeps. Returns the
+// number of vertices left farther than `tolerance`. Used after a soft-surface run and to put a
+// boundary onto a target surface (--surface) before optimising.
+std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& points,
+                              const Csr& vertex_elements, double tolerance, int sweeps = 4);
 
 }  // namespace hexflow

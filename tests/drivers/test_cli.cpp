@@ -179,12 +179,12 @@ TEST_CASE("improve --mode optimize on the bunny says that 44 inverted hexes cann
           "[drivers]") {
   const fs::path d = scratch("unfixable");
   const std::string in = std::string(HEXFLOW_DATA_DIR) + "/bunny.vtk";
-  REQUIRE(hexflow(d, "improve " + q(in) + " " + q(d / "out.vtk") + " --mode optimize --report " +
-                         q(d / "r.json")) == 0);
+  REQUIRE(hexflow(d, "improve " + q(in) + " " + q(d / "out.vtk") +
+                         " --mode optimize --fixed-boundary --report " + q(d / "r.json")) == 0);
   const std::string out = slurp(d / "stdout.txt");
   CHECK(out.find("44 hexes cannot be fixed") != std::string::npos);
   CHECK(out.find("are fixed on the boundary") != std::string::npos);
-  CHECK(out.find("try --free-boundary") != std::string::npos);
+  CHECK(out.find("try without --fixed-boundary") != std::string::npos);
   const auto r = nlohmann::json::parse(slurp(d / "r.json"));
   CHECK(r["stages"][0]["report"]["unfixable"].size() == 44u);
   fs::remove_all(d);

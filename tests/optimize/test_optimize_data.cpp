@@ -88,13 +88,14 @@ TEST_CASE("bunny, boundary fixed: the 44 inverted hexes with an all-boundary inv
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   REQUIRE(inverted_hexes(m) == 45);
   OptimizeOptions o;
+  o.fixed_boundary = true;
   o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);
   REQUIRE(r.unfixable.size() == 44);
   for (const UnfixableElement& u : r.unfixable) {
     CHECK(u.reason.find("fixed on the boundary") != std::string::npos);
-    CHECK(u.reason.find("--free-boundary") != std::string::npos);
+    CHECK(u.reason.find("without --fixed-boundary") != std::string::npos);
   }
   CHECK(r.inverted_after == 44);
   CHECK(r.to_json()["unfixable"].size() == 44);
@@ -126,14 +127,14 @@ TEST_CASE("cub_fru: worst condition 224.9 falls within 20 s, worst scaled Jacobi
   CHECK(inverted_hexes(m) == 0);
 }
 
-TEST_CASE("bunny --free-boundary: 45 inverted -> 0, boundary within 0.6 mean edge lengths of the "
+TEST_CASE("bunny --surface-tolerance 1: 45 inverted -> 0, boundary within 0.6 mean edge lengths of the "
           "input surface, at most 60 boundary vertices off it",
           "[optimize][data]") {
   // Measured: 0 inverted, worst SJ 0.0043, surface distance 0.52 mean edge lengths (a face
   // centre), 50 of the 449 moved boundary vertices farther than 1 % of h from the input surface.
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
-  o.free_boundary = true;
+  o.surface_tolerance = 1;  // lifting off the surface allowed (the mesh is a few units wide)
   o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);
@@ -145,14 +146,14 @@ TEST_CASE("bunny --free-boundary: 45 inverted -> 0, boundary within 0.6 mean edg
   CHECK(r.to_json()["boundary_vertices_off_surface"].get<int>() <= 60);
 }
 
-TEST_CASE("bunny --free-boundary with features at 70 degrees: 45 inverted -> 0, boundary within 0.5 "
+TEST_CASE("bunny --surface-tolerance 1 with features at 70 degrees: 45 inverted -> 0, boundary within 0.5 "
           "mean edge lengths of the input surface",
           "[optimize][data]") {
   // Fewer features (measured: 0 inverted, worst SJ 0.0043, worst condition 188.7, surface
   // distance 0.39 mean edge lengths).
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
-  o.free_boundary = true;
+  o.surface_tolerance = 1;  // lifting off the surface allowed (the mesh is a few units wide)
   o.feature_angle = 70;
   o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
@@ -170,6 +171,7 @@ TEST_CASE("molecule, boundary fixed: 89 inverted -> at most 2, and every hex lef
   // convex there, so its Jacobian is positive only if an interior vertex leaves the domain.
   HexMesh m = read_hex_mesh(data("molecule.vtk"));
   OptimizeOptions o;
+  o.fixed_boundary = true;
   o.max_seconds = 1e6;  // stops by itself
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 89);
@@ -180,20 +182,20 @@ TEST_CASE("molecule, boundary fixed: 89 inverted -> at most 2, and every hex lef
   for (const UnfixableElement& u : r.unfixable) {
     CHECK(q[u.element].inverted);
     CHECK(u.reason.find("not convex") != std::string::npos);
-    CHECK(u.reason.find("--free-boundary") != std::string::npos);
+    CHECK(u.reason.find("without --fixed-boundary") != std::string::npos);
     ++listed;
   }
   CHECK(listed == r.inverted_after);
 }
 
-TEST_CASE("molecule --free-boundary: 89 inverted -> 0, boundary within 0.3 mean edge lengths of "
+TEST_CASE("molecule --surface-tolerance 1: 89 inverted -> 0, boundary within 0.3 mean edge lengths of "
           "the input surface, at most 30 boundary vertices off it",
           "[optimize][data]") {
   // Measured: 0 inverted, worst SJ 0.0010, distance 0.16 mean edge lengths, 16 of the 2,627
   // moved boundary vertices farther than 1 % of h from the input surface.
   HexMesh m = read_hex_mesh(data("molecule.vtk"));
   OptimizeOptions o;
-  o.free_boundary = true;
+  o.surface_tolerance = 1;  // lifting off the surface allowed (the mesh is a few units wide)
   o.max_seconds = 1e6;
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_after == 0);

@@ -1,0 +1,141 @@
+// The surface-domain options of `hexflow improve` end to end (docs/METHOD.md §10): pinned
+// vertices (--fixed-field, --fixed-ids), a target surface (--surface), --fixed-boundary, and the
+// boundary staying exactly on the surface by default.
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "io_test_util.h"
+#include "mesh/generators.h"
+#include "mesh/io/mesh_io.h"
+#include "mesh/io/triangle_surface.h"
+#include "mesh/surface_domain.h"
+
+using namespace hexflow;
+using namespace hexflow::test;
+
+namespace {
+
+std::string q(const std::string& s) { return "\"" + s + "\""; }
+
+// Runs `hexflow improve IN OUT ARGS --report R --quiet`; returns the exit code.
+int improve(const TempDir& t, const std::string& in, const std::string& args) {
+  return run(q(HEXFLOW_EXE) + " improve " + q(in) + " " + q(t.file("out.vtk")) + " " + args +
+                 " --report " + q(t.file("r.json")) + " --quiet",
+             t.file("log.txt"));
+}
+
+nlohmann::json report(const TempDir& t) { return nlohmann::json::parse(read_text(t.file("r.json"))); }
+
+// Largest distance of the boundary vertices of `m` to the domain's surface, relative to its
+// diagonal.
+double boundary_distance(const HexMesh& m, const SurfaceDomain& d) {
+  double w = 0;
+  for (int v : m.topology().boundary_vertices) w = std::max(w, d.distance(m.point(v)));
+  return w / d.diagonal();
+}
+
+}  // namespace
+
+TEST_CASE("improve honours the field 'fixed' of Mesquite's mixed mesh: 408 pinned, 0 moved bit for bit",
+          "[surface_domain][cli]") {
+  TempDir t;
+  const std::string in = data_file("mixed-hex-pyr-tet.vtk");
+  REQUIRE(improve(t, in, "--tangent-steps 5 --interior-steps 5") == 0);
+  const nlohmann::json r = report(t);
+  CHECK(r["fixed_vertices"]["count"] == 408);
+  CHECK(r["fixed_vertices"]["from"] == "field fixed");
+  CHECK(r["fixed_vertices"]["moved"] == 0);
+  CHECK(r["surface_domain"]["pinned"] == 408);
+  const HexMesh a = read_hex_mesh(in), b = read_hex_mesh(t.file("out.vtk"));
+  const std::vector<char> pinned = pinned_from_field(a, "fixed");
+  std::size_t moved = 0, others_moved = 0;
+  for (std::size_t v = 0; v < pinned.size(); ++v) {
+    const bool same = a.point(v).x() == b.point(v).x() && a.point(v).y() == b.point(v).y() &&
+                      a.point(v).z() == b.point(v).z();
+    (pinned[v] ? moved : others_moved) += !same;
+  }
+  CHECK(moved == 0);
+  CHECK(others_moved > 0);  // the run did move the other vertices
+}
+
+TEST_CASE("--fixed-ids pins the listed vertices of a perturbed grid: 0 of 20 move", "[surface_domain][cli]") {
+  TempDir t;
+  HexMesh m = make_grid(5, 5, 5, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(m, 0.3, 7);
+  write_mesh(t.file("in.vtk"), m);
+  std::string ids;
+  std::vector<int> list;
+  for (int v = 0; v < static_cast<int>(m.num_vertices()) && list.size() < 20; v += 11) list.push_back(v);
+  for (int v : list) ids += std::to_string(v) + "\n";
+  write_text(t.file("ids.txt"), ids);
+  REQUIRE(improve(t, t.file("in.vtk"), "--fixed-ids " + q(t.file("ids.txt")) +
+                                            " --min-scaled-jacobian 0.95") == 0);
+  const nlohmann::json r = report(t);
+  CHECK(r["fixed_vertices"]["count"] == 20);
+  const HexMesh out = read_hex_mesh(t.file("out.vtk"));
+  std::size_t moved = 0;
+  for (int v : list) moved += !(out.point(v) == m.point(v));
+  CHECK(moved == 0);
+  CHECK(differing_points(out.points(), m.points()) > 20);
+  // A named field that is not there is an error (exit 2), and nothing is written.
+  TempDir u;
+  CHECK(improve(u, t.file("in.vtk"), "--fixed-field nothere") == 2);
+  CHECK(!std::filesystem::exists(u.file("out.vtk")));
+}
+
+TEST_CASE("CAD4 --surface CAD4.obj: every boundary vertex within 1e-6 of the surface's diagonal",
+          "[surface_domain][cli]") {
+  TempDir t;
+  const std::string in = data_file("hexopt-CAD4.vtk"), obj = data_file("hexopt-CAD4.obj");
+  const TargetSurface s = read_triangle_surface(obj);
+  SurfaceDomainOptions o;
+  o.target = &s;
+  const HexMesh a = read_hex_mesh(in);
+  const SurfaceDomain d(a, o);
+  const double before = boundary_distance(a, d);
+  INFO("input's distance to CAD4.obj: " << before);
+  CHECK(before > 1e-6);  // the input's boundary is not on it (single-precision .obj)
+  // The boundary goes onto the target before the optimiser's first round and every move after
+  // is projected, so the property holds wherever a budget stops the run.
+  REQUIRE(improve(t, in, "--surface " + q(obj) + " --mode optimize --max-seconds 3") == 0);
+  const nlohmann::json r = report(t);
+  CHECK(r["surface_domain"]["target"] == true);
+  CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
+  const HexMesh b = read_hex_mesh(t.file("out.vtk"));
+  CHECK(boundary_distance(b, d) <= 1e-6);
+  CHECK(differing_points(a.points(), b.points()) > 0);
+}
+
+TEST_CASE("by default the optimiser's boundary stays within 1e-9 of the diagonal of the input's own surface (bunny)",
+          "[surface_domain][cli]") {
+  TempDir t;
+  const std::string in = data_file("bunny.vtk");
+  const HexMesh a = read_hex_mesh(in);
+  const SurfaceDomain d(a, {});
+  REQUIRE(improve(t, in, "--mode optimize --allow-more-inverted") <= 1);
+  const HexMesh b = read_hex_mesh(t.file("out.vtk"));
+  std::size_t boundary_moved = 0;
+  for (int v : a.topology().boundary_vertices) boundary_moved += !(a.point(v) == b.point(v));
+  INFO("boundary vertices moved: " << boundary_moved);
+  CHECK(boundary_moved > 0);
+  CHECK(boundary_distance(b, d) <= 1e-9);
+  const nlohmann::json r = report(t);
+  CHECK(r["surface_domain"]["boundary_vertices_off_surface"] == 0);
+  // Corners do not move.
+  for (int v : a.topology().boundary_vertices)
+    if (d.freedom(v) == Freedom::corner) CHECK(a.point(v) == b.point(v));
+}
+
+TEST_CASE("--fixed-boundary: 0 boundary vertices move in the optimiser", "[surface_domain][cli]") {
+  TempDir t;
+  const std::string in = data_file("hex_5_tangled.vtk");
+  REQUIRE(improve(t, in, "--mode optimize --fixed-boundary --allow-more-inverted") <= 1);
+  const HexMesh a = read_hex_mesh(in), b = read_hex_mesh(t.file("out.vtk"));
+  std::size_t moved = 0;
+  for (int v : a.topology().boundary_vertices) moved += !(a.point(v) == b.point(v));
+  CHECK(moved == 0);
+  CHECK(report(t)["options"]["fixed_boundary"] == true);
+}
