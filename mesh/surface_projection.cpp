@@ -30,6 +30,13 @@ struct SurfaceProjector::Impl {
   double diagonal = 0;
 
   void build();  // normals, boxes, hierarchies and diagonal from target, tri, seg
+  // A copy of the reference (it shares the cached topology; the fields are not needed).
+  void set_reference(const QuadMesh& r, const Features& f) {
+    reference = r;
+    reference.point_fields().clear();
+    reference.cell_fields().clear();
+    features = f;
+  }
 
   // Closest point among triangles accepted by `ok`; false when none is.
   template <class Ok>
@@ -54,11 +61,7 @@ struct SurfaceProjector::Impl {
 SurfaceProjector::SurfaceProjector(const QuadMesh& reference, const Features& features)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  // A copy shares the cached topology; the fields are not needed.
-  m.reference = reference;
-  m.reference.point_fields().clear();
-  m.reference.cell_fields().clear();
-  m.features = features;
+  m.set_reference(reference, features);
   const QuadTopology& t = m.reference.topology();
   if (features.vertex_kind.size() != reference.num_vertices() ||
       features.edge_is_feature.size() != t.edges.size())
@@ -97,10 +100,7 @@ SurfaceProjector::SurfaceProjector(const QuadMesh& reference, const Features& fe
                                    std::vector<VertexTarget> vertex_targets)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  m.reference = reference;
-  m.reference.point_fields().clear();
-  m.reference.cell_fields().clear();
-  m.features = features;
+  m.set_reference(reference, features);
   if (vertex_targets.size() != reference.num_vertices())
     throw MeshError("SurfaceProjector: " + std::to_string(vertex_targets.size()) +
                     " vertex targets for a surface of " + std::to_string(reference.num_vertices()) +

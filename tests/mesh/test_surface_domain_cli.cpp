@@ -61,7 +61,7 @@ TEST_CASE("improve honours the field 'fixed' of Mesquite's mixed mesh: 408 pinne
   CHECK(others_moved > 0);  // the run did move the other vertices
 }
 
-TEST_CASE("--fixed-ids pins the listed vertices of a perturbed grid: 0 of 20 move", "[surface_domain][cli]") {
+TEST_CASE("improve --fixed-ids pins the listed vertices of a perturbed grid: 0 of 20 move", "[surface_domain][cli]") {
   TempDir t;
   HexMesh m = make_grid(5, 5, 5, Vec3(0, 0, 0), Vec3(1, 1, 1));
   perturb_interior(m, 0.3, 7);
@@ -129,7 +129,7 @@ TEST_CASE("by default the optimiser's boundary stays within 1e-9 of the diagonal
     if (d.freedom(v) == Freedom::corner) CHECK(a.point(v) == b.point(v));
 }
 
-TEST_CASE("--fixed-boundary: 0 boundary vertices move in the optimiser", "[surface_domain][cli]") {
+TEST_CASE("improve --fixed-boundary: 0 boundary vertices move in the optimiser", "[surface_domain][cli]") {
   TempDir t;
   const std::string in = data_file("hex_5_tangled.vtk");
   REQUIRE(improve(t, in, "--mode optimize --fixed-boundary --allow-more-inverted") <= 1);

@@ -37,11 +37,18 @@ void check_boundary_fixed(const HexMesh& before, const HexMesh& after) {
 
 }  // namespace
 
+// The optimiser with the boundary held (--fixed-boundary).
+static OptimizeOptions held_boundary() {
+  OptimizeOptions o;
+  o.fixed_boundary = true;
+  return o;
+}
+
 TEST_CASE("hex_5_tangled: 36 inverted hexes -> 0 with the boundary fixed", "[optimize][data]") {
   HexMesh m = read_hex_mesh(data("hex_5_tangled.vtk"));
   const HexMesh input = m;
   REQUIRE(inverted_hexes(m) == 36);
-  const OptimizeReport r = optimize_hex(m, OptimizeOptions{});
+  const OptimizeReport r = optimize_hex(m, held_boundary());
   CHECK(r.inverted_before == 36);
   CHECK(r.inverted_after == 0);
   CHECK(inverted_hexes(m) == 0);
@@ -54,7 +61,7 @@ TEST_CASE("pave2.e: 4 inverted hexes -> 0 with the boundary fixed, worst conditi
   HexMesh m = read_hex_mesh(data("pave2.e.vtk"));
   const HexMesh input = m;
   REQUIRE(inverted_hexes(m) == 4);
-  const OptimizeReport r = optimize_hex(m, OptimizeOptions{});
+  const OptimizeReport r = optimize_hex(m, held_boundary());
   CHECK(r.inverted_after == 0);
   CHECK(inverted_hexes(m) == 0);
   CHECK(r.worst_scaled_jacobian_after > 0.2);
@@ -69,7 +76,7 @@ TEST_CASE("tangled planar quads (tangled_quad, inverted-hole-1, hole_in_square):
     QuadMesh m = read_quad_mesh(data(name));
     const std::vector<Vec3> normals = quad_reference_normals(m);
     const QuadMesh input = m;
-    const OptimizeReport r = optimize_quads(m, OptimizeOptions{});
+    const OptimizeReport r = optimize_quads(m, held_boundary());
     CHECK(folded_quads(m, normals) == 0);
     CHECK(r.inverted_after == 0);
     CHECK(r.worst_scaled_jacobian_after > 0.2);
@@ -127,14 +134,17 @@ TEST_CASE("cub_fru: worst condition 224.9 falls within 20 s, worst scaled Jacobi
   CHECK(inverted_hexes(m) == 0);
 }
 
-TEST_CASE("bunny --surface-tolerance 1: 45 inverted -> 0, boundary within 0.6 mean edge lengths of the "
-          "input surface, at most 60 boundary vertices off it",
+TEST_CASE("bunny --surface-tolerance 1 --feature-angle 40: 45 inverted -> 0, boundary within 0.6 "
+          "mean edge lengths of the input surface, at most 60 boundary vertices off it",
           "[optimize][data]") {
   // Measured: 0 inverted, worst SJ 0.0043, surface distance 0.52 mean edge lengths (a face
   // centre), 50 of the 449 moved boundary vertices farther than 1 % of h from the input surface.
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
   o.surface_tolerance = 1;  // lifting off the surface allowed (the mesh is a few units wide)
+  // At 30 degrees the noisy scan has feature corners around 3 inverted hexes whose vertices are
+  // all corners (unfixable); 40 degrees leaves them free.
+  o.feature_angle = 40;
   o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);

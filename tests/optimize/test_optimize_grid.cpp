@@ -46,7 +46,9 @@ TEST_CASE("one inverted hex in a grid is fixed with the boundary held, no hex en
   REQUIRE(count_inverted(m) >= 1);
   INFO("inverted at the start: " << count_inverted(m));
   const std::vector<Vec3> before = m.points();
-  const OptimizeReport r = optimize_hex(m, OptimizeOptions{});
+  OptimizeOptions o;
+  o.fixed_boundary = true;
+  const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before >= 1);
   CHECK(count_inverted(m) == 0);
   CHECK(r.inverted_after == 0);
@@ -64,6 +66,7 @@ TEST_CASE("mesh-unit independence: a perturbed grid scaled by 1e-3, 0.03 and 1e3
   perturb_interior(base, 0.45, 11);
   REQUIRE(count_inverted(base) > 0);
   OptimizeOptions o;
+  o.fixed_boundary = true;
   o.max_seconds = 1e6;  // no time limit: the result must not depend on the machine's speed
   HexMesh ref = base;
   const OptimizeReport rr = optimize_hex(ref, o);
