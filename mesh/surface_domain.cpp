@@ -256,22 +256,17 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
       corner_of[vc.first] = vc.second;
       corner_taken[vc.second] = 1;
     }
-    // Curves: the target curve most of a mesh curve's vertices are nearest to.
-    std::vector<std::map<int, int>> votes(features_.num_curves);
-    std::vector<int> curve_size(features_.num_curves, 0);
+    // Curves: a mesh curve whose vertices mostly lie near target curves is a feature of the
+    // target; each of its vertices goes onto its nearest target curve (a mesh curve may run
+    // across several target curves where the target splits it at a corner).
+    std::vector<int> near_curve(ns, -1), curve_size(features_.num_curves, 0),
+        curve_near(features_.num_curves, 0);
     for (int i = 0; i < ns; ++i) {
       const int c = features_.vertex_curve[i];
       if (features_.vertex_kind[i] != kCurve || c < 0) continue;
       ++curve_size[c];
-      const int tc = nearest_curve(surface_.point(i), r[i]);
-      if (tc >= 0) ++votes[c][tc];
-    }
-    std::vector<int> curve_target(features_.num_curves, -1);
-    for (int c = 0; c < features_.num_curves; ++c) {
-      int best = -1, n = 0;
-      for (const auto& [tc, k] : votes[c])
-        if (k > n) best = tc, n = k;
-      if (2 * n >= curve_size[c] && n > 0) curve_target[c] = best;
+      near_curve[i] = nearest_curve(surface_.point(i), r[i]);
+      curve_near[c] += near_curve[i] >= 0;
     }
     for (int i = 0; i < ns; ++i) {
       auto& t = vt[i];
@@ -279,9 +274,10 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
       if (corner_of[i] >= 0) {
         t.kind = kCorner;
         t.position = ref.points[tf.corners[corner_of[i]]];
-      } else if (features_.vertex_kind[i] == kCurve && curve_target[features_.vertex_curve[i]] >= 0) {
+      } else if (near_curve[i] >= 0 &&
+                 2 * curve_near[features_.vertex_curve[i]] >= curve_size[features_.vertex_curve[i]]) {
         t.kind = kCurve;
-        t.curve = curve_target[features_.vertex_curve[i]];
+        t.curve = near_curve[i];
       } else if (features_.vertex_kind[i] == kCorner) {
         const int tc = nearest_curve(surface_.point(i), r[i]);
         t.kind = tc >= 0 ? kCurve : kFree;

@@ -10,8 +10,9 @@
 //     detect_features() of mesh/features.h with feature_angle and corner_angle; on a target they
 //     are detect_triangle_features() below, and each boundary feature of the mesh (found on its
 //     boundary quads with the same angles) is matched to the target's: a mesh corner to the
-//     nearest target corner, a mesh curve to the target curve most of its vertices are nearest
-//     to, each within one local edge length (else the vertex slides on the faces);
+//     nearest target corner, a vertex of a mesh curve (most of whose vertices lie near target
+//     curves) to its nearest target curve, each within one local edge length (else the vertex
+//     slides on the faces);
 //   - an exact projector (closest point on the triangles, or on the vertex's curve; bounding-
 //     volume hierarchies; deterministic and thread-safe);
 //   - each mesh vertex's freedom: interior (free), face (slides on the surface), curve (slides

@@ -247,10 +247,15 @@ std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& po
   auto on_surface = [&](int v) {
     return (*view.freedom)[v].dofs < 3 && (*view.surface_index)[v] >= 0;
   };
-  auto broken_around = [&](int v) {
-    int b = 0;
-    for (int e : vertex_elements.row(v)) b += judge_element(view, points, e).broken;
-    return b;
+  // Broken elements and worst scaled Jacobian around v.
+  auto around = [&](int v, int& broken, double& sj) {
+    broken = 0;
+    sj = 1;
+    for (int e : vertex_elements.row(v)) {
+      const ElementJudgement j = judge_element(view, points, e);
+      broken += j.broken;
+      sj = std::min(sj, j.sj);
+    }
   };
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     bool changed = false;
@@ -260,9 +265,12 @@ std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& po
       const Vec3 old = points[v];
       const Vec3 on = view.surface->project(s, old);
       if (on == old || (on - old).norm() <= tolerance) continue;
-      const int b0 = broken_around(static_cast<int>(v));
+      int b0, b1;
+      double s0, s1;
+      around(static_cast<int>(v), b0, s0);
       points[v] = on;
-      if (broken_around(static_cast<int>(v)) > b0) points[v] = old;
+      around(static_cast<int>(v), b1, s1);
+      if (b1 > b0 || s1 < std::min(s0, 0.1)) points[v] = old;
       else changed = true;
     }
     if (!changed) break;

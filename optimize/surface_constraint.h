@@ -72,7 +72,8 @@ nlohmann::json surface_domain_json(const SurfaceDomain& domain);
 
 // Puts every boundary vertex (view.surface_index >= 0, dofs < 3) that is farther than
 // `tolerance` from where project() puts it (a fixed vertex: its corner or pinned position) there, one vertex at a time in id order, wherever that adds no
-// broken (inverted, degenerate) element around the vertex; up to `sweeps` sweeps. Returns the
+// broken (inverted, degenerate) element around the vertex and keeps the worst scaled Jacobian
+// around it at least min(its value, 0.1); up to `sweeps` sweeps. Returns the
 // number of vertices left farther than `tolerance`. Used after a soft-surface run and to put a
 // boundary onto a target surface (--surface) before optimising.
 std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& points,
