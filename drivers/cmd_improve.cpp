@@ -20,7 +20,8 @@ namespace {
 struct ImproveArgs {
   std::string input, output, report;
   PipelineFlags flags;
-  bool quiet = false, json = false, allow_more_inverted = false, binary = false;
+  bool quiet = false, json = false, allow_more_inverted = false, allow_inverted = false;
+  bool binary = false;
   bool quality_fields = false;
 };
 
@@ -151,6 +152,17 @@ void run(const ImproveArgs& a) {
     fmt::print("  {:.2f} s\n", r.seconds);
   }
   if (!refusal.empty()) throw WorkFailed(refusal);
+  // Written, but not what the user needs: a mesh with an inverted element (exit 1 unless
+  // --allow-inverted); each such element is named with its reason.
+  if (!r.left_inverted.empty()) {
+    if (!a.quiet && !a.json)
+      for (const UnfixableElement& u : r.left_inverted) fmt::print("  left inverted: {}\n", u.reason);
+    if (!a.allow_inverted)
+      throw WorkFailed(fmt::format("{} written with {} inverted {} (listed above and in the "
+                                   "report's \"left_inverted\"; --allow-inverted: exit 0)",
+                                   a.output, r.left_inverted.size(),
+                                   r.element == "hex" ? "hexes" : "quads"));
+  }
 }
 
 void setup(CLI::App& root) {
@@ -168,6 +180,9 @@ void setup(CLI::App& root) {
   cmd->add_flag("--json", args->json, "print the report as JSON on stdout");
   cmd->add_flag("--allow-more-inverted", args->allow_more_inverted,
                 "write the result even when it has more inverted elements than the input");
+  cmd->add_flag("--allow-inverted", args->allow_inverted,
+                "exit 0 even when inverted elements are left (modes combined and optimize; the "
+                "result is written either way)");
   cmd->add_flag("--binary", args->binary, "binary output (.vtk binary, .vtu base64, .ply binary)");
   cmd->add_flag("--quality-fields", args->quality_fields,
                 "add per-cell fields scaled_jacobian, condition, oddy, inverted, degenerate");

@@ -1,5 +1,7 @@
 #include "drivers/pipeline_flags.h"
 
+#include <cmath>
+
 #include "mesh/errors.h"
 
 namespace hexflow::cli {
@@ -33,8 +35,11 @@ void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode) {
   app.add_flag("--free-boundary", o.optimize.free_boundary,
                "optimisation may slide boundary vertices on the input surface");
   app.add_option("--max-seconds", o.optimize.max_seconds,
-                 "time budget of each optimisation run (seconds)")
-      ->capture_default_str();
+                 "time budget of the optimisation (seconds; default: none, the run ends by itself "
+                 "and its result does not depend on the machine)");
+  app.add_option("--target-scaled-jacobian", o.optimize.target_scaled_jacobian,
+                 "stop raising the worst scaled Jacobian once it reaches this (default: raise it "
+                 "until no move improves it)");
   app.add_option("--min-scaled-jacobian", o.optimize.min_scaled_jacobian,
                  "elements with a smaller scaled Jacobian are bad (optimised)")
       ->capture_default_str();
@@ -45,7 +50,7 @@ void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode) {
                  "combined: steps of the final smart flow pass (0 = none)")
       ->capture_default_str();
   app.add_flag("--no-fallback", flags.no_fallback,
-               "combined: do not also optimise the input alone as a second candidate");
+               "accepted for old scripts: combined optimises once (no second, optimise-alone run)");
   app.add_flag("--no-keep-grading", flags.no_keep_grading,
                "hex flow: plain mass-centre relaxation as in the paper (evens out cell sizes); "
                "by default the input's grading is kept");
@@ -77,7 +82,11 @@ nlohmann::json options_json(const PipelineOptions& o) {
   j["feature_angle_optimize"] = o.optimize.feature_angle;
   j["tangent"] = o.flow.surface.tangent;
   j["free_boundary"] = o.optimize.free_boundary;
-  j["max_seconds"] = o.optimize.max_seconds;
+  j["max_seconds"] = std::isfinite(o.optimize.max_seconds) ? nlohmann::json(o.optimize.max_seconds)
+                                                            : nlohmann::json(nullptr);
+  j["target_scaled_jacobian"] = std::isfinite(o.optimize.target_scaled_jacobian)
+                                    ? nlohmann::json(o.optimize.target_scaled_jacobian)
+                                    : nlohmann::json(nullptr);
   j["min_scaled_jacobian"] = o.optimize.min_scaled_jacobian;
   j["max_condition"] = o.optimize.max_condition;
   j["fallback"] = o.fallback;

@@ -20,7 +20,8 @@ struct PipelineFlags {
 
 // Adds --denoise, --normal-steps, --tangent-steps, --interior-steps, --dt, --feature-angle,
 // --no-tangent, --free-boundary, --max-seconds, --min-scaled-jacobian, --max-condition,
-// --final-pass-steps, --no-fallback, --no-keep-grading (and --mode when with_mode).
+// --target-scaled-jacobian, --final-pass-steps, --no-fallback (a no-op), --no-keep-grading (and
+// --mode when with_mode).
 void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode);
 // The options after parsing (validated; throws OptionsError).
 PipelineOptions pipeline_options(const PipelineFlags& flags);

@@ -1,6 +1,7 @@
 #include "improve/pipeline.h"
 
 #include <chrono>
+#include <map>
 #include <cmath>
 
 #include "mesh/errors.h"
@@ -52,6 +53,21 @@ bool better(const QualitySummary& a, const QualitySummary& b) {
   return worst_condition(a) < worst_condition(b);
 }
 
+// Does a result keep the input's average scaled Jacobian (at most kAverageLoss below it)?
+// docs/METHOD.md §12: the pipeline trades no average for a better worst element.
+bool keeps_average(const QualitySummary& result, const QualitySummary& input) {
+  return result.scaled_jacobian.average >= input.scaled_jacobian.average - kAverageLoss;
+}
+
+// Is candidate a better than b, for a run on `input`? Fewer inverted elements; then keeping the
+// input's average; then the criterion `better` (docs/METHOD.md §12).
+bool better_result(const QualitySummary& a, const QualitySummary& b, const QualitySummary& input) {
+  if (a.inverted != b.inverted) return a.inverted < b.inverted;
+  const bool ka = keeps_average(a, input), kb = keeps_average(b, input);
+  if (ka != kb) return ka;
+  return better(a, b);
+}
+
 nlohmann::json run_flow(HexMesh& m, const PipelineOptions& o, const HexFlowOptions& f) {
   (void)o;
   return flow_hex(m, f).to_json();
@@ -87,6 +103,55 @@ HexFlowOptions smart_pass_options(const PipelineOptions& o) {
   f.interior_steps = o.final_pass_steps;
   f.smart = true;
   return f;
+}
+
+int element_node(const HexMesh& m, int e, int k) { return m.hex(e)[k]; }
+int element_node(const QuadMesh& m, int e, int k) { return m.quad(e)[k]; }
+int element_nodes(const HexMesh&) { return 8; }
+int element_nodes(const QuadMesh&) { return 4; }
+
+// Every element of the result that is still inverted, with the reason: the optimiser's own
+// (an element it proved it cannot fix with the given freedom), or that no patch it tried found
+// a position of the free vertices with every corner positive.
+template <class Mesh>
+std::vector<UnfixableElement> left_inverted(const Mesh& mesh, const std::vector<PipelineStage>& stages,
+                                            const PipelineOptions& options) {
+  std::vector<UnfixableElement> out;
+  const auto q = qualities(mesh);
+  std::map<int, UnfixableElement> known;
+  for (const PipelineStage& s : stages) {
+    if (s.name != "optimize") continue;
+    const auto u = s.detail.find("unfixable");
+    if (u == s.detail.end() || !u->is_array()) continue;
+    for (const auto& e : *u)
+      known[e.value("element", -1)] = {e.value("element", -1), e.value("corner", -1),
+                                       e.value("reason", "")};
+  }
+  const char* kind = element_nodes(mesh) == 8 ? "hex " : "quad ";
+  const auto& boundary = mesh.topology().is_boundary_vertex;
+  for (std::size_t e = 0; e < q.size(); ++e) {
+    if (!q[e].inverted) continue;
+    const auto it = known.find(static_cast<int>(e));
+    if (it != known.end()) {
+      out.push_back(it->second);
+      continue;
+    }
+    bool on_boundary = false;
+    for (int k = 0; k < element_nodes(mesh); ++k)
+      on_boundary = on_boundary || boundary[element_node(mesh, static_cast<int>(e), k)];
+    UnfixableElement u;
+    u.element = static_cast<int>(e);
+    u.reason = kind + std::to_string(e) +
+               ": still inverted; no patch the optimiser tried (its tangled region as a whole, "
+               "then up to " + std::to_string(options.optimize.max_rings) +
+               " vertex rings around it) has a position of its free vertices with every corner "
+               "positive" +
+               (on_boundary && !options.optimize.free_boundary
+                    ? " (it has a vertex on the fixed boundary: try --free-boundary)"
+                    : "");
+    out.push_back(u);
+  }
+  return out;
 }
 
 template <class Mesh>
@@ -152,13 +217,19 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
     const HexFlowOptions f = flow_options(options);
     stage("flow", [&] { return run_flow(mesh, options, f); });
     Candidate<Mesh> flowed{"flow", mesh.points(), rep.stages.back().after};
-    // 2. optimisation on the patches that are still bad
+    // 2. one optimisation, from the flow's result unless the flow made the mesh worse than the
+    //    input (more inverted; as many and a lower worst element; or an average it may not
+    //    lose): then from the input (docs/METHOD.md §12).
+    const bool from_input = better_result(rep.before, flowed.summary, rep.before);
+    if (from_input) mesh.points() = input;
     const OptimizeOptions p = optimize_options(options);
-    stage("optimize", [&] { return run_optimize(mesh, p); });
-    cands.push_back({"flow+optimize", mesh.points(), rep.stages.back().after});
+    PipelineStage& opt = stage("optimize", [&] { return run_optimize(mesh, p); });
+    opt.detail["start"] = from_input ? "input" : "flow";
+    const std::string optimised = from_input ? "optimize" : "flow+optimize";
+    cands.push_back({optimised, mesh.points(), opt.after});
     cands.push_back(std::move(flowed));
-    // 3. optimisation alone on the input
-    if (options.fallback && options.precomputed_fallback &&
+    // 3. optimisation alone on the input: only when asked for (fallback) or already computed
+    if (options.fallback && !from_input && options.precomputed_fallback &&
         options.precomputed_fallback->points.size() == input.size()) {
       // The fallback starts from the input, whose quality is rep.before / rep.bad_before.
       const PrecomputedFallback& pre = *options.precomputed_fallback;
@@ -175,19 +246,19 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
       s.detail["reused"] = "the optimize mode's result on the same input and options";
       rep.stages.push_back(std::move(s));
       cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
-    } else if (options.fallback) {
+    } else if (options.fallback && !from_input) {
       mesh.points() = input;
       stage("fallback", [&] { return run_optimize(mesh, p); });
       cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
     }
     cands.push_back({"input", input, rep.before});
-    // 4. selection
+    // 4. selection by better_result (ties go to the earlier candidate)
     std::size_t best = 0;
     for (std::size_t i = 1; i < cands.size(); ++i)
-      if (better(cands[i].summary, cands[best].summary)) best = i;
+      if (better_result(cands[i].summary, cands[best].summary, rep.before)) best = i;
     mesh.points() = cands[best].points;
     rep.selected = cands[best].name;
-    if (options.fallback && rep.stages.back().status == "ok")  // the fallback stage is the last
+    if (rep.stages.back().name == "fallback" && rep.stages.back().status == "ok")
       rep.stages.back().status = rep.selected == "optimize" ? "kept" : "discarded";
     // 5. final smart pass
     if (options.final_pass_steps > 0) {
@@ -195,7 +266,7 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
       const QualitySummary sel = cands[best].summary;
       PipelineStage& s = stage("smart", [&] { return run_flow(mesh, options, sp); });
       if (s.status == "ok") {
-        if (better(sel, s.after)) {
+        if (better_result(sel, s.after, rep.before)) {
           mesh.points() = cands[best].points;
           s.status = "discarded";
         } else {
@@ -216,6 +287,8 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
     rep.bad_after = rep.bad_before;
     rep.selected = "input";
   }
+  if (options.mode != PipelineMode::flow && rep.after.inverted > 0)
+    rep.left_inverted = left_inverted(mesh, rep.stages, options);
   rep.measure_after = measure(mesh);
   rep.seconds = since(t_all) + t_extra;
   return rep;
@@ -278,6 +351,10 @@ nlohmann::json PipelineReport::to_json() const {
   j["stages"] = std::move(st);
   if (!selected.empty()) j["selected"] = selected;
   if (!failed.empty()) j["failed"] = failed;
+  nlohmann::json li = nlohmann::json::array();
+  for (const UnfixableElement& e : left_inverted)
+    li.push_back({{"element", e.element}, {"corner", e.corner}, {"reason", e.reason}});
+  j["left_inverted"] = std::move(li);
   j["seconds"] = seconds;
   return j;
 }

@@ -3,24 +3,26 @@
 // the elements that are still bad, then a final smart pass and the final check. Lives in improve/
 // (HexFlow::improve) because it uses both flow and optimize (which never include each other).
 //
-// Mode `combined` (the default), in this order:
+// Mode `combined` (the default), in this order (docs/METHOD.md §12):
 //   1. flow      flow_hex (hex meshes: surface and interior) or flow_surface (quad surfaces) on
 //                the whole mesh with the user's flow options (input surface kept unless denoise);
-//   2. optimize  optimize_hex / optimize_quads on the flow's result: the optimiser works only on
-//                patches around inverted, degenerate and below-threshold elements;
-//   3. fallback  (fallback = true) optimize alone on the input, as a second candidate;
-//   4. select    candidates: input, flow, flow + optimize, optimize alone; the best by the
-//                criterion below is kept (ties go to the earlier of: flow + optimize, flow,
-//                optimize alone, input);
+//   2. optimize  one optimisation (optimize_hex / optimize_quads), started from the flow's
+//                result, or from the input when the flow's result is worse than the input by
+//                the criterion below (then the candidate is called "optimize");
+//   3. fallback  only with fallback = true: optimise the input alone as well (a second full
+//                optimisation; off by default);
+//   4. select    candidates: the optimised mesh, flow, (optimize alone,) input; the best by the
+//                criterion below is kept (ties go to the earlier one);
 //   5. smart     (final_pass_steps > 0) a short flow pass on the selected mesh (no denoising,
 //                smart acceptance: no move lowers the worst quality around its vertex), kept only
 //                when the criterion says it is not worse;
 //   6. check     never more inverted elements than the input (the input is a candidate, so
 //                this holds by construction; it is checked again).
-// Criterion (lexicographic): fewer inverted elements; then larger worst scaled Jacobian; then
+// Criterion (lexicographic): fewer inverted elements; then keeping the input's average scaled
+// Jacobian (at least the input's minus kAverageLoss); then larger worst scaled Jacobian; then
 // smaller worst condition number (over all elements when none is inverted, else over the valid
-// ones). Hence `combined` is never worse by this criterion than `flow` alone or `optimize` alone
-// run with the same options (and, with fallback, never worse than the input).
+// ones). The input keeps its own average, so a result below the input's average minus
+// kAverageLoss is written only when it has fewer inverted elements than the input.
 // Modes `flow` and `optimize` run that one stage alone (for comparison runs); they do not select.
 //
 // The report gives for every stage: seconds, quality after it (QualitySummary::to_json), the
@@ -44,6 +46,9 @@ namespace hexflow {
 inline std::vector<HexQuality> qualities(const HexMesh& m) { return hex_mesh_quality(m); }
 inline std::vector<QuadQuality> qualities(const QuadMesh& m) { return quad_mesh_quality(m); }
 
+// How far the result's average scaled Jacobian may fall below the input's (criterion above).
+inline constexpr double kAverageLoss = 0.005;
+
 enum class PipelineMode { combined, flow, optimize };
 std::string to_string(PipelineMode mode);
 // "combined", "flow" or "optimize"; throws OptionsError otherwise.
@@ -62,7 +67,7 @@ struct PipelineOptions {
   PipelineMode mode = PipelineMode::combined;
   HexFlowOptions flow;        // hex meshes; quad surfaces use flow.surface
   OptimizeOptions optimize;   // thresholds min_scaled_jacobian / max_condition define "bad"
-  bool fallback = true;       // combined: also optimise the input alone (step 3)
+  bool fallback = false;      // combined: also optimise the input alone (step 3)
   int final_pass_steps = 5;   // combined: steps of the final smart pass (0: none)
   const PrecomputedFallback* precomputed_fallback = nullptr;  // combined: see above
   ProgressFn progress;        // stages "flow", "optimize", "fallback", "smart" (+ the stages'
@@ -92,6 +97,9 @@ struct PipelineReport {
   std::string selected;  // combined: which candidate is the result ("input", "flow",
                          // "flow+optimize", "optimize"), plus "+smart" when the pass was kept
   std::string failed;    // single modes: non-empty when the stage failed (mesh unchanged)
+  // Modes combined and optimize: every element of the result that is still inverted, with
+  // the reason (the optimiser's own diagnosis when it has one).
+  std::vector<UnfixableElement> left_inverted;
   double seconds = 0;
   nlohmann::json to_json() const;
 };

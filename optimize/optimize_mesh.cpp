@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -31,6 +32,8 @@ void OptimizeOptions::validate() const {
   if (max_rings < rings) fail("max_rings must be >= rings, got " + std::to_string(max_rings));
   if (!(feature_angle > 0 && feature_angle < 180))
     fail("feature_angle must be in (0, 180) degrees, got " + std::to_string(feature_angle));
+  if (!(target_scaled_jacobian > -1))
+    fail("target_scaled_jacobian must be > -1, got " + std::to_string(target_scaled_jacobian));
   if (!(max_seconds > 0)) fail("max_seconds must be > 0, got " + std::to_string(max_seconds));
   if (max_rounds < 1) fail("max_rounds must be >= 1, got " + std::to_string(max_rounds));
   if (solver_iterations < 1)
@@ -87,6 +90,75 @@ double corner_det(const ElementMeshView& view, const std::vector<Vec3>& pts, int
   Vec3 p[8];
   for (int k = 0; k < n; ++k) p[k] = pts[ev[k]];
   return corner_jacobian(view, e, p, c);
+}
+
+// One round's solves (docs/METHOD.md §12): the seeds' patches (optimize/patches.h) in batches of
+// disjoint patches. `first` (broken seeds) go first, in patches of any size (untangling with
+// L-BFGS costs time linear in the patch size, and a tangled region can only be untangled as a
+// whole); then `second`, in patches of at most max_patch_elements (small patches, so that one
+// element that cannot improve does not block the gains around others). Seeds whose patch would
+// overlap a full one wait for the next batch (and are solved then if still_seed says so).
+// Patches of a batch share no element and no free vertex: the small ones are solved in
+// parallel, one per thread, and each writes only its own free vertices, so the result does not
+// depend on the number of threads or on the order in which the threads finish. The large ones
+// (untangling regions) are solved one after the other, each by all threads, untangled only
+// (their bad elements then get small shape patches of their own, which cost far less than a
+// shape solve over the whole region). `outcome` is called for every solved patch, in patch
+// order, after its batch.
+void solve_batches(const ElementMeshView& view, std::vector<Vec3>& points,
+                   const Csr& vertex_elements, const std::vector<char>& movable,
+                   std::vector<int> first, std::vector<int> second, int rings,
+                   const OptimizeOptions& options, const PatchSettings& settings, int threads,
+                   Clock::time_point t0, const std::vector<char>& skip,
+                   const std::function<bool(int)>& still_seed,
+                   const std::function<void(const Patch&, const PatchOutcome&)>& outcome,
+                   OptimizeReport& report) {
+  const int n = view.nodes;
+  const std::vector<int>& ev = *view.element_vertices;
+  std::vector<int> pending = std::move(first);
+  bool untangle_batch = !pending.empty();
+  if (pending.empty()) pending.swap(second);
+  const std::size_t large = static_cast<std::size_t>(options.max_patch_elements);
+  while (!pending.empty() && seconds_since(t0) < options.max_seconds) {
+    const std::size_t cap = untangle_batch ? std::numeric_limits<std::size_t>::max() : large;
+    PatchSelection sel = build_patches(ev, n, vertex_elements, movable, pending, rings, cap);
+    std::vector<Patch>& patches = sel.patches;
+    std::stable_sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) {
+      return a.elements.size() > b.elements.size();
+    });
+    std::vector<PatchOutcome> outcomes(patches.size());
+    const long np = static_cast<long>(patches.size());
+    for (long i = 0; i < np; ++i) {
+      if (patches[i].elements.size() <= large) continue;
+      PatchSettings s = settings;
+      s.shape = false;
+      s.ceres_threads = threads;
+      s.seconds = options.max_seconds - seconds_since(t0);
+      if (s.seconds > 0) outcomes[i] = solve_patch(view, patches[i], points, skip, s);
+    }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (long i = 0; i < np; ++i) {
+      if (patches[i].elements.size() > large) continue;
+      PatchSettings s = settings;
+      s.ceres_threads = 1;
+      s.seconds = options.max_seconds - seconds_since(t0);
+      if (s.seconds > 0) outcomes[i] = solve_patch(view, patches[i], points, skip, s);
+    }
+    for (long i = 0; i < np; ++i) {
+      if (!outcomes[i].solved) continue;  // not reached within the time budget
+      ++report.patches_solved;
+      if (outcomes[i].accepted) ++report.patches_accepted;
+      outcome(patches[i], outcomes[i]);
+    }
+    pending.clear();
+    for (int e : sel.deferred)
+      if (still_seed(e)) pending.push_back(e);
+    if (pending.empty() && untangle_batch) {
+      untangle_batch = false;
+      for (int e : second)
+        if (still_seed(e)) pending.push_back(e);
+    }
+  }
 }
 
 // The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason.
@@ -166,6 +238,8 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   bool shape_reopened = false;
   RoundState last;
   int round = 0;
+  std::vector<char> gave_up(ne, 0);  // skip set because max_rings failed (not proven unfixable)
+  for (int global_pass = 0;; ++global_pass) {
   while (true) {
     if (round >= options.max_rounds) {
       report.stop_reason = "max_rounds";
@@ -255,74 +329,198 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     // block the gains around others).
     std::vector<int> pending, later;
     for (int e : seeds) (judged[e].broken ? pending : later).push_back(e);
-    bool untangle_batch = !pending.empty();
-    if (pending.empty()) pending.swap(later);
-    while (!pending.empty() && seconds_since(t0) < options.max_seconds) {
-      const std::size_t cap = untangle_batch ? std::numeric_limits<std::size_t>::max()
-                                             : static_cast<std::size_t>(options.max_patch_elements);
-      PatchSelection sel = build_patches(ev, n, vertex_elements, movable, pending, rings, cap);
-      std::vector<Patch>& patches = sel.patches;
-      std::sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) {
-        return a.elements.size() > b.elements.size();
-      });
-      PatchSettings settings;
-      settings.untangle = options.untangle;
-      settings.shape = options.shape;
-      settings.untangle_iterations = options.solver_iterations;
-      settings.shape_iterations = options.solver_iterations;
-      std::vector<PatchOutcome> outcomes(patches.size());
-      const long np = static_cast<long>(patches.size());
-      // Large patches (more than max_patch_elements: untangling regions) one after the other,
-      // each evaluated by all threads; then the small ones, one patch per thread. A large
-      // untangling patch is only untangled: its bad elements then get small shape patches of
-      // their own, which cost far less than a shape solve over the whole region.
-      const std::size_t large = static_cast<std::size_t>(options.max_patch_elements);
-      for (long i = 0; i < np; ++i) {
-        if (patches[i].elements.size() <= large) continue;
-        PatchSettings s = settings;
-        s.shape = false;
-        s.ceres_threads = threads;
-        s.seconds = options.max_seconds - seconds_since(t0);
-        if (s.seconds > 0) outcomes[i] = solve_patch(view, patches[i], points, skip, s);
-      }
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-      for (long i = 0; i < np; ++i) {
-        if (patches[i].elements.size() > large) continue;
-        PatchSettings s = settings;
-        s.ceres_threads = 1;
-        s.seconds = options.max_seconds - seconds_since(t0);
-        if (s.seconds > 0) outcomes[i] = solve_patch(view, patches[i], points, skip, s);
-      }
-      for (long i = 0; i < np; ++i) {
-        if (!outcomes[i].solved) continue;  // not reached within the time budget
-        ++report.patches_solved;
-        if (outcomes[i].accepted) ++report.patches_accepted;
-        if (!outcomes[i].accepted || outcomes[i].small_gain)
-          for (int s : patches[i].seeds) {
-            stalled_at[s] = rings;
-            // A broken element that the largest patches could not fix is from now on judged
-            // like an unfixable one (its bad corners may not grow; it does not block the shape
-            // work on the valid elements around it).
-            if (rings >= options.max_rings && !skip[s] && judge_element(view, points, s).broken) {
-              skip[s] = 1;
-              ++given_up;
-            }
-          }
-      }
-      pending.clear();
-      for (int e : sel.deferred) {
-        const ElementJudgement j = judge_element(view, points, e);
-        if (is_bad(j) && stalled_at[e] < rings) pending.push_back(e);
-      }
-      if (pending.empty() && untangle_batch) {
-        untangle_batch = false;
-        for (int e : later) {
-          const ElementJudgement j = judge_element(view, points, e);
-          if (is_bad(j) && stalled_at[e] < rings) pending.push_back(e);
+    PatchSettings settings;
+    settings.untangle = options.untangle;
+    settings.shape = options.shape;
+    settings.untangle_iterations = options.solver_iterations;
+    settings.shape_iterations = options.solver_iterations;
+    auto still_seed = [&](int e) {
+      return is_bad(judge_element(view, points, e)) && stalled_at[e] < rings;
+    };
+    auto outcome = [&](const Patch& patch, const PatchOutcome& o) {
+      if (o.accepted && !o.small_gain) return;
+      for (int s : patch.seeds) {
+        stalled_at[s] = rings;
+        // A broken element that the largest patches could not fix is from now on judged
+        // like an unfixable one (its bad corners may not grow; it does not block the shape
+        // work on the valid elements around it).
+        if (rings >= options.max_rings && !skip[s] && judge_element(view, points, s).broken) {
+          skip[s] = 1;
+          gave_up[s] = 1;
+          ++given_up;
         }
       }
+    };
+    solve_batches(view, points, vertex_elements, movable, std::move(pending), std::move(later),
+                  rings, options, settings, threads, t0, skip, still_seed, outcome, report);
+  }
+  // Folds that no local patch could undo (given up at max_rings): local patches cannot make
+  // room for them. The whole mesh is then untangled at once (docs/METHOD.md §8: the barrier
+  // with its eps continuation on every frame of the mesh, every movable vertex free), with
+  // those folds back in the energy; if that removes folds, the local rounds run again from
+  // there (at most twice).
+  if (given_up == 0 || !options.untangle || global_pass >= 2 ||
+      report.stop_reason == "max_rounds" || report.stop_reason == "max_seconds")
+    break;
+  for (long e = 0; e < ne; ++e)
+    if (gave_up[e]) skip[e] = gave_up[e] = 0;
+  Patch whole;
+  for (long e = 0; e < ne; ++e)
+    if (!frozen[e]) whole.elements.push_back(static_cast<int>(e));
+  {
+    std::vector<char> in(nv, 0);
+    for (int e : whole.elements)
+      for (int k = 0; k < n; ++k) in[ev[e * n + k]] = 1;
+    for (std::size_t v = 0; v < nv; ++v)
+      if (in[v]) {
+        whole.vertices.push_back(static_cast<int>(v));
+        if (movable[v]) whole.free_vertices.push_back(static_cast<int>(v));
+      }
+  }
+  PatchSettings gs;
+  gs.shape = false;
+  gs.whole_mesh = true;
+  gs.untangle_iterations = options.solver_iterations;
+  gs.ceres_threads = threads;
+  gs.seconds = options.max_seconds - seconds_since(t0);
+  ++round;
+  report.rounds = round;
+  const PatchOutcome go = solve_patch(view, whole, points, skip, gs);
+  ++report.patches_solved;
+  report.patches_accepted += go.accepted;
+  report.data["global_untangle_broken_before_" + std::to_string(global_pass)] = go.broken_before;
+  report.data["global_untangle_broken_after_" + std::to_string(global_pass)] = go.broken_after;
+  if (!go.accepted || go.broken_after >= go.broken_before) {
+    // Nothing gained: the given-up folds are judged as before.
+    for (long e = 0; e < ne; ++e)
+      if (!skip[e] && !frozen[e] && judge_element(view, points, static_cast<int>(e)).broken &&
+          stalled_at[e] >= options.max_rings)
+        skip[e] = gave_up[e] = 1;
+    break;
+  }
+  broken_only = false;
+  round_done = false;
+  given_up = 0;
+  shape_reopened = false;
+  rings = options.rings;
+  std::fill(stalled_at.begin(), stalled_at.end(), -1);
+  report.stop_reason = "converged";
+  }
+  const bool ended_by_itself = report.stop_reason == "converged" ||
+                               report.stop_reason == "no_improvement" ||
+                               report.stop_reason == "nothing to do";
+  if (!options.shape || !options.max_min || !ended_by_itself) return;
+
+  // Max-min stage (docs/METHOD.md §9): the thresholds were where to start; now the worst
+  // scaled Jacobian of the valid elements is raised until no move raises it. Each round takes
+  // patches around the elements within kBand of the current worst (worst first) and solves
+  // them with the guard's floor raised kRaise above each patch's worst; a patch is kept when
+  // its worst rises without a newly broken element and without its worst condition number
+  // going above max(its old value, max_condition, the mesh's worst). The objective is the
+  // condition numbers' smooth maximum with the raised guard; a round that raises the mesh's
+  // worst by less than kMinGain switches to the guard alone (docs/METHOD.md §9), and one more
+  // such round grows the rings by one (up to rings + 2) and switches back; then the
+  // stage ends ("no_improvement"). Also ends at target_scaled_jacobian ("target"), at a worst
+  // of 1 ("optimal"), max_rounds, max_seconds (report.data["max_min_stop"]).
+  constexpr double kBand = 0.02, kRaise = 0.05, kMinGain = 1e-4;
+  // The average scaled Jacobian is not traded for the worst: a patch's average may fall by at
+  // most kPatchAverageLoss, the mesh's by at most kAverageLoss over the whole stage (a round
+  // that goes beyond it is undone and ends the stage: "average").
+  constexpr double kPatchAverageLoss = 2e-3, kAverageLoss = 2.5e-3;
+  const int mm_max_rings = std::min(options.max_rings, options.rings + 2);
+  int mm_rings = options.rings;
+  bool guard_only = false;  // the objective: the condition numbers with the raised guard, or
+                            // the guard alone (tried when the first stops raising the worst)
+  auto worst_valid = [&](double* cond) {
+    double w = std::numeric_limits<double>::infinity();
+    double k = 0;
+    for (long e = 0; e < ne; ++e)
+      if (!frozen[e] && !skip[e] && !judged[e].broken) {
+        w = std::min(w, judged[e].sj);
+        k = std::max(k, judged[e].cond);
+      }
+    if (cond) *cond = k;
+    return w;
+  };
+  auto judge_all = [&]() {
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (long e = 0; e < ne; ++e) judged[e] = judge_element(view, points, static_cast<int>(e));
+  };
+  auto average_sj = [&]() {
+    double sum = 0;
+    for (long e = 0; e < ne; ++e) sum += judged[e].sj;
+    return ne ? sum / static_cast<double>(ne) : 0.0;
+  };
+  judge_all();
+  const double mm_average = average_sj();
+  report.data["max_min_worst_before"] = worst_valid(nullptr);
+  int mm_rounds = 0;
+  std::string mm_stop = "no_improvement";
+  while (true) {
+    if (round >= options.max_rounds) {
+      mm_stop = report.stop_reason = "max_rounds";
+      break;
+    }
+    if (seconds_since(t0) >= options.max_seconds) {
+      mm_stop = report.stop_reason = "max_seconds";
+      break;
+    }
+    double kworst = 0;
+    const double worst = worst_valid(&kworst);
+    if (!std::isfinite(worst)) break;
+    if (worst >= options.target_scaled_jacobian) {
+      mm_stop = "target";
+      break;
+    }
+    if (worst >= 1 - 1e-12) {  // every element is a parallelepiped of right angles
+      mm_stop = "optimal";
+      break;
+    }
+    std::vector<int> seeds;
+    for (long e = 0; e < ne; ++e)
+      if (!frozen[e] && !skip[e] && !judged[e].broken && judged[e].sj <= worst + kBand)
+        seeds.push_back(static_cast<int>(e));
+    std::stable_sort(seeds.begin(), seeds.end(),
+                     [&](int a, int b) { return judged[a].sj < judged[b].sj; });
+    ++round;
+    ++mm_rounds;
+    report.rounds = round;
+    if (options.progress) options.progress("optimize", round, options.max_rounds);
+    PatchSettings settings;
+    settings.untangle = false;
+    settings.shape = true;
+    settings.shape_iterations = options.solver_iterations;
+    settings.sj_raise = kRaise;
+    settings.condition_cap = std::max(options.max_condition, kworst);
+    settings.sj_average_loss = kPatchAverageLoss;
+    settings.guard_only = guard_only;
+    const std::vector<Vec3> round_start = points;
+    auto still_seed = [&](int e) {
+      const ElementJudgement j = judge_element(view, points, e);
+      return !j.broken && j.sj <= worst + kBand;
+    };
+    solve_batches(view, points, vertex_elements, movable, {}, std::move(seeds), mm_rings, options,
+                  settings, threads, t0, skip, still_seed,
+                  [](const Patch&, const PatchOutcome&) {}, report);
+    judge_all();
+    if (average_sj() < mm_average - kAverageLoss) {  // the round spent more than the budget
+      points = round_start;
+      judge_all();
+      mm_stop = "average";
+      break;
+    }
+    if (worst_valid(nullptr) < worst + kMinGain) {
+      if (!guard_only) {
+        guard_only = true;
+        continue;
+      }
+      if (mm_rings >= mm_max_rings) break;
+      guard_only = false;
+      ++mm_rings;
     }
   }
+  report.data["max_min_rounds"] = mm_rounds;
+  report.data["max_min_stop"] = mm_stop;
 }
 
 void fill_summary(OptimizeReport& r, const QualitySummary& s, bool before) {

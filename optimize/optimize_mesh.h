@@ -50,6 +50,7 @@
 // free_boundary (then they slide along the boundary curve).
 #pragma once
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -69,11 +70,19 @@ struct OptimizeOptions {
                                      // (optimize/patches.h); untangling patches have no cap
   bool free_boundary = false;        // --free-boundary: boundary vertices slide on the surface
   double feature_angle = 40.0;       // free_boundary: dihedral angle (degrees) of a feature edge
-  double max_seconds = 60;           // --max-seconds: budget for the whole run
-  int max_rounds = 20;               // select -> solve rounds
+  // --max-seconds: budget for the whole run; none by default (infinite), so the result depends
+  // only on the input and the options. A finite budget is opt-in and makes the result depend on
+  // the machine's speed.
+  double max_seconds = std::numeric_limits<double>::infinity();
+  int max_rounds = 200;              // select -> solve rounds (a safety net: runs end by the
+                                     // stopping rule long before)
   int solver_iterations = 200;       // L-BFGS iterations per solve (one eps or p value)
   bool untangle = true;              // run the untangling stage on patches with inverted frames
   bool shape = true;                 // run the worst-condition stage
+  // After the bad elements: raise the worst scaled Jacobian of the whole mesh until no move
+  // raises it (the max-min stage, docs/METHOD.md §9), or until target_scaled_jacobian.
+  bool max_min = true;
+  double target_scaled_jacobian = std::numeric_limits<double>::infinity();  // none by default
   int threads = 0;                   // OpenMP threads (0: OpenMP's default)
   std::function<void(const std::string& stage, int step, int total)> progress;
   void validate() const;  // throws OptionsError naming the bad field

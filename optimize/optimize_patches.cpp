@@ -50,29 +50,6 @@ ElementJudgement judge_points(const ElementMeshView& view, int e, const Vec3* p)
   return j;
 }
 
-struct PatchStats {
-  int broken = 0;
-  int skipped_bad_corners = 0;  // non-positive corners of the elements left out of the comparison
-  double sj = std::numeric_limits<double>::infinity();
-  double sj_valid = std::numeric_limits<double>::infinity();  // over elements that are not broken
-  double cond = 0;  // over elements that are not broken
-  std::vector<double> conds;  // condition number of each element that is not broken
-  std::vector<char> broken_flags;  // per local element (lp.elems order)
-};
-
-// Smooth measure of the condition numbers relative to a reference worst value k:
-// sum (kappa_e / k)^8 (dominated by the worst elements, but it still sees a gain when the worst
-// element itself cannot change).
-double condition_measure(const PatchStats& s, double k) {
-  double sum = 0;
-  for (double c : s.conds) {
-    const double r = c / k;
-    const double r2 = r * r, r4 = r2 * r2;
-    sum += r4 * r4;
-  }
-  return sum;
-}
-
 // Local problem data of one patch, in normalised coordinates.
 struct LocalPatch {
   int nodes = 8;
@@ -224,6 +201,7 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
     const std::size_t ne = lp_.elems.size();
     const int n = lp_.nodes;
     elem_grad_.assign(ne * n * 3, 0.0);
+    elem_energy_.assign(ne, 0.0);
     // Slots of each variable's vertex in the elements' gradients.
     std::vector<int> var_of(lp_.x.size() / 3, -1);
     for (std::size_t k = 0; k < vars_.size(); ++k) var_of[vars_[k].local] = static_cast<int>(k);
@@ -292,10 +270,12 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
     const int n = lp_.nodes;
     const double eps = eps_ ? *eps_ : 1.0, theta = theta_;
     const double inv_ref = inv_ref_ ? *inv_ref_ : 1.0, p = p_ ? *p_ : 2.0;
-    double total = 0;
     int failed = 0;
     const bool parallel = threads_ > 1 && ne >= 512;
-#pragma omp parallel for schedule(static) reduction(+ : total, failed) num_threads(threads_) if (parallel)
+    // Each element's energy goes into its own slot and the slots are summed in element order
+    // afterwards, so that the cost (and with it every line-search decision) is the same bits
+    // on any number of threads.
+#pragma omp parallel for schedule(static) reduction(+ : failed) num_threads(threads_) if (parallel)
     for (long i = 0; i < ne; ++i) {
       double x[8][3], g[8][3];
       const int* c = lp_.conn.data() + i * n;
@@ -315,19 +295,21 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
                                                                optimize_detail::kSjGuardWeight,
                                                                &e, g));
         if (!ok) ++failed;
-        else total += 2 * e;  // halved below with the untangling energy
+        else elem_energy_[i] = 2 * e;  // halved below with the untangling energy
       } else {
         const double inv = 1.0 / lp_.size[i];
         e = n == 8 ? optimize_detail::hex_untangle_energy(x, inv, lp_.frame_var[i], eps, theta, g)
                    : optimize_detail::quad_untangle_energy(x, lp_.normal[i], inv,
                                                            lp_.frame_var[i], eps, theta, g);
-        total += e;
+        elem_energy_[i] = e;
       }
       double* out = elem_grad_.data() + i * n * 3;
       for (int k = 0; k < n; ++k)
         for (int d = 0; d < 3; ++d) out[3 * k + d] = g[k][d];
     }
     if (failed) return false;
+    double total = 0;
+    for (long i = 0; i < ne; ++i) total += elem_energy_[i];
     if (shape_) {  // the gradients of the shape kernels are of the halved terms already
       *cost = 0.5 * total;
       if (!gradient) return true;
@@ -378,7 +360,7 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
   double theta_, w2_;
   int threads_;
   int nparams_ = 0;
-  mutable std::vector<double> elem_grad_;
+  mutable std::vector<double> elem_grad_, elem_energy_;
   std::vector<int> slot_start_, slots_;
   bool shape_ = false;
   std::vector<unsigned> shape_mask_;
@@ -434,7 +416,7 @@ ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double secon
   so.function_tolerance = function_tolerance;
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-12;
-  so.max_solver_time_in_seconds = std::max(0.01, seconds_left);
+  so.max_solver_time_in_seconds = std::isfinite(seconds_left) ? std::max(0.01, seconds_left) : 1e12;
   so.logging_type = ceres::SILENT;
   // Scales the initial inverse Hessian of each L-BFGS update by the curvature seen along the
   // last step: about a third fewer iterations on the untangling and shape problems.
@@ -479,7 +461,7 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   double keep_dmin = dmin;
   std::vector<double> keep_t = t;
   int since_count = 0;
-  const bool large = lp.elems.size() > 2000;
+  const bool large = lp.elems.size() > 2000 && !settings.whole_mesh;
   int since_best = 0;
   bool untangled = false;
   for (int outer = 0; outer < 100 && since_best < 10; ++outer) {
@@ -542,7 +524,11 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
   for (std::size_t i = 0; i < mask.size(); ++i) mask[i] &= lp.frame_var[i];
   double kref = max_corner_condition(lp, mask);
   if (!std::isfinite(kref)) return;
-  double p = 4, inv_ref = 1.0 / kref;
+  // Max-min with guard_only: the guard alone (inv_ref 0 removes the condition term): the sum of
+  // the squared shortfalls of the frames' scaled Jacobians below the raised floor, a smooth
+  // soft-min.
+  const bool guard_only = settings.sj_raise > 0 && settings.guard_only;
+  double p = 4, inv_ref = guard_only ? 0.0 : 1.0 / kref;
   std::vector<PatchEnergy::Var> vars;
   const int nparams = make_vars(lp, view, verts, false, vars);
   if (vars.empty()) return;
@@ -553,13 +539,13 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
   std::vector<double> t(nparams, 0.0);
   for (double pp : {4.0, 8.0, 16.0}) {
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
-    if (left <= 0) break;
+    if (left <= 0 || (guard_only && pp != 4.0)) break;
     p = pp;
     if (pp != 4.0) {  // positions moved in the previous solve
       kref = max_corner_condition(lp, mask);
       if (!std::isfinite(kref)) break;
     }
-    inv_ref = 1.0 / kref;
+    inv_ref = guard_only ? 0.0 : 1.0 / kref;
     ceres::GradientProblemSolver::Summary summary;
     std::vector<double> keep = t;
     ceres::Solve(lbfgs_options(settings.shape_iterations, left, 1e-6), problem, t.data(),
@@ -571,6 +557,45 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
 }
 
 }  // namespace
+
+double condition_measure(const PatchStats& s, double k) {
+  double sum = 0;
+  for (double c : s.conds) {
+    const double r = c / k;
+    const double r2 = r * r, r4 = r2 * r2;
+    sum += r4 * r4;
+  }
+  return sum;
+}
+
+bool patch_improves(const PatchStats& a, const PatchStats& b, const AcceptanceRule& rule) {
+  if (a.skipped_bad_corners > b.skipped_bad_corners) return false;
+  if (a.broken != b.broken) return a.broken < b.broken;
+  // As many broken elements: none of b's valid elements may break (a trade of one fold for
+  // another is no gain), the worst broken one may not get worse, and neither worst value of
+  // the valid elements may get worse; then a better worst broken element, a better worst
+  // valid value, or a smaller smooth measure of all condition numbers is a gain.
+  bool broken_up = false;
+  if (a.broken > 0) {
+    for (std::size_t i = 0; i < a.broken_flags.size(); ++i)
+      if (a.broken_flags[i] && !b.broken_flags[i]) return false;
+    if (a.sj < b.sj - 1e-12) return false;
+    broken_up = a.sj > b.sj + 1e-9;
+  }
+  const bool sj_up = a.sj_valid > b.sj_valid + 1e-9, sj_ok = a.sj_valid >= b.sj_valid - 1e-12;
+  if (a.sj_sum < b.sj_sum - rule.sj_sum_loss - 1e-12 * (1 + std::abs(b.sj_sum))) return false;
+  if (rule.max_min) {
+    // The worst valid scaled Jacobian must rise; the worst condition number may rise up to
+    // the cap (or stay where it was when it was above the cap already).
+    if (!sj_up && !broken_up) return false;
+    return sj_ok && a.cond <= std::max(b.cond * (1 + 1e-12), rule.condition_cap);
+  }
+  const bool k_down = a.cond < b.cond * (1 - 1e-9), k_ok = a.cond <= b.cond * (1 + 1e-12);
+  if (!sj_ok || !k_ok) return false;
+  if (broken_up || sj_up || k_down) return true;
+  const double k = std::max(b.cond, 1.0);
+  return condition_measure(a, k) < condition_measure(b, k) * (1 - 1e-6);
+}
 
 double corner_jacobian(const ElementMeshView& view, int e, const Vec3* p, int c) {
   const Vec3& o = p[c];
@@ -595,9 +620,12 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
                          const PatchSettings& settings) {
   PatchOutcome out;
   out.solved = true;
+  // No budget (infinite seconds, the default): no deadline, so nothing depends on the clock.
   const auto deadline =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                         std::chrono::duration<double>(std::max(0.0, settings.seconds)));
+      std::isfinite(settings.seconds)
+          ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                               std::chrono::duration<double>(std::max(0.0, settings.seconds)))
+          : Clock::time_point::max();
   const int n = view.nodes;
   const std::vector<int>& ev = *view.element_vertices;
   const std::vector<int>& verts = patch.vertices;
@@ -645,6 +673,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       s.broken += j.broken;
       s.broken_flags[i] = j.broken;
       s.sj = std::min(s.sj, j.sj);
+      s.sj_sum += j.sj;
       if (!j.broken) {
         s.sj_valid = std::min(s.sj_valid, j.sj);
         s.cond = std::max(s.cond, j.cond);
@@ -712,9 +741,13 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   // improve; the guard keeps every frame above the patch's worst valid scaled Jacobian.
   // The guard is a penalty, which settles slightly below its floor: the floor is put a little
   // (2e-3) above the worst valid value, so that the result keeps that value.
+  // Max-min (settings.sj_raise > 0, docs/METHOD.md §9): the floor is raised above the patch's
+  // worst, so the guard lifts the worst frames towards it.
   if (settings.shape)
     improve_shape(lp, view, verts, settings, deadline,
-                  std::isfinite(before.sj_valid) ? std::min(before.sj_valid + 2e-3, 1.0) : -1.0);
+                  std::isfinite(before.sj_valid)
+                      ? std::min(before.sj_valid + std::max(2e-3, settings.sj_raise), 1.0)
+                      : -1.0);
   const auto tt2 = Clock::now();
   (void)tt0, (void)tt1, (void)tt2;
   OPT_TRACE("TRACE patch elems %zu free %d untangle %.3f shape %.3f\n", lp.elems.size(), free_count, std::chrono::duration<double>(tt1-tt0).count(), std::chrono::duration<double>(tt2-tt1).count());
@@ -775,27 +808,9 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     }
   };
 
-  auto better = [&](const PatchStats& a, const PatchStats& b) {  // is a better than b?
-    if (a.skipped_bad_corners > b.skipped_bad_corners) return false;
-    if (a.broken != b.broken) return a.broken < b.broken;
-    // As many broken elements: none of b's valid elements may break (a trade of one fold for
-    // another is no gain), the worst broken one may not get worse, and neither worst value of
-    // the valid elements may get worse; then a better worst broken element, a better worst
-    // valid value, or a smaller smooth measure of all condition numbers is a gain.
-    bool broken_up = false;
-    if (a.broken > 0) {
-      for (std::size_t i = 0; i < a.broken_flags.size(); ++i)
-        if (a.broken_flags[i] && !b.broken_flags[i]) return false;
-      if (a.sj < b.sj - 1e-12) return false;
-      broken_up = a.sj > b.sj + 1e-9;
-    }
-    const bool sj_up = a.sj_valid > b.sj_valid + 1e-9, sj_ok = a.sj_valid >= b.sj_valid - 1e-12;
-    const bool k_down = a.cond < b.cond * (1 - 1e-9), k_ok = a.cond <= b.cond * (1 + 1e-12);
-    if (!sj_ok || !k_ok) return false;
-    if (broken_up || sj_up || k_down) return true;
-    const double k = std::max(b.cond, 1.0);
-    return condition_measure(a, k) < condition_measure(b, k) * (1 - 1e-6);
-  };
+  const AcceptanceRule rule{settings.sj_raise > 0, settings.condition_cap,
+                            settings.sj_average_loss * static_cast<double>(lp.elems.size())};
+  auto better = [&](const PatchStats& a, const PatchStats& b) { return patch_improves(a, b, rule); };
   PatchStats after = stats_of(result);
   if (view.soft_surface && before.broken > 0) {
     std::vector<Vec3> kept = unprojected;

@@ -2,6 +2,7 @@
 // untangled then shape-optimised with Ceres, judged with metrics/. Internal to optimize/;
 // exposed for the tests and benchmarks of this module.
 #pragma once
+#include <limits>
 #include <vector>
 
 #include "mesh/types.h"
@@ -42,16 +43,63 @@ ElementJudgement judge_element(const ElementMeshView& view, const std::vector<Ve
 // element's reference normal.
 double corner_jacobian(const ElementMeshView& view, int e, const Vec3* p, int c);
 
+// Quality of a patch as the acceptance rule sees it (elements with a free vertex).
+struct PatchStats {
+  int broken = 0;
+  int skipped_bad_corners = 0;  // non-positive corners of the elements left out of the comparison
+  double sj = std::numeric_limits<double>::infinity();
+  double sj_valid = std::numeric_limits<double>::infinity();  // over elements that are not broken
+  double cond = 0;  // over elements that are not broken
+  double sj_sum = 0;  // sum of the scaled Jacobians (of the elements that are compared)
+  std::vector<double> conds;  // condition number of each element that is not broken
+  std::vector<char> broken_flags;  // per local element
+};
+
+// Smooth measure of the condition numbers relative to a reference worst value k:
+// sum (kappa_e / k)^8 (dominated by the worst elements, but it still sees a gain when the worst
+// element itself cannot change).
+double condition_measure(const PatchStats& s, double k);
+
+struct AcceptanceRule {
+  bool max_min = false;       // the max-min stage (docs/METHOD.md §9)
+  double condition_cap = 0;   // max_min: the worst condition number may rise up to this
+  double sj_sum_loss = 0;     // how much the sum of the scaled Jacobians may fall
+};
+
+// The acceptance rule: is a patch's new state `a` better than its old state `b`?
+// Fewer broken elements; or as many, none newly broken, the worst broken one not worse, and
+//   classic: the worst valid scaled Jacobian and worst condition number not worse and one of
+//            them, the worst broken element, or condition_measure better;
+//   max_min: the worst valid (or broken) scaled Jacobian higher, the worst condition number at
+//            most max(its old value, condition_cap);
+//   both:    the sum of the scaled Jacobians lower by at most sj_sum_loss (the average is not
+//            traded for the worst element or the condition numbers: docs/METHOD.md §9).
+// Never: more non-positive corners of the skipped (unfixable) elements.
+bool patch_improves(const PatchStats& a, const PatchStats& b, const AcceptanceRule& rule);
+
 struct PatchSettings {
   bool untangle = true, shape = true;
   int untangle_iterations = 200;   // L-BFGS iterations per untangling solve (one eps value)
   int shape_iterations = 200;      // L-BFGS iterations per shape solve (one p value)
   int ceres_threads = 1;           // threads evaluating the patch's energy (large patches)
-  double seconds = 10;  // budget for this patch
+  // Budget for this patch; infinite (the default): no clock is read, the solve depends only on
+  // its input.
+  double seconds = std::numeric_limits<double>::infinity();
   // Soft surface (ElementMeshView::soft_surface): weight w of the penalty 1/2 w^2 d^2 on a
   // surface vertex's distance d to the surface, in the patch's normalised units (mean edge
   // length 1).
   double surface_weight = 30;
+  // Max-min stage (docs/METHOD.md §9) when > 0: the shape solve's scaled-Jacobian floor is the
+  // patch's worst plus this, and the acceptance rule is AcceptanceRule::max_min with
+  // condition_cap.
+  double sj_raise = 0;
+  // The patch is the whole mesh (docs/METHOD.md §8): the untangling continuation runs until its
+  // worst determinant stops rising, without the early exit of large regions (which leaves the
+  // last folds to small patches).
+  bool whole_mesh = false;
+  double condition_cap = 0;
+  double sj_average_loss = 0;  // per compared element: AcceptanceRule::sj_sum_loss / elements
+  bool guard_only = false;     // max-min: the objective is the raised guard alone (no condition)
 };
 
 struct PatchOutcome {

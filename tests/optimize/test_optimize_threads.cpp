@@ -1,0 +1,80 @@
+// Determinism: the optimiser, the flow and the combined pipeline give the same bits on 1 and 2
+// threads and on a second run (no time budget by default: nothing depends on the clock).
+#include <catch2/catch.hpp>
+
+#include <omp.h>
+
+#include <string>
+
+#include "improve/pipeline.h"
+#include "mesh/io/mesh_io.h"
+#include "optimize/optimize_mesh.h"
+
+using namespace hexflow;
+
+namespace {
+
+std::string data(const std::string& name) { return std::string(HEXFLOW_DATA_DIR) + "/" + name; }
+
+// Number of points whose coordinates differ in any bit.
+std::size_t differing(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  REQUIRE(a.size() == b.size());
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) n += !(a[i][0] == b[i][0] && a[i][1] == b[i][1] && a[i][2] == b[i][2]);
+  return n;
+}
+
+// Runs `work` with OpenMP's default thread count set to `threads`, restoring it afterwards.
+template <class F>
+auto with_threads(int threads, F&& work) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  auto result = work();
+  omp_set_num_threads(saved);
+  return result;
+}
+
+}  // namespace
+
+TEST_CASE("optimize (sliding boundary) on a noisy ball: 0 points differ between 1 and 2 threads "
+          "and between two runs, over >= 2 rounds",
+          "[optimize][determinism]") {
+  const HexMesh input = read_hex_mesh(data("ball_noise.vtk"));
+  OptimizeOptions o;
+  o.free_boundary = true;
+  auto run = [&](int threads) {
+    HexMesh m = input;
+    OptimizeOptions oo = o;
+    oo.threads = threads;
+    const OptimizeReport r = optimize_hex(m, oo);
+    return std::make_pair(m.points(), r);
+  };
+  const auto one = run(1), two = run(2), again = run(2);
+  CHECK(one.second.rounds >= 2);
+  CHECK(one.second.inverted_after < one.second.inverted_before);
+  CHECK(differing(one.first, two.first) == 0);
+  CHECK(differing(two.first, again.first) == 0);
+  CHECK(one.second.rounds == two.second.rounds);
+  CHECK(one.second.patches_accepted == two.second.patches_accepted);
+}
+
+TEST_CASE("flow, optimize and combined on a noisy ball: 0 points differ between 1 and 2 threads",
+          "[optimize][determinism]") {
+  const HexMesh input = read_hex_mesh(data("ball_noise.vtk"));
+  for (PipelineMode mode : {PipelineMode::flow, PipelineMode::optimize, PipelineMode::combined}) {
+    PipelineOptions o;
+    o.mode = mode;
+    o.optimize.free_boundary = true;
+    auto run = [&](int threads) {
+      return with_threads(threads, [&] {
+        HexMesh m = input;
+        run_pipeline(m, o);
+        return m.points();
+      });
+    };
+    INFO("mode " << to_string(mode));
+    const auto one = run(1), two = run(2);
+    CHECK(differing(one, two) == 0);
+    CHECK(differing(one, input.points()) > 0);
+  }
+}
