@@ -228,8 +228,9 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options) {
     const std::string optimised = from_input ? "optimize" : "flow+optimize";
     cands.push_back({optimised, mesh.points(), opt.after});
     cands.push_back(std::move(flowed));
-    // 3. optimisation alone on the input: only when asked for (fallback) or already computed
-    if (options.fallback && !from_input && options.precomputed_fallback &&
+    // 3. optimisation alone on the input: when already computed (it costs nothing), or when
+    //    asked for (fallback)
+    if (!from_input && options.precomputed_fallback &&
         options.precomputed_fallback->points.size() == input.size()) {
       // The fallback starts from the input, whose quality is rep.before / rep.bad_before.
       const PrecomputedFallback& pre = *options.precomputed_fallback;

@@ -9,8 +9,9 @@
 //   2. optimize  one optimisation (optimize_hex / optimize_quads), started from the flow's
 //                result, or from the input when the flow's result is worse than the input by
 //                the criterion below (then the candidate is called "optimize");
-//   3. fallback  only with fallback = true: optimise the input alone as well (a second full
-//                optimisation; off by default);
+//   3. fallback  the optimise-alone result of the same input, when the caller already has it
+//                (precomputed_fallback, as `compare` does), or, only with fallback = true,
+//                optimised here as well (a second full optimisation; off by default);
 //   4. select    candidates: the optimised mesh, flow, (optimize alone,) input; the best by the
 //                criterion below is kept (ties go to the earlier one);
 //   5. smart     (final_pass_steps > 0) a short flow pass on the selected mesh (no denoising,

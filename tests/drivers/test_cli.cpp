@@ -89,7 +89,7 @@ TEST_CASE("improve writes a mesh with no more inverted elements and a report wit
     CHECK(s.contains("inverted_fixed"));
     CHECK(s["quality_after"].contains("scaled_jacobian"));
   }
-  CHECK(names == std::vector<std::string>{"flow", "optimize", "fallback", "smart"});
+  CHECK(names == std::vector<std::string>{"flow", "optimize", "smart"});  // one optimisation
   CHECK(r.contains("volume_change"));
   // --json prints the same report on stdout; single modes run one stage
   REQUIRE(hexflow(d, "improve " + q(d / "in.vtu") + " " + q(d / "flow.vtu") + " --mode flow --json" +
@@ -179,14 +179,22 @@ TEST_CASE("improve --mode optimize on the bunny says that 44 inverted hexes cann
           "[drivers]") {
   const fs::path d = scratch("unfixable");
   const std::string in = std::string(HEXFLOW_DATA_DIR) + "/bunny.vtk";
+  // Inverted hexes left: OUT is written, each is named with its reason, exit 1 (0 with
+  // --allow-inverted).
   REQUIRE(hexflow(d, "improve " + q(in) + " " + q(d / "out.vtk") + " --mode optimize --report " +
-                         q(d / "r.json")) == 0);
+                         q(d / "r.json")) == 1);
+  CHECK(fs::exists(d / "out.vtk"));
   const std::string out = slurp(d / "stdout.txt");
   CHECK(out.find("44 hexes cannot be fixed") != std::string::npos);
+  CHECK(out.find("left inverted: hex ") != std::string::npos);
   CHECK(out.find("are fixed on the boundary") != std::string::npos);
   CHECK(out.find("try --free-boundary") != std::string::npos);
   const auto r = nlohmann::json::parse(slurp(d / "r.json"));
   CHECK(r["stages"][0]["report"]["unfixable"].size() == 44u);
+  CHECK(r["left_inverted"].size() == r["quality_after"]["inverted"].get<std::size_t>());
+  CHECK(r["left_inverted"].size() >= 44u);
+  CHECK(hexflow(d, "improve " + q(in) + " " + q(d / "out2.vtk") +
+                       " --mode optimize --allow-inverted") == 0);
   fs::remove_all(d);
 }
 

@@ -78,3 +78,24 @@ TEST_CASE("flow, optimize and combined on a noisy ball: 0 points differ between 
     CHECK(differing(one, input.points()) > 0);
   }
 }
+
+TEST_CASE("combined keeps the average scaled Jacobian within 0.005 of the input's (a noisy ball "
+          "and pave2.e), never adds an inverted hex, untangles pave2.e's 4 inverted hexes and "
+          "raises its worst above 0.5",
+          "[optimize][pipeline]") {
+  for (const std::string& name : {std::string("ball_noise.vtk"), std::string("pave2.e.vtk")}) {
+    HexMesh m = read_hex_mesh(data(name));
+    const QualitySummary before = mesh_summary(m);
+    PipelineOptions o;
+    const PipelineReport r = run_pipeline(m, o);
+    const QualitySummary after = mesh_summary(m);
+    INFO(name << ": average " << before.scaled_jacobian.average << " -> "
+              << after.scaled_jacobian.average << ", selected " << r.selected);
+    CHECK(after.scaled_jacobian.average >= before.scaled_jacobian.average - kAverageLoss);
+    CHECK(after.inverted <= before.inverted);
+    if (name == "pave2.e.vtk") {
+      CHECK(after.inverted == 0);
+      CHECK(after.scaled_jacobian.worst > 0.5);
+    }
+  }
+}
