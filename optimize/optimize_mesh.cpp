@@ -334,6 +334,9 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     settings.shape = options.shape;
     settings.untangle_iterations = options.solver_iterations;
     settings.shape_iterations = options.solver_iterations;
+    // A patch's average scaled Jacobian may fall by at most this for a better worst condition
+    // number (docs/METHOD.md §9: the average is not traded for the worst elements).
+    settings.sj_average_loss = 5e-4;
     auto still_seed = [&](int e) {
       return is_bad(judge_element(view, points, e)) && stalled_at[e] < rings;
     };
@@ -358,8 +361,8 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // room for them. The whole mesh is then untangled at once (docs/METHOD.md §8: the barrier
   // with its eps continuation on every frame of the mesh, every movable vertex free), with
   // those folds back in the energy; if that removes folds, the local rounds run again from
-  // there (at most twice).
-  if (given_up == 0 || !options.untangle || global_pass >= 2 ||
+  // there (once).
+  if (given_up == 0 || !options.untangle || global_pass >= 1 ||
       report.stop_reason == "max_rounds" || report.stop_reason == "max_seconds")
     break;
   for (long e = 0; e < ne; ++e)
