@@ -82,8 +82,8 @@ TEST_CASE("build_patches on pave2.e's 300 worst hexes at 1-3 rings: 0 elements i
   }
 }
 
-TEST_CASE("acceptance rule: 1 fewer broken is a gain; a fold traded for another, a worst 0.01 "
-          "lower or a condition 1 % higher is not; max-min takes a worst 0.05 higher with the "
+TEST_CASE("acceptance rule: 1 fewer broken is a gain, a fold traded for another, a worst 0.01 "
+          "lower or a condition 1 % higher is not, max-min takes a worst 0.05 higher with the "
           "condition up to its cap, not 1 % above it",
           "[optimize][parts]") {
   const AcceptanceRule classic{false, 0}, maxmin{true, 10};
@@ -103,8 +103,8 @@ TEST_CASE("acceptance rule: 1 fewer broken is a gain; a fold traded for another,
   CHECK_FALSE(patch_improves(skipped, stats(0, 0.3, 0.3, 4), classic));
 }
 
-TEST_CASE("stopping rules: a grid of cubes takes 0 rounds; pave2.e with a target of 0.3 ends "
-          "the max-min stage at 'target' with the worst >= 0.3; without it the max-min stage "
+TEST_CASE("stopping rules: a grid of cubes takes 0 rounds, pave2.e with a target of 0.3 ends "
+          "the max-min stage at 'target' with the worst >= 0.3, without it the max-min stage "
           "ends by itself, the worst no lower",
           "[optimize][parts]") {
   HexMesh grid = make_grid(4, 4, 4, Vec3(0, 0, 0), Vec3(4, 4, 4));
