@@ -9,4 +9,4 @@ out1[] = Extrude {L, 0, 0} { Surface{3}; };
 out2[] = Extrude {{0, 0, 1}, {L, bend, 0}, Pi/2} { Surface{out1[0]}; };
 out3[] = Extrude {0, L, 0} { Surface{out2[0]}; };
 BooleanUnion(100) = { Volume{out1[1]}; Delete; }{ Volume{out2[1], out3[1]}; Delete; };
-Mesh.CharacteristicLengthMax = 0.45;
+Mesh.CharacteristicLengthMax = 0.8;

@@ -10,4 +10,4 @@ For i In {0:5}
   Cylinder(newv) = {2.3 * Cos(i * Pi / 3), 2.3 * Sin(i * Pi / 3), -0.1, 0, 0, 0.8, 0.3};
 EndFor
 BooleanDifference(20) = { Volume{3}; Delete; }{ Volume{4, holes[]}; Delete; };
-Mesh.CharacteristicLengthMax = 0.45;
+Mesh.CharacteristicLengthMax = 0.8;

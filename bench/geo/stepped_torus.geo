@@ -7,4 +7,4 @@ BooleanDifference(3) = { Volume{1}; Delete; }{ Volume{2}; };
 Torus(4) = {0, 0, 0, 3.0, 1.0};
 BooleanIntersection(5) = { Volume{4}; Delete; }{ Volume{2}; Delete; };
 BooleanUnion(6) = { Volume{3}; Delete; }{ Volume{5}; Delete; };
-Mesh.CharacteristicLengthMax = 0.5;
+Mesh.CharacteristicLengthMax = 0.9;
