@@ -31,9 +31,10 @@ struct SurfaceInputs {
 };
 
 // Adds --denoise, --normal-steps, --tangent-steps, --interior-steps, --dt, --feature-angle,
-// --no-tangent, --fixed-boundary, --free-boundary, --surface-tolerance, --surface,
+// --no-tangent, --fixed-boundary, --free-boundary (a no-op alias), --surface-tolerance, --surface,
 // --fixed-field, --fixed-ids, --max-seconds, --min-scaled-jacobian, --max-condition,
-// --final-pass-steps, --no-fallback, --no-keep-grading (and --mode when with_mode).
+// --target-scaled-jacobian, --final-pass-steps, --no-fallback (a no-op), --no-keep-grading (and
+// --mode when with_mode).
 void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode);
 // The options after parsing (validated; throws OptionsError).
 PipelineOptions pipeline_options(const PipelineFlags& flags);

@@ -93,13 +93,21 @@ const std::vector<Option>& options_table() {
        [](Options& o, py::handle v) {
          const double a = as_float(v, "feature_angle");
          if (!(a >= 0)) throw OptionsError("feature_angle: must be >= 0 degrees");
+         o.surface_domain.feature_angle = a;
          o.flow.surface.feature_angle_deg = a;
          o.optimize.feature_angle = a;
        }},
       negated("no_tangent", "no tangent movement of surface vertices",
               [](Options& o) -> bool& { return o.flow.surface.tangent; }),
-      field("free_boundary", "optimisation may slide boundary vertices on the input surface",
-            [](Options& o) -> bool& { return o.optimize.free_boundary; }),
+      field("fixed_boundary", "boundary vertices do not move (by default they slide on the surface)",
+            [](Options& o) -> bool& { return o.optimize.fixed_boundary; }),
+      {"free_boundary", "bool",
+       "accepted for compatibility and changes nothing: boundary vertices slide on the surface by "
+       "default (fixed_boundary holds them)",
+       [](const Options&) { return py::object(py::bool_(false)); },
+       [](Options&, py::handle v) { (void)as_bool(v, "free_boundary"); }},
+      field("surface_tolerance", "distance (mesh units) a boundary vertex may keep from the surface",
+            [](Options& o) -> double& { return o.optimize.surface_tolerance; }),
       field("max_seconds", "time budget of each optimisation run (seconds)",
             [](Options& o) -> double& { return o.optimize.max_seconds; }),
       field("min_scaled_jacobian", "elements with a smaller scaled Jacobian are bad (optimised)",
