@@ -106,9 +106,6 @@ if(HEXFLOW_BUILD_TESTS)
   include(CTest)
   include(Catch)
   add_subdirectory(tests)
-  if(HEXFLOW_BUILD_PYTHON)
-    add_subdirectory(tests/python)
-  endif()
 endif()
 
 # CMake package: find_package(HexFlow) gives HexFlow::HexFlow and HexFlow::mesh, HexFlow::metrics, ...

@@ -40,6 +40,9 @@ file(GLOB _test_lists RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
 foreach(_list IN LISTS _test_lists)
   get_filename_component(_dir ${_list} DIRECTORY)
+  if(_dir STREQUAL "python" AND NOT HEXFLOW_BUILD_PYTHON)
+    continue()
+  endif()
   if(NOT _dir IN_LIST HEXFLOW_TEST_DIRS)
     list(APPEND HEXFLOW_TEST_DIRS ${_dir})
   endif()
@@ -57,7 +60,7 @@ endforeach()
 # Each entry is a regular expression matched against the whole test name (Catch's test case
 # name, or the name given to add_test). A test may be both interop and slow.
 set(HEXFLOW_INTEROP_TESTS
-  "meshio" "VTK" "vtk" "gmsh" "Gmsh")
+  "meshio" "VTK" "vtk" "gmsh" "Gmsh" "^python_")
 set(HEXFLOW_SLOW_TESTS
   "^install\\.")
 hexflow_label_tests()
