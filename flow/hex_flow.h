@@ -1,12 +1,12 @@
-// Geometric flow on a hex mesh (MATH.md §6, paper §4): boundary vertices follow the surface flow
+// Geometric flow on a hex mesh (docs/METHOD.md §6, paper §4): boundary vertices follow the surface flow
 // of the boundary quad surface, interior vertices relax toward the volume-weighted mass centre of
-// their hexes; every move is accepted smartly. Owner: flow (issue 5). Fields may be added.
+// their hexes; every move is accepted smartly. Fields may be added.
 //
 // One run:
-//   1. (surface.denoise) surface.normal_steps steps of surface diffusion (MATH.md §4) on a copy of
+//   1. (surface.denoise) surface.normal_steps steps of surface diffusion (docs/METHOD.md §4) on a copy of
 //      the boundary surface; each boundary vertex's new position is a proposal to the hex mesh;
 //   2. max(surface.tangent_steps, interior_steps) full steps, each: a tangent step of the boundary
-//      vertices (MATH.md §5: mass centre of the boundary ring, tangential part, projected back
+//      vertices (docs/METHOD.md §5: mass centre of the boundary ring, tangential part, projected back
 //      onto the boundary surface as it was after step 1, feature curves kept, feature corners
 //      fixed) while tangent steps remain, then an interior relaxation step
 //      (flow/interior_relaxation.h) while interior steps remain.

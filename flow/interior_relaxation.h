@@ -1,4 +1,4 @@
-// Interior vertex relaxation of a hex mesh (MATH.md §6, paper §4.2): each interior vertex moves
+// Interior vertex relaxation of a hex mesh (docs/METHOD.md §6, paper §4.2): each interior vertex moves
 // toward the volume-weighted mass centre of the hexes around it,
 //   m(i) = sum_j V_j c_j / sum_j V_j,
 // V_j the trilinear volume of hex j (2x2x2 Gauss, hex_volume in mesh/hex_mesh.h), c_j the average

@@ -1,7 +1,7 @@
-// Discrete Laplace–Beltrami operator on a quad surface (MATH.md §2-3).
+// Discrete Laplace–Beltrami operator on a quad surface (docs/METHOD.md §2-3).
 //
 // Each quad is the bilinear patch of its four corners. Its area A and the gradient of A with
-// respect to each corner are integrated with the 2x2 Gauss rule (MATH.md §2). For corner c
+// respect to each corner are integrated with the 2x2 Gauss rule (docs/METHOD.md §2). For corner c
 // (local VTK index) the gradient is a linear combination of the edge and diagonal vectors:
 //   grad_{p_c} A = sum_{k != c} w[c][k] (p_k - p_c).
 // Summed over the ring of quads around vertex i, with c_ik = -sum of the w's of vertex k,
@@ -25,7 +25,7 @@ namespace hexflow {
 // there, and far more on a loaded machine.
 inline constexpr int kParallelMin = 4096;
 
-// Area of one bilinear quad and its area-gradient coefficients (MATH.md §2, 2x2 Gauss rule).
+// Area of one bilinear quad and its area-gradient coefficients (docs/METHOD.md §2, 2x2 Gauss rule).
 struct QuadAreaGradient {
   double area = 0;
   // w[c][k]: coefficient of (p_k - p_c) in grad_{p_c} area; w[c][c] = 0. Dimensionless.

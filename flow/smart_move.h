@@ -1,4 +1,4 @@
-// Smart acceptance of vertex moves on a hex mesh (MATH.md §6, after Freitag) and the vertex
+// Smart acceptance of vertex moves on a hex mesh (docs/METHOD.md §11, after Freitag) and the vertex
 // colouring that lets moves run in parallel.
 //
 // A move of vertex v from x to a target t is tried at t, then shortened by halving toward x

@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include "mesh/errors.h"
+#include "metrics/quad_quality.h"
 
 namespace hexflow {
 
@@ -254,6 +255,105 @@ SurfaceDiffusionStep SurfaceDiffusion::step(QuadMesh& mesh, double dt) {
   for (int i = 0; i < nv; ++i) P[i] += delta[i] * normals[i];
   info.volume = enclosed_volume(mesh);
   info.area = surface_area(mesh);
+  return info;
+}
+
+FoldRepair& FoldRepair::operator+=(const FoldRepair& o) {
+  folding_quads += o.folding_quads;
+  halved += o.halved;
+  held += o.held;
+  unfolded += o.unfolded;
+  folded_after = o.folded_after;
+  return *this;
+}
+
+nlohmann::json FoldRepair::to_json() const {
+  return {{"folding_quads", folding_quads}, {"halved", halved}, {"held", held},
+          {"unfolded", unfolded}, {"folded_after", folded_after}};
+}
+
+namespace {
+
+bool quad_folded(const std::vector<Vec3>& P, const Quad& Q, const Vec3& n) {
+  return quad_quality({P[Q[0]], P[Q[1]], P[Q[2]], P[Q[3]]}, n).inverted;
+}
+
+}  // namespace
+
+FoldRepair apply_moves_guarded(QuadMesh& mesh, const std::vector<Vec3>& to,
+                               const std::vector<Vec3>& quad_normals, int max_halvings) {
+  const int nq = static_cast<int>(mesh.num_quads());
+  auto& P = mesh.points();
+  const int nv = static_cast<int>(P.size());
+  if (static_cast<int>(quad_normals.size()) != nq || static_cast<int>(to.size()) != nv)
+    throw MeshError("fold safeguard: " + std::to_string(to.size()) + " targets and " +
+                    std::to_string(quad_normals.size()) + " quad normals for a surface of " +
+                    std::to_string(nv) + " vertices and " + std::to_string(nq) + " quads");
+  if (max_halvings < 0)
+    throw OptionsError("fold safeguard: max halvings must be >= 0, got " + std::to_string(max_halvings));
+  const std::vector<Vec3> x0 = P;
+  const std::vector<Quad>& quads = mesh.quads();
+  std::vector<char> before(nq), bad(nq), seen(nq, 0), lower(nv);
+#pragma omp parallel for schedule(static) if (nq > kParallelMin)
+  for (int q = 0; q < nq; ++q) before[q] = quad_folded(x0, quads[q], quad_normals[q]);
+  // Level of each vertex: 0 full move, k halved k times, max_halvings + 1 held.
+  std::vector<int> level(nv, 0);
+  auto place = [&](int v) {
+    const int k = level[v];
+    P[v] = k > max_halvings ? x0[v] : Vec3(x0[v] + std::ldexp(1.0, -k) * (to[v] - x0[v]));
+  };
+  for (int v = 0; v < nv; ++v) place(v);
+  FoldRepair r;
+  for (;;) {
+    std::size_t nbad = 0;
+#pragma omp parallel for schedule(static) reduction(+ : nbad) if (nq > kParallelMin)
+    for (int q = 0; q < nq; ++q) {
+      bad[q] = !before[q] && quad_folded(P, quads[q], quad_normals[q]);
+      nbad += bad[q];
+    }
+    if (nbad == 0) break;
+    // Each bad quad's vertices go one level down (a vertex shared by several bad quads once).
+    // Terminates: a quad whose four vertices are held is as it was, so not newly folded.
+    std::fill(lower.begin(), lower.end(), 0);
+    for (int q = 0; q < nq; ++q)
+      if (bad[q]) {
+        r.folding_quads += !seen[q];
+        seen[q] = 1;
+        for (int k = 0; k < 4; ++k) lower[quads[q][k]] = 1;
+      }
+    for (int v = 0; v < nv; ++v)
+      if (lower[v] && level[v] <= max_halvings) {
+        ++level[v];
+        place(v);
+      }
+  }
+  for (int v = 0; v < nv; ++v) {
+    if (level[v] > max_halvings)
+      ++r.held;
+    else if (level[v] > 0)
+      ++r.halved;
+  }
+  for (int q = 0; q < nq; ++q) {
+    const bool after = quad_folded(P, quads[q], quad_normals[q]);
+    r.folded_after += after;
+    r.unfolded += before[q] && !after;
+  }
+  return r;
+}
+
+SurfaceDiffusionStep SurfaceDiffusion::step_guarded(QuadMesh& mesh, double dt,
+                                                    const std::vector<Vec3>& quad_normals,
+                                                    int max_halvings, FoldRepair* repair) {
+  const std::vector<Vec3> x0 = mesh.points();
+  SurfaceDiffusionStep info;
+  const std::vector<Vec3> to = targets(mesh, dt, &info);
+  const FoldRepair r = apply_moves_guarded(mesh, to, quad_normals, max_halvings);
+  info.largest_move = 0;
+  for (std::size_t v = 0; v < x0.size(); ++v)
+    info.largest_move = std::max(info.largest_move, (mesh.point(static_cast<int>(v)) - x0[v]).norm());
+  info.volume = enclosed_volume(mesh);
+  info.area = surface_area(mesh);
+  if (repair) *repair = r;
   return info;
 }
 

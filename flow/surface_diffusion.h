@@ -1,4 +1,4 @@
-// Surface diffusion flow dx/dt = (Delta H) n (MATH.md §4): normal movement that removes noise,
+// Surface diffusion flow dx/dt = (Delta H) n (docs/METHOD.md §4): normal movement that removes noise,
 // keeps the enclosed volume and keeps a sphere a sphere. Sign: with outward normals a bump (a
 // local maximum of H) moves inward.
 //
@@ -46,12 +46,12 @@ struct SurfaceDiffusionSolverOptions {
   double tolerance = 1e-10;  // relative residual of the linear solve
   int max_iterations = 500;  // BiCGSTAB iterations per step
   // Fixed vertices' curvature stays out of their free neighbours' Laplacian of H (see the top of
-  // this file); off (the default) keeps the plain MATH.md §4 operator on every free row.
+  // this file); off (the default) keeps the plain docs/METHOD.md §4 operator on every free row.
   bool insulate_fixed = false;
   void validate() const;     // throws OptionsError
 };
 
-// The time step h^4 / 2 with h = mean_edge_length(mesh) (MATH.md §4); 0 for an empty mesh.
+// The time step h^4 / 2 with h = mean_edge_length(mesh) (docs/METHOD.md §4); 0 for an empty mesh.
 double default_diffusion_dt(const QuadMesh& mesh);
 
 // Vertices that the diffusion keeps fixed by default: boundary vertices of an open surface
@@ -64,6 +64,17 @@ std::vector<char> default_diffusion_fixed(const QuadMesh& mesh);
 // that noise makes are smoothed. Throws MeshError when `features` belongs to another mesh size.
 std::vector<char> feature_diffusion_fixed(const QuadMesh& mesh, const Features& features,
                                           int min_curve_edges = 1);
+
+// What the local fold safeguard of SurfaceDiffusion::step_guarded() did in one step.
+struct FoldRepair {
+  std::size_t folding_quads = 0;  // quads the full step would have folded
+  std::size_t halved = 0;         // vertices whose move was shortened (halved, once or more)
+  std::size_t held = 0;           // vertices held in place for the step (halved max times)
+  std::size_t unfolded = 0;       // quads folded before the step and not after it
+  std::size_t folded_after = 0;   // quads folded after the step (never more than before)
+  FoldRepair& operator+=(const FoldRepair& o);
+  nlohmann::json to_json() const;
+};
 
 // Runs steps on one surface, keeping the sparsity patterns (built once, linear in the mesh size)
 // between steps. Connectivity must not change between calls; positions may.
@@ -81,6 +92,15 @@ class SurfaceDiffusion {
                              std::vector<Vec3>& normals);
   // solve() and move the mesh.
   SurfaceDiffusionStep step(QuadMesh& mesh, double dt);
+  // solve() and move the mesh with a local safeguard against folds (docs/METHOD.md §4): a quad
+  // that would fold against `quad_normals` (one unit normal per quad, the orientation of the input
+  // surface) and was not folded before the step gets the moves of its four vertices halved, up to
+  // max_halvings times, then those vertices are held for this step; repeated until no quad newly
+  // folds (a shortened vertex can fold a neighbouring quad, which is then repaired in turn). All
+  // other vertices take their full move, so one bad quad never stops the step elsewhere. Quads
+  // folded before the step may unfold; no quad is folded after the step that was not before.
+  SurfaceDiffusionStep step_guarded(QuadMesh& mesh, double dt, const std::vector<Vec3>& quad_normals,
+                                    int max_halvings, FoldRepair* repair = nullptr);
   // Proposed new positions x_i + delta_i n_i (the mesh is not changed); for callers that apply
   // moves themselves (e.g. the boundary of a hex mesh under smart acceptance).
   std::vector<Vec3> targets(const QuadMesh& mesh, double dt, SurfaceDiffusionStep* info = nullptr);
@@ -92,6 +112,12 @@ class SurfaceDiffusion {
   std::unique_ptr<Impl> impl_;
   std::vector<char> fixed_;
 };
+
+// Moves every vertex of `mesh` from its position x_i to to[i] under the fold safeguard of
+// SurfaceDiffusion::step_guarded(): vertices of quads that would newly fold against
+// `quad_normals` go to x_i + 2^-k (to[i] - x_i), k = 1..max_halvings, then stay at x_i.
+FoldRepair apply_moves_guarded(QuadMesh& mesh, const std::vector<Vec3>& to,
+                               const std::vector<Vec3>& quad_normals, int max_halvings);
 
 // One step on `mesh` with the default fixed vertices (builds the patterns each call; use
 // SurfaceDiffusion for many steps). dt <= 0 means default_diffusion_dt(mesh).

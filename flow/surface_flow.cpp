@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "flow/laplace_beltrami.h"
 #include "flow/surface_diffusion.h"
 #include "flow/tangent_relaxation.h"
@@ -64,6 +66,35 @@ double max_distance(const QuadMesh& m, const SurfaceProjector& p) {
   return d;
 }
 
+// One smoothing pass over the sharp feature curves (docs/METHOD.md §4, the curve counterpart of the
+// surface diffusion): each curve vertex of `lines` that `movable` marks goes to the quadratic
+// least-squares (Savitzky-Golay) fit of the curve points within three edges on each side, fewer
+// near a curve's end corner: weights (-2 3 6 7 6 3 -2)/21, (-3 12 17 12 -3)/35, then (1 1 1)/3.
+// A straight or circular (to O(h^4)) curve stays where it is; the zigzag that noise gives an
+// edge is removed. End corners and unmarked vertices stay. Jacobi: all from the same positions.
+std::vector<Vec3> smoothed_curve_positions(const QuadMesh& m, const std::vector<std::vector<int>>& lines,
+                                           const std::vector<char>& movable) {
+  static const double w3[7] = {-2 / 21.0, 3 / 21.0, 6 / 21.0, 7 / 21.0, 6 / 21.0, 3 / 21.0, -2 / 21.0};
+  static const double w2[5] = {-3 / 35.0, 12 / 35.0, 17 / 35.0, 12 / 35.0, -3 / 35.0};
+  static const double w1[3] = {1 / 3.0, 1 / 3.0, 1 / 3.0};
+  static const double* w[4] = {nullptr, w1, w2, w3};
+  std::vector<Vec3> to(m.points());
+  for (const std::vector<int>& line : lines) {
+    const bool closed = line.size() > 2 && line.front() == line.back();
+    const int n = static_cast<int>(line.size()) - (closed ? 1 : 0);
+    for (int i = 0; i < n; ++i) {
+      const int v = line[i];
+      if (!movable[v]) continue;
+      int half = closed ? std::min(3, (n - 1) / 2) : std::min({3, i, n - 1 - i});
+      if (half < 1) continue;
+      Vec3 sum = Vec3::Zero();
+      for (int k = -half; k <= half; ++k) sum += w[half][k + half] * m.point(line[((i + k) % n + n) % n]);
+      to[v] = sum;
+    }
+  }
+  return to;
+}
+
 }  // namespace
 
 SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options) {
@@ -95,7 +126,7 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   out["mean_edge_length"] = h;
   out["dt"] = dt;
 
-  // 1. Surface diffusion (MATH.md §4), only when asked.
+  // 1. Surface diffusion (docs/METHOD.md §4), only when asked.
   nlohmann::json normal_steps = nlohmann::json::array();
   std::string normal_stop = "off";
   std::size_t denoise_fixed = 0;
@@ -114,33 +145,73 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
     SurfaceDiffusionSolverOptions solver;
     solver.insulate_fixed = true;
     SurfaceDiffusion diffusion(mesh, fixed, solver);
+    // The held sharp curves (all their edges between two quads; an open surface's boundary stays
+    // as it is) are smoothed along themselves after each diffusion step.
+    const std::vector<std::vector<int>> lines = feature_polylines(input, input_features);
+    std::vector<char> curve_movable(mesh.num_vertices(), 0);
+    std::vector<std::vector<int>> sharp_lines;
+    {
+      std::vector<char> open_curve(input_features.num_curves, 0);
+      for (std::size_t e = 0; e < topo.edges.size(); ++e)
+        if (input_features.edge_curve[e] >= 0 && topo.edge_quad_count[e] != 2)
+          open_curve[input_features.edge_curve[e]] = 1;
+      for (int c = 0; c < input_features.num_curves; ++c) {
+        if (open_curve[c]) continue;
+        bool held = true;
+        for (int v : lines[c]) held = held && fixed[v];
+        if (!held) continue;
+        sharp_lines.push_back(lines[c]);
+        for (int v : lines[c])
+          if (input_features.vertex_kind[v] == kCurve) curve_movable[v] = 1;
+      }
+    }
+    FoldRepair repairs, curve_repairs;
+    // Adaptive time step (automatic dt only): doubled after a step whose fold repairs touched at
+    // most 1 % of the vertices, up to 4 dt; halved after one that touched more, down to dt / 8.
+    double step_dt = dt;
+    const bool adaptive = !(options.dt > 0);
     std::vector<Vec3> saved;
     for (int s = 0; s < options.normal_steps; ++s) {
       saved = mesh.points();
-      const SurfaceDiffusionStep info = diffusion.step(mesh, dt);
+      FoldRepair r;
+      const SurfaceDiffusionStep info =
+          diffusion.step_guarded(mesh, step_dt, input_normals, options.max_halvings, &r);
       if (!info.solver_converged && info.largest_move == 0) {
         mesh.points() = saved;
         normal_stop = "solver failed";
         break;
       }
-      if (count_folded(mesh, input_normals) > folded_before) {
-        mesh.points() = saved;
-        normal_stop = "would fold a quad";
-        break;
+      repairs += r;
+      if (adaptive)
+        step_dt = 100 * (r.halved + r.held) <= mesh.num_vertices() ? std::min(4 * dt, 2 * step_dt)
+                                                                   : std::max(dt / 8, step_dt / 2);
+      nlohmann::json row = info.to_json();
+      row["repair"] = r.to_json();
+      if (!sharp_lines.empty()) {
+        const std::vector<Vec3> x0 = mesh.points();
+        const std::vector<Vec3> to = smoothed_curve_positions(mesh, sharp_lines, curve_movable);
+        curve_repairs += apply_moves_guarded(mesh, to, input_normals, options.max_halvings);
+        double moved = 0;
+        for (std::size_t v = 0; v < x0.size(); ++v)
+          moved = std::max(moved, (mesh.point(static_cast<int>(v)) - x0[v]).norm());
+        row["largest_curve_move"] = moved;
       }
-      normal_steps.push_back(info.to_json());
+      normal_steps.push_back(row);
       if (options.progress) options.progress("denoise", s + 1, options.normal_steps);
       if (info.largest_move <= options.stop_tolerance * h) {
         normal_stop = "converged";
         break;
       }
     }
+    out["normal_repair"] = repairs.to_json();
+    out["curve_repair"] = curve_repairs.to_json();
+    out["smoothed_curves"] = sharp_lines.size();
   }
   out["normal_steps"] = normal_steps;
   out["normal_stop_reason"] = normal_stop;
   out["denoise_fixed_vertices"] = denoise_fixed;
 
-  // 2. Tangent movement (MATH.md §5) on the (denoised) surface, which becomes the reference.
+  // 2. Tangent movement (docs/METHOD.md §5) on the (denoised) surface, which becomes the reference.
   const bool denoised = !normal_steps.empty();
   const QuadMesh reference = denoised ? QuadMesh(mesh.points(), mesh.quads()) : input;
   const Features features = detect_features(reference, fo);
@@ -158,6 +229,34 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
     if (options.progress) to.progress = [&](int s, int n) { options.progress("tangent", s, n); };
     tr = relax_tangent(mesh, features, projector, to);
   }
+  // Surface diffusion keeps the enclosed volume (docs/METHOD.md §4), its discrete steps only to
+  // about 3e-4 of it, and the tangent movement keeps the vertices on the flat triangles of the
+  // denoised reference, inside a convex smooth surface (on a sphere another -3e-4). With denoise
+  // on a closed surface the input volume is restored at the end by moving the free vertices along
+  // their normals by one common offset (twice, as the area changes; fold-guarded).
+  double volume_offset = 0;
+  if (denoised && topo.closed()) {
+    const double target = volume_before;
+    for (int pass = 0; pass < 2; ++pass) {
+      const std::vector<Vec3> n = vertex_normals(mesh);
+      double free_area = 0;
+      std::vector<double> areas(n.size(), 0.0);  // a quarter of each quad's area per corner
+      for (const Quad& Q : mesh.quads()) {
+        const double a = 0.125 * (mesh.point(Q[2]) - mesh.point(Q[0])).cross(mesh.point(Q[3]) - mesh.point(Q[1])).norm();
+        for (int k = 0; k < 4; ++k) areas[Q[k]] += a;
+      }
+      for (std::size_t v = 0; v < n.size(); ++v)
+        if (features.vertex_kind[v] == kFree) free_area += areas[v];
+      if (!(free_area > 0)) break;
+      const double d = (target - enclosed_volume(mesh)) / free_area;
+      std::vector<Vec3> to(mesh.points());
+      for (std::size_t v = 0; v < n.size(); ++v)
+        if (features.vertex_kind[v] == kFree) to[v] += d * n[v];
+      apply_moves_guarded(mesh, to, input_normals, options.max_halvings);
+      volume_offset += d;
+    }
+  }
+  out["volume_offset"] = volume_offset;
   nlohmann::json tangent_steps = nlohmann::json::array();
   for (const auto& s : tr.sweeps) tangent_steps.push_back(s.to_json());
   out["tangent_steps"] = tangent_steps;

@@ -1,7 +1,7 @@
-// Geometric flow on a quad surface (MATH.md §2-5): optional surface diffusion (normal movement,
+// Geometric flow on a quad surface (docs/METHOD.md §2-5): optional surface diffusion (normal movement,
 // denoising; flow/surface_diffusion.h) followed by feature-preserving tangent mass-centre
 // relaxation (flow/tangent_relaxation.h), vertices projected back onto the input surface.
-// Owner: flow (issue 4). Fields may be added; names are used by drivers/cmd_improve.cpp.
+// Fields may be added; names are used by drivers/cmd_improve.cpp.
 //
 // By default the shape is kept: only tangent movement, every vertex projected back onto the
 // input surface (mesh/surface_projection.h: two triangles per quad), feature curves and corners
@@ -48,7 +48,7 @@ struct SurfaceFlowOptions {
   double dt = 0;                   // --dt; 0 = automatic from the mean edge length (h^4 / 2)
   double feature_angle_deg = 30;   // --feature-angle: dihedral angle that makes a feature edge
   bool tangent = true;             // --no-tangent sets it false
-  bool smart = true;               // smart acceptance of tangent moves (MATH.md §6)
+  bool smart = true;               // smart acceptance of tangent moves (docs/METHOD.md §11)
   double tangent_step = 1.0;       // fraction of the way to the tangential mass centre, (0, 1]
   double corner_angle_deg = 45;    // a feature curve turning more than this has a fixed corner
   int max_halvings = 3;            // a rejected tangent move is halved this often before dropped

@@ -9,6 +9,7 @@
 #include "mesh/errors.h"
 #include "metrics/local_quality.h"
 #include "metrics/mesh_quality.h"
+#include "metrics/quad_quality.h"
 
 namespace hexflow {
 
@@ -39,6 +40,30 @@ bool curve_neighbours(const QuadMesh& s, const Features& f, int v, int& a, int& 
 }
 
 }  // namespace
+
+LocalQuality surface_vertex_quality(const QuadMesh& s, int v, const Vec3& x,
+                                    const std::vector<Vec3>& quad_normals) {
+  LocalQuality lq;
+  constexpr double kHuge = 5e29;  // Verdict's condition of a corner without area (kVerdictMax / 2)
+  for (int q : s.topology().vertex_quads.row(v)) {
+    std::array<Vec3, 4> p = quad_points(s, q);
+    const Quad& Q = s.quad(q);
+    for (int k = 0; k < 4; ++k)
+      if (Q[k] == v) p[k] = x;
+    lq.inverted += quad_quality(p, quad_normals[q]).inverted;
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 a = p[(k + 1) % 4] - p[k], b = p[(k + 3) % 4] - p[k];
+      const Vec3 c = a.cross(b);
+      const double la = a.norm(), lb = b.norm();
+      const double area = c.dot(quad_normals[q]) >= 0 ? c.norm() : -c.norm();
+      const double sj = la > 0 && lb > 0 ? area / (la * lb) : 0.0;
+      const double cond = area > 1e-30 ? (la * la + lb * lb) / (2 * area) : kHuge;
+      lq.worst_scaled_jacobian = std::min(lq.worst_scaled_jacobian, sj);
+      lq.worst_condition = std::max(lq.worst_condition, std::isfinite(cond) ? cond : kHuge);
+    }
+  }
+  return lq;
+}
 
 Vec3 ring_mass_centre(const QuadMesh& s, int v) {
   const QuadTopology& t = s.topology();
@@ -170,14 +195,14 @@ TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const Surf
           largest = std::max(largest, d.norm());
           continue;
         }
-        const LocalQuality before = quad_vertex_quality(s, v, x, ref_normals);
+        const LocalQuality before = surface_vertex_quality(s, v, x, ref_normals);
         double scale = 1;
         bool done = false;
         for (int k = 0; k <= options.max_halvings && !done; ++k, scale *= 0.5) {
           Vec3 cand = target;
           if (k > 0) cand = options.tangent_only ? projector.project(v, x + scale * d) : Vec3(x + scale * d);
           if (!finite(cand)) continue;
-          if (smart_accepts(before, quad_vertex_quality(s, v, cand, ref_normals))) {
+          if (smart_accepts(before, surface_vertex_quality(s, v, cand, ref_normals))) {
             P[v] = cand;
             largest = std::max(largest, (cand - x).norm());
             if (k == 0)

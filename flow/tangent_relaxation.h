@@ -1,9 +1,9 @@
-// Tangent movement of a quad surface (MATH.md §5): each vertex moves toward the area-weighted
+// Tangent movement of a quad surface (docs/METHOD.md §5): each vertex moves toward the area-weighted
 // mass centre of its ring of quads, restricted to the tangent plane, then back onto the input
 // surface, so that the aspect ratio improves while the shape and its sharp features stay.
 //
 //   m(i) = sum_j A_j c_j / sum_j A_j   over the quads j around i (A_j the Gauss-rule area of
-//          MATH.md §2, c_j the average of the quad's four vertices),
+//          docs/METHOD.md §2, c_j the average of the quad's four vertices),
 //   free vertex (kFree):    x + s [(m - x) - (n . (m - x)) n], n the current vertex normal;
 //   curve vertex (kCurve):  x + s ((m - x) . t) t, t the unit direction between the vertex's two
 //                           feature-edge neighbours (the curve's tangent);
@@ -14,11 +14,11 @@
 //
 // Applying the moves (relax_tangent): vertices are processed colour by colour (two vertices of one
 // colour share no quad), OpenMP-parallel within a colour, so the result does not depend on the
-// thread count. With smart acceptance (MATH.md §6, the rule of flow/smart_move.h on the quads
-// around the vertex, inversion judged against the input surface's quad normals) a move that would
-// raise the number of folded quads, lower the worst scaled Jacobian or (with no folded quad) raise
-// the worst condition number of the ring is halved (each shortened candidate projected again) up
-// to max_halvings times, then dropped.
+// thread count. With smart acceptance (docs/METHOD.md §11, the rule of flow/smart_move.h on the
+// quads around the vertex, surface_vertex_quality()) a move that would raise the number of folded
+// quads (against the input surface's quad normals), lower the worst corner scaled Jacobian or
+// (with no folded quad) raise the worst corner condition number of the ring is halved (each
+// shortened candidate projected again) up to max_halvings times, then dropped.
 #pragma once
 #include <functional>
 #include <string>
@@ -33,12 +33,26 @@
 
 namespace hexflow {
 
-// Area-weighted mass centre of the ring of quads around v (MATH.md §5); x_v for an isolated or
+// Area-weighted mass centre of the ring of quads around v (docs/METHOD.md §5); x_v for an isolated or
 // zero-area ring.
 Vec3 ring_mass_centre(const QuadMesh& surface, int v);
 
 // Unit normal of vertex v from its own ring (same definition as vertex_normals()).
 Vec3 vertex_normal(const QuadMesh& surface, int v);
+
+// Worst quality of the quads around vertex v with v at x, for smart acceptance on a curved
+// surface. Inverted: quads folded against quad_normals[q] (quad_quality(p, n).inverted, as the
+// report counts them). The worst scaled Jacobian and condition number are taken over the quads'
+// corners, each corner measured in its own plane: with a = P_{k+1} - P_k, b = P_{k-1} - P_k and
+// its area alpha = +-|a x b| (sign of (a x b) . quad_normals[q]),
+//   scaled Jacobian alpha / (|a| |b|),   condition (|a|^2 + |b|^2) / (2 alpha) (5e29 for alpha <= 0).
+// For a planar quad these are Verdict's corner values. Verdict measures all four corners against
+// the quad's centre normal, which moves with every vertex of a non-planar quad, so on a curved
+// surface a move of v changes the corner opposite v, which it does not touch, by a small random
+// amount, and the ring's worst (often such a corner) drops for about half of all moves, however
+// good they are. Here a corner's value depends on its own vertex and its two edge neighbours only.
+LocalQuality surface_vertex_quality(const QuadMesh& surface, int v, const Vec3& x,
+                                    const std::vector<Vec3>& quad_normals);
 
 // Proposed new position of vertex v (formula above, projected back); the vertex's current
 // position for a corner. `features` and `projector` belong to the input surface, whose vertex
@@ -62,7 +76,7 @@ Csr colour_quad_vertices(const QuadMesh& surface);
 struct TangentRelaxationOptions {
   int steps = 20;           // sweeps over all vertices
   double step = 1.0;        // s, fraction of the way to the tangential mass centre, in (0, 1]
-  bool smart = true;        // smart acceptance (MATH.md §6)
+  bool smart = true;        // smart acceptance (docs/METHOD.md §11)
   int max_halvings = 3;     // shortening of a rejected move
   // false: the paper's Fig. 6(b) comparison: every vertex goes to its plain mass centre m
   // (normal and tangent parts, no projection, features ignored). Erodes the shape.

@@ -15,6 +15,16 @@ void FeatureOptions::validate() const {
   if (!(corner_angle_deg > 0 && corner_angle_deg <= 180))
     throw OptionsError("feature corner angle must be in (0, 180] degrees, got " +
                        std::to_string(corner_angle_deg));
+  if (smoothing_passes < 0 || smoothing_passes > 100)
+    throw OptionsError("feature smoothing passes must be in [0, 100], got " +
+                       std::to_string(smoothing_passes));
+  if (!(smoothing_angle_deg > 0 && smoothing_angle_deg <= 180))
+    throw OptionsError("feature smoothing angle must be in (0, 180] degrees, got " +
+                       std::to_string(smoothing_angle_deg));
+  if (min_feature_edges < 1)
+    throw OptionsError("feature min edges must be >= 1, got " + std::to_string(min_feature_edges));
+  if (corner_window < 1)
+    throw OptionsError("feature corner window must be >= 1, got " + std::to_string(corner_window));
 }
 
 std::size_t Features::num_feature_edges() const {
@@ -23,6 +33,58 @@ std::size_t Features::num_feature_edges() const {
 
 std::size_t Features::count(VertexKind kind) const {
   return static_cast<std::size_t>(std::count(vertex_kind.begin(), vertex_kind.end(), kind));
+}
+
+std::vector<Vec3> filtered_quad_normals(const QuadMesh& mesh, const FeatureOptions& options) {
+  options.validate();
+  const int nq = static_cast<int>(mesh.num_quads());
+  std::vector<Vec3> n(nq), next(nq);
+  std::vector<double> area(nq);
+  for (int q = 0; q < nq; ++q) {
+    const Quad& Q = mesh.quad(q);
+    const Vec3 a = 0.5 * (mesh.point(Q[2]) - mesh.point(Q[0])).cross(mesh.point(Q[3]) - mesh.point(Q[1]));
+    area[q] = a.norm();
+    n[q] = area[q] > 0 ? Vec3(a / area[q]) : Vec3::Zero();
+  }
+  if (options.smoothing_passes == 0) return n;
+  const QuadTopology& t = mesh.topology();
+  const double pi = std::acos(-1.0);
+  const double s = 2 * std::sin(options.smoothing_angle_deg * pi / 360.0);
+  const double inv2s2 = 1.0 / (2 * s * s);
+  // Quads sharing a vertex with q (q included), each once.
+  Csr ring;
+  ring.offsets.assign(nq + 1, 0);
+  {
+    std::vector<int> mark(nq, -1), list;
+    for (int q = 0; q < nq; ++q) {
+      for (int k = 0; k < 4; ++k)
+        for (int p : t.vertex_quads.row(mesh.quad(q)[k]))
+          if (mark[p] != q) {
+            mark[p] = q;
+            list.push_back(p);
+          }
+      ring.offsets[q + 1] = static_cast<int>(list.size());
+    }
+    ring.indices = std::move(list);
+  }
+  for (int pass = 0; pass < options.smoothing_passes; ++pass) {
+#pragma omp parallel for schedule(static) if (nq > 4096)
+    for (int q = 0; q < nq; ++q) {
+      if (n[q].squaredNorm() == 0) {
+        next[q] = n[q];
+        continue;
+      }
+      Vec3 sum = Vec3::Zero();
+      for (int p : ring.row(q)) {
+        if (n[p].squaredNorm() == 0) continue;
+        sum += area[p] * std::exp(-(n[p] - n[q]).squaredNorm() * inv2s2) * n[p];
+      }
+      const double l = sum.norm();
+      next[q] = l > 0 ? Vec3(sum / l) : n[q];
+    }
+    n.swap(next);
+  }
+  return n;
 }
 
 Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
@@ -39,18 +101,49 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
   f.vertex_kind.assign(nv, kFree);
   f.vertex_curve.assign(nv, -1);
 
-  std::vector<Vec3> qn(mesh.num_quads());
-  for (std::size_t q = 0; q < qn.size(); ++q) qn[q] = quad_normal(mesh, static_cast<int>(q));
+  FeatureOptions raw_options = options;
+  raw_options.smoothing_passes = 0;
+  const std::vector<Vec3> raw = filtered_quad_normals(mesh, raw_options);
+  const std::vector<Vec3> filtered =
+      options.smoothing_passes > 0 ? filtered_quad_normals(mesh, options) : raw;
+  const double cos_filtered =
+      options.smoothing_passes > 0 ? std::cos(0.5 * options.angle_deg * pi / 180.0) : cos_feature;
+  std::vector<char> sharp(ne, 0);  // judged by angle (not boundary / non-manifold)
   for (int e = 0; e < ne; ++e) {
     if (t.edge_quad_count[e] != 2) {
       f.edge_is_feature[e] = 1;
       continue;
     }
-    const Vec3& a = qn[t.edge_quads[e][0]];
-    const Vec3& b = qn[t.edge_quads[e][1]];
+    const int qa = t.edge_quads[e][0], qb = t.edge_quads[e][1];
     // A degenerate quad (zero normal) makes its edges features: nothing is known of its shape.
-    if (a.squaredNorm() == 0 || b.squaredNorm() == 0 || a.dot(b) < cos_feature) f.edge_is_feature[e] = 1;
+    if (raw[qa].squaredNorm() == 0 || raw[qb].squaredNorm() == 0) {
+      sharp[e] = 1;
+      continue;
+    }
+    sharp[e] = raw[qa].dot(raw[qb]) < cos_feature && filtered[qa].dot(filtered[qb]) < cos_filtered;
   }
+
+  // Small connected sets of sharp edges are noise (union-find over their vertices).
+  if (options.min_feature_edges > 1) {
+    std::vector<int> parent(nv);
+    for (int v = 0; v < nv; ++v) parent[v] = v;
+    auto find = [&](int v) {
+      while (parent[v] != v) v = parent[v] = parent[parent[v]];
+      return v;
+    };
+    for (int e = 0; e < ne; ++e)
+      if (sharp[e]) {
+        const int a = find(t.edges[e][0]), b = find(t.edges[e][1]);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+    std::vector<int> size(nv, 0);
+    for (int e = 0; e < ne; ++e)
+      if (sharp[e]) ++size[find(t.edges[e][0])];
+    for (int e = 0; e < ne; ++e)
+      if (sharp[e] && size[find(t.edges[e][0])] < options.min_feature_edges) sharp[e] = 0;
+  }
+  for (int e = 0; e < ne; ++e)
+    if (sharp[e]) f.edge_is_feature[e] = 1;
 
   // Feature edges around each vertex.
   std::vector<std::vector<int>> vfe(nv);
@@ -59,6 +152,34 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
       vfe[t.edges[e][0]].push_back(e);
       vfe[t.edges[e][1]].push_back(e);
     }
+  auto other = [&](int e, int v) { return t.edges[e][0] == v ? t.edges[e][1] : t.edges[e][0]; };
+  // The curve vertices up to `window` edges from v through edge e (stops early after a vertex
+  // that does not have exactly two feature edges, or back at v on a short closed loop).
+  auto walk = [&](int v, int e, std::vector<int>& out) {
+    out.clear();
+    int u = other(e, v);
+    out.push_back(u);
+    for (int k = 1; k < options.corner_window && vfe[u].size() == 2; ++k) {
+      const int next = vfe[u][0] == e ? vfe[u][1] : vfe[u][0];
+      const int w = other(next, u);
+      if (w == v) break;
+      e = next;
+      u = w;
+      out.push_back(u);
+    }
+  };
+  // Turn of the curve at each two-edge vertex (cosine of the angle between the chords).
+  std::vector<double> turn(nv, 1.0);
+  std::vector<int> back, ahead;
+  for (int v = 0; v < nv; ++v) {
+    if (vfe[v].size() != 2) continue;
+    walk(v, vfe[v][0], back);
+    walk(v, vfe[v][1], ahead);
+    const Vec3 din = mesh.point(v) - mesh.point(back.back());
+    const Vec3 dout = mesh.point(ahead.back()) - mesh.point(v);
+    const double l = din.norm() * dout.norm();
+    turn[v] = l > 0 ? din.dot(dout) / l : -1.0;
+  }
   for (int v = 0; v < nv; ++v) {
     const std::size_t k = vfe[v].size();
     if (k == 0) continue;
@@ -66,11 +187,17 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
       f.vertex_kind[v] = kCorner;
       continue;
     }
-    auto other = [&](int e) { return t.edges[e][0] == v ? t.edges[e][1] : t.edges[e][0]; };
-    const Vec3 din = mesh.point(v) - mesh.point(other(vfe[v][0]));
-    const Vec3 dout = mesh.point(other(vfe[v][1])) - mesh.point(v);
-    const double l = din.norm() * dout.norm();
-    f.vertex_kind[v] = (l > 0 && din.dot(dout) >= cos_corner * l) ? kCurve : kCorner;
+    f.vertex_kind[v] = kCurve;
+    if (turn[v] >= cos_corner) continue;
+    // A sharp turn is a corner where it is sharpest within the window (ties: the smaller id), so
+    // the wide chords next to a corner do not make more corners.
+    bool sharpest = true;
+    for (int side = 0; side < 2 && sharpest; ++side) {
+      walk(v, vfe[v][side], back);
+      for (int u : back)
+        if (vfe[u].size() == 2 && (turn[u] < turn[v] || (turn[u] == turn[v] && u < v))) sharpest = false;
+    }
+    if (sharpest) f.vertex_kind[v] = kCorner;
   }
   for (int v : t.nonmanifold_vertices) f.vertex_kind[v] = kCorner;
 
@@ -86,7 +213,7 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
         const int next = vfe[v][0] == e ? vfe[v][1] : vfe[v][0];
         if (f.edge_curve[next] >= 0) break;  // closed loop
         f.edge_curve[next] = curve;
-        v = t.edges[next][0] == v ? t.edges[next][1] : t.edges[next][0];
+        v = other(next, v);
         e = next;
       }
     }
@@ -94,6 +221,49 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
   }
   f.num_curves = curve;
   return f;
+}
+
+std::vector<std::vector<int>> feature_polylines(const QuadMesh& mesh, const Features& f) {
+  const QuadTopology& t = mesh.topology();
+  const int ne = static_cast<int>(t.edges.size());
+  std::vector<std::vector<int>> edges_of(f.num_curves), out(f.num_curves);
+  for (int e = 0; e < ne; ++e)
+    if (f.edge_curve[e] >= 0) edges_of[f.edge_curve[e]].push_back(e);
+  for (int c = 0; c < f.num_curves; ++c) {
+    const std::vector<int>& es = edges_of[c];
+    if (es.empty()) continue;
+    // Edges of the curve at each of its vertices (one or two).
+    std::vector<std::pair<int, int>> at;  // (vertex, edge), sorted by vertex
+    for (int e : es) at.push_back({t.edges[e][0], e}), at.push_back({t.edges[e][1], e});
+    std::sort(at.begin(), at.end());
+    auto edges_at = [&](int v, int* list) {
+      auto it = std::lower_bound(at.begin(), at.end(), std::make_pair(v, -1));
+      int n = 0;
+      for (; it != at.end() && it->first == v; ++it) list[n < 2 ? n : 1] = it->second, ++n;
+      return n;
+    };
+    // Start at an end (a vertex with one curve edge), else anywhere on the loop.
+    int start = t.edges[es[0]][0], first_edge = es[0];
+    for (const auto& p : at) {
+      int l[2];
+      if (edges_at(p.first, l) == 1) {
+        start = p.first;
+        first_edge = l[0];
+        break;
+      }
+    }
+    std::vector<int>& line = out[c];
+    line.push_back(start);
+    int v = start, e = first_edge;
+    for (std::size_t k = 0; k < es.size(); ++k) {
+      v = t.edges[e][0] == v ? t.edges[e][1] : t.edges[e][0];
+      line.push_back(v);
+      int l[2] = {-1, -1};
+      if (edges_at(v, l) < 2) break;
+      e = l[0] == e ? l[1] : l[0];
+    }
+  }
+  return out;
 }
 
 }  // namespace hexflow

@@ -1,4 +1,4 @@
-// Geometric flow on hex meshes (flow/hex_flow.h, issue 5).
+// Geometric flow on hex meshes (flow/hex_flow.h).
 #include <catch2/catch.hpp>
 
 #include <algorithm>

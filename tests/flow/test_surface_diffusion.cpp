@@ -1,4 +1,4 @@
-// Surface diffusion flow (MATH.md §4): a clean sphere stays, a noisy sphere is denoised with its
+// Surface diffusion flow (docs/METHOD.md §4): a clean sphere stays, a noisy sphere is denoised with its
 // volume kept, a bump on a plane flattens.
 #include <catch2/catch.hpp>
 
@@ -47,7 +47,7 @@ QuadMesh bump_plane(int n, double height, double w) {
 
 }  // namespace
 
-// The discrete steady state of the cube-sphere is not exactly the sphere (MATH.md §4): the mesh
+// The discrete steady state of the cube-sphere is not exactly the sphere (docs/METHOD.md §4): the mesh
 // settles within a distance of order h^2 and then stops. Measured largest total move over 100
 // default steps: 1.1e-3 r (1538 vertices), 5.0e-4 r (3458), 2.8e-4 r (6146), 1.3e-4 r (13826),
 // 7.3e-5 r (24578, used here); the largest move at the 100th step is below 1e-7 r.

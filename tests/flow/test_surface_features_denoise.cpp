@@ -1,4 +1,4 @@
-// Feature-preserving denoising (flow_surface with denoise, MATH.md §4-5): on a cube whose face
+// Feature-preserving denoising (flow_surface with denoise, docs/METHOD.md §4-5): on a cube whose face
 // interiors are noisy, the surface diffusion holds the feature edges and corners, the faces get
 // flat, and the tangent steps keep the edge vertices on the edge lines.
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// Laplace–Beltrami operator on quads (MATH.md §2-3): area gradient, exactness on a plane,
+// Laplace–Beltrami operator on quads (docs/METHOD.md §2-3): area gradient, exactness on a plane,
 // convergence of the mean-curvature normal on cube-spheres.
 #include <catch2/catch.hpp>
 

@@ -1,4 +1,4 @@
-// Tangent movement with features (MATH.md §5), smart acceptance (§6), projection onto the input
+// Tangent movement with features (docs/METHOD.md §5), smart acceptance (§11), projection onto the input
 // surface and feature detection.
 #include <catch2/catch.hpp>
 
