@@ -108,6 +108,7 @@ struct HexFlowRun::State {
   bool tangent_ready = false;
   std::vector<Vec3> targets;
   MoveCounts normal_moves, tangent_moves, interior_moves;
+  double step_dt = 0;  // time step of the next normal step
   int normal_done = 0, tangent_done = 0, interior_done = 0, full_done = 0;
   nlohmann::json normal_log = nlohmann::json::array(), tangent_log = nlohmann::json::array(),
                  interior_log = nlohmann::json::array();
@@ -166,6 +167,7 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
         fixed[i] = 1;
     s.diffusion = std::make_unique<SurfaceDiffusion>(s.surface, fixed);
     s.dt = options.surface.dt > 0 ? options.surface.dt : default_diffusion_dt(s.surface);
+    s.step_dt = s.dt;
   }
 
   s.relax.step = options.interior_step;
@@ -194,7 +196,7 @@ void HexFlowRun::normal_step() {
   const std::vector<int>& to_surface = s.mesh.topology().mesh_to_surface;
   s.sync_surface();
   SurfaceDiffusionStep info;
-  s.targets = s.diffusion->targets(s.surface, s.dt, &info);
+  s.targets = s.diffusion->targets(s.surface, s.step_dt, &info);
   const MoveCounts m = smart_sweep(
       s.mesh, s.boundary_colours,
       [&](int v, Vec3& t) {
@@ -205,8 +207,12 @@ void HexFlowRun::normal_step() {
   s.normal_moves += m;
   ++s.normal_done;
   nlohmann::json row = m.to_json();
+  row["dt"] = s.step_dt;
   row["solver_iterations"] = info.solver_iterations;
   row["solver_converged"] = info.solver_converged;
+  // Adaptive time step (automatic dt only): doubled after each step, up to 4 dt; every move stays
+  // under smart acceptance, so a larger step is shortened or dropped where the hexes refuse it.
+  if (!(s.options.surface.dt > 0)) s.step_dt = std::min(4 * s.dt, 2 * s.step_dt);
   s.normal_log.push_back(row);
 }
 

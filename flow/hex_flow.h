@@ -5,6 +5,8 @@
 // One run:
 //   1. (surface.denoise) surface.normal_steps steps of surface diffusion (docs/METHOD.md §4) on a copy of
 //      the boundary surface; each boundary vertex's new position is a proposal to the hex mesh;
+//      with the automatic dt the time step starts at h^4 / 2 and doubles after each step up to
+//      4x (smart acceptance shortens or drops what the hexes refuse);
 //   2. max(surface.tangent_steps, interior_steps) full steps, each: a tangent step of the boundary
 //      vertices (docs/METHOD.md §5: mass centre of the boundary ring, tangential part, projected back
 //      onto the boundary surface as it was after step 1, feature curves kept, feature corners

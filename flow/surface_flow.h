@@ -5,11 +5,22 @@
 //
 // By default the shape is kept: only tangent movement, every vertex projected back onto the
 // input surface (mesh/surface_projection.h: two triangles per quad), feature curves and corners
-// of the input kept (mesh/features.h). With `denoise` the surface diffusion runs first and the
-// tangent movement then keeps the denoised surface. The diffusion holds the input's feature
-// curves and corners (detected with feature_angle_deg) fixed, so features stay sharp. A
-// diffusion step that would fold a quad (against the input's orientation) is undone and the
-// diffusion stops.
+// of the input kept (mesh/features.h, whose detection ignores the sharp edges that noise makes).
+// With `denoise` the surface diffusion runs first and the tangent movement then keeps the
+// denoised surface:
+//   - the input's feature curves and corners (detected with feature_angle_deg) are held in the
+//     diffusion, so features stay sharp; after each step the held sharp curves (not an open
+//     surface's boundary) are smoothed along themselves (a quadratic fit over three edges on
+//     each side), so a noisy edge gets straight and a corner stays where it is;
+//   - every step is fold-guarded locally (SurfaceDiffusion::step_guarded(): the vertices of a
+//     quad that would fold against the input's orientation get their move halved, up to
+//     max_halvings times, then are held for that step); all other vertices move and all
+//     normal_steps run; a quad folded in the input may unfold, none folds anew;
+//   - with the automatic dt the time step adapts: it starts at h^4 / 2, doubles after each step
+//     whose repairs touched at most 1 % of the vertices (up to 4x) and halves otherwise;
+//   - a closed surface gets its input volume back at the end (one common offset of the free
+//     vertices along their normals, fold-guarded): the discrete steps and the tangent movement
+//     on flat triangles each change it by a few 1e-4.
 //
 // Report (SurfaceFlowReport::to_json(), all lengths in the mesh's unit):
 //   vertices, quads, closed (volumes are meaningful for closed surfaces only),
@@ -17,8 +28,13 @@
 //   volume_before, volume_after, volume_change_relative, area_before, area_after,
 //   inverted_before, inverted_after    quads folded against the input surface's orientation,
 //   dt, mean_edge_length,
-//   normal_steps    [{dt, volume, area, largest_move, solver_iterations, solver_error, ...}],
-//   normal_stop_reason  "steps", "converged", "would fold a quad", "solver failed", "off",
+//   normal_steps    [{dt, volume, area, largest_move, solver_iterations, solver_error, ...,
+//                   repair {folding_quads, halved, held, unfolded, folded_after},
+//                   largest_curve_move}],
+//   normal_stop_reason  "steps", "converged", "solver failed", "off",
+//   normal_repair, curve_repair  the repairs over all steps (diffusion, curve smoothing), as above,
+//   smoothed_curves  sharp curves smoothed in the normal steps, volume_offset (length; with
+//                   denoise on a closed surface, the common normal offset that restored the volume),
 //   denoise_fixed_vertices  vertices the normal steps held (boundary, non-manifold, and the
 //                   input's feature-curve and corner vertices, see denoise_min_feature_edges;
 //                   0 without --denoise),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 
 #include "flow/laplace_beltrami.h"
 #include "mesh/colouring.h"
@@ -37,6 +38,19 @@ bool curve_neighbours(const QuadMesh& s, const Features& f, int v, int& a, int& 
         b = u;
     }
   return a >= 0 && b >= 0;
+}
+
+// The Verdict side of the acceptance: no more folded quads in the ring, and its worst Verdict
+// scaled Jacobian / condition number not below / above both its value before and the mesh's
+// worst at the start (`floor`); so the mesh's worst Verdict values never get worse.
+bool verdict_floor_holds(const LocalQuality& before, const LocalQuality& after, const LocalQuality& floor) {
+  if (after.inverted > before.inverted) return false;
+  if (!(after.worst_scaled_jacobian >= std::min(before.worst_scaled_jacobian, floor.worst_scaled_jacobian)))
+    return false;
+  if (before.inverted == 0 && after.inverted == 0 &&
+      !(after.worst_condition <= std::max(before.worst_condition, floor.worst_condition)))
+    return false;
+  return true;
 }
 
 }  // namespace
@@ -170,6 +184,18 @@ TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const Surf
   const std::vector<Vec3> ref_normals = quad_reference_normals(projector.reference());
   const double h = mean_edge_length(s);
   auto& P = s.points();
+  // The mesh's worst Verdict values at the start: no accepted move takes a ring below them.
+  LocalQuality floor;
+  if (options.smart) {
+    floor.worst_scaled_jacobian = std::numeric_limits<double>::infinity();
+    floor.worst_condition = 1;
+    for (std::size_t q = 0; q < s.num_quads(); ++q) {
+      const QuadQuality qq = quad_quality(quad_points(s, static_cast<int>(q)), ref_normals[q]);
+      floor.worst_scaled_jacobian = std::min(floor.worst_scaled_jacobian,
+                                             qq.degenerate ? std::min(qq.scaled_jacobian, 0.0) : qq.scaled_jacobian);
+      floor.worst_condition = std::max(floor.worst_condition, qq.condition);
+    }
+  }
   for (int sweep = 0; sweep < options.steps; ++sweep) {
     std::size_t kept = 0, shortened = 0, dropped = 0;
     double largest = 0;
@@ -196,13 +222,15 @@ TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const Surf
           continue;
         }
         const LocalQuality before = surface_vertex_quality(s, v, x, ref_normals);
+        const LocalQuality verdict_before = quad_vertex_quality(s, v, x, ref_normals);
         double scale = 1;
         bool done = false;
         for (int k = 0; k <= options.max_halvings && !done; ++k, scale *= 0.5) {
           Vec3 cand = target;
           if (k > 0) cand = options.tangent_only ? projector.project(v, x + scale * d) : Vec3(x + scale * d);
           if (!finite(cand)) continue;
-          if (smart_accepts(before, surface_vertex_quality(s, v, cand, ref_normals))) {
+          if (smart_accepts(before, surface_vertex_quality(s, v, cand, ref_normals)) &&
+              verdict_floor_holds(verdict_before, quad_vertex_quality(s, v, cand, ref_normals), floor)) {
             P[v] = cand;
             largest = std::max(largest, (cand - x).norm());
             if (k == 0)

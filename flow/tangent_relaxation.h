@@ -18,7 +18,10 @@
 // quads around the vertex, surface_vertex_quality()) a move that would raise the number of folded
 // quads (against the input surface's quad normals), lower the worst corner scaled Jacobian or
 // (with no folded quad) raise the worst corner condition number of the ring is halved (each
-// shortened candidate projected again) up to max_halvings times, then dropped.
+// shortened candidate projected again) up to max_halvings times, then dropped. Verdict's own
+// values (quad_vertex_quality()) must hold too: no more folded quads in the ring, and its worst
+// scaled Jacobian and condition number no worse than both their value before the move and the
+// mesh's worst at the start of the run, so the mesh's worst Verdict values never get worse.
 #pragma once
 #include <functional>
 #include <string>

@@ -78,23 +78,28 @@ double edge_line_distance(const Vec3& p, const Vec3& clean) {
 
 }  // namespace
 
-// Measured with seed 3 (and seeds 1-8): 1 % face noise at the default 30 degree feature angle
-// makes 19 extra feature vertices in small clusters of feature edges (159 in all); held, they
-// keep their noise, so the face-plane spread falls only 2.7x. Holding only the feature curves of
-// >= 4 edges and their end corners leaves exactly the cube's 140 edge and corner vertices.
-TEST_CASE("feature_diffusion_fixed holds the 140 edge and corner vertices of a noisy cube when "
-          "feature curves of < 4 edges count as noise, and more than 140 when every feature is held",
-          "[flow][diffusion][features]") {
+// Measured with seed 3: 1 % face noise read with the raw dihedral rule (no normal filtering, every
+// sharp edge kept) makes 19 extra feature vertices in small clusters of feature edges (159 in
+// all). The default detection (filtered normals, small sets of sharp edges dropped) finds exactly
+// the cube's 140 edge and corner vertices, whether or not short curves are held.
+TEST_CASE("feature_diffusion_fixed holds exactly the 140 edge and corner vertices of a noisy cube "
+          "(1 % face noise), with or without short curves held; the raw-normal rule gives more "
+          "than 140", "[flow][diffusion][features]") {
   QuadMesh m = noisy_cube(0.01, 3);
   const Features f = detect_features(m, FeatureOptions{});
   const std::vector<char> all = feature_diffusion_fixed(m, f);
   const std::vector<char> long_sets = feature_diffusion_fixed(m, f, 4);
+  FeatureOptions raw;
+  raw.smoothing_passes = 0;
+  raw.min_feature_edges = 1;
+  const std::vector<char> raw_all = feature_diffusion_fixed(m, detect_features(m, raw));
   const QuadMesh clean = make_cube_surface(kN, kSide);
   std::size_t wrong = 0;
   for (std::size_t v = 0; v < m.num_vertices(); ++v) wrong += (long_sets[v] != 0) != (plane_axes(clean.point(v)) >= 2);
   CHECK(std::count(long_sets.begin(), long_sets.end(), 1) == 12 * (kN - 1) + 8);
+  CHECK(std::count(all.begin(), all.end(), 1) == 12 * (kN - 1) + 8);
   CHECK(wrong == 0);
-  CHECK(std::count(all.begin(), all.end(), 1) > 12 * (kN - 1) + 8);
+  CHECK(std::count(raw_all.begin(), raw_all.end(), 1) > 12 * (kN - 1) + 8);
   const QuadMesh sphere = make_cube_sphere(8, 1.0);
   const std::vector<char> none = feature_diffusion_fixed(sphere, detect_features(sphere));
   CHECK(std::count(none.begin(), none.end(), 1) == 0);

@@ -1,0 +1,211 @@
+// Denoising that survives real noise (flow_surface / flow_hex with denoise, docs/METHOD.md §4-6,
+// §11): every normal step runs (folds are repaired where they happen), noise makes no features,
+// the shape's figures on noisy cube-spheres, cubes and O-grid balls.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "flow/hex_flow.h"
+#include "flow/surface_flow.h"
+#include "mesh/features.h"
+#include "mesh/generators.h"
+#include "metrics/mesh_quality.h"
+
+using namespace hexflow;
+
+namespace {
+
+struct Stats {
+  double mean = 0, sd = 0;
+};
+
+Stats radius_stats(const std::vector<Vec3>& p) {
+  Stats s;
+  for (const Vec3& x : p) s.mean += x.norm();
+  s.mean /= p.size();
+  for (const Vec3& x : p) s.sd += std::pow(x.norm() - s.mean, 2);
+  s.sd = std::sqrt(s.sd / p.size());
+  return s;
+}
+
+QuadMesh noisy_sphere(std::uint64_t seed) {
+  QuadMesh m = make_cube_sphere(24, 1.0);  // 3,456 quads
+  add_normal_noise(m, 0.02, 1.0, seed);
+  return m;
+}
+
+// Unit cube [-0.5, 0.5]^3, 12 x 12 quads per face, every vertex moved along its normal by
+// 1 % of the side times N(0, 1).
+QuadMesh noisy_cube(std::uint64_t seed) {
+  QuadMesh m = make_cube_surface(12, 1.0);
+  add_normal_noise(m, 0.01, 1.0, seed);
+  return m;
+}
+
+int plane_axes(const Vec3& c) {
+  int n = 0;
+  for (int a = 0; a < 3; ++a) n += std::abs(std::abs(c[a]) - 0.5) < 1e-12;
+  return n;
+}
+
+// Standard deviation of the face vertices' distance from their face planes.
+double flatness(const QuadMesh& m, const QuadMesh& clean) {
+  std::vector<Vec3> d;
+  std::vector<double> x;
+  for (std::size_t v = 0; v < m.num_vertices(); ++v) {
+    const Vec3& c = clean.point(static_cast<int>(v));
+    if (plane_axes(c) != 1) continue;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(std::abs(c[a]) - 0.5) < 1e-12) x.push_back((c[a] > 0 ? 1 : -1) * m.point(static_cast<int>(v))[a] - 0.5);
+  }
+  double mean = 0, sd = 0;
+  for (double t : x) mean += t;
+  mean /= x.size();
+  for (double t : x) sd += (t - mean) * (t - mean);
+  return std::sqrt(sd / x.size());
+}
+
+// Largest distance of a cube-edge vertex from its edge line.
+double edge_deviation(const QuadMesh& m, const QuadMesh& clean) {
+  double worst = 0;
+  for (std::size_t v = 0; v < m.num_vertices(); ++v) {
+    const Vec3& c = clean.point(static_cast<int>(v));
+    if (plane_axes(c) != 2) continue;
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(std::abs(c[a]) - 0.5) < 1e-12) d2 += std::pow(m.point(static_cast<int>(v))[a] - c[a], 2);
+    worst = std::max(worst, std::sqrt(d2));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("noise makes no features: 0 feature edges on cube-spheres with 2 % noise and exactly 12 "
+          "curves and 8 corners on unit cubes with 1 % noise (seeds 1-10)",
+          "[flow][features][denoise]") {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    INFO("seed " << seed);
+    const Features s = detect_features(noisy_sphere(seed));
+    CHECK(s.num_feature_edges() == 0);
+    const Features c = detect_features(noisy_cube(seed));
+    CHECK(c.num_curves == 12);
+    CHECK(c.count(kCorner) == 8);
+    CHECK(c.num_feature_edges() == 12 * 12);
+  }
+}
+
+TEST_CASE("denoise on a 3,456-quad cube-sphere with 2 % noise (seeds 1 and 3): all 20 normal "
+          "steps run, radius spread falls >= 8x, volume changes < 0.05 %, mean radius within 0.1 %, "
+          "no quad folds",
+          "[flow][diffusion][denoise]") {
+  for (std::uint64_t seed : {1, 3}) {
+    INFO("seed " << seed);
+    QuadMesh m = noisy_sphere(seed);
+    const Stats before = radius_stats(m.points());
+    SurfaceFlowOptions o;
+    o.denoise = true;
+    const nlohmann::json j = flow_surface(m, o).to_json();
+    const Stats after = radius_stats(m.points());
+    INFO("spread " << before.sd << " -> " << after.sd << ", volume change "
+                   << j["volume_change_relative"].get<double>() << ", moves " << j["moves"].dump());
+    CHECK(j["normal_steps"].size() == 20);
+    CHECK(j["normal_stop_reason"] == "steps");
+    CHECK(before.sd / after.sd >= 8);
+    CHECK(std::abs(j["volume_change_relative"].get<double>()) < 5e-4);
+    CHECK(std::abs(after.mean / before.mean - 1) < 1e-3);
+    CHECK(j["inverted_after"].get<std::size_t>() == 0);
+    CHECK(j["quality_after"]["inverted"].get<std::size_t>() == 0);
+  }
+}
+
+TEST_CASE("the tangent moves on a denoised noisy sphere are mostly kept: kept + shortened >= 2x "
+          "dropped (the Verdict centre-normal ring rule kept about half as many)",
+          "[flow][tangent][denoise]") {
+  QuadMesh m = noisy_sphere(1);
+  SurfaceFlowOptions o;
+  o.denoise = true;
+  const nlohmann::json j = flow_surface(m, o).to_json();
+  const auto kept = j["moves"]["kept"].get<double>(), shortened = j["moves"]["shortened"].get<double>(),
+             dropped = j["moves"]["dropped"].get<double>();
+  INFO("moves " << j["moves"].dump());
+  CHECK(kept + shortened >= 2 * dropped);
+  CHECK(j["quality_after"]["scaled_jacobian"]["worst"].get<double>() >=
+        j["quality_before"]["scaled_jacobian"]["worst"].get<double>());
+}
+
+TEST_CASE("a quad nearly folded in the input does not stop the normal steps: all 20 run, the fold "
+          "safeguard repairs locally (>= 1 quad), 0 quads folded against the input's orientation",
+          "[flow][diffusion][denoise]") {
+  QuadMesh m = noisy_sphere(2);
+  // Vertex 1000 moved 90 % of the way onto an edge neighbour: its quads are nearly folded.
+  const int v = 1000;
+  const int u = m.topology().vertex_vertices.row(v)[0];
+  m.points()[v] += 0.9 * (m.point(u) - m.point(v));
+  SurfaceFlowOptions o;
+  o.denoise = true;
+  o.tangent = false;
+  const nlohmann::json j = flow_surface(m, o).to_json();
+  INFO("repair " << j["normal_repair"].dump());
+  CHECK(j["normal_steps"].size() == 20);
+  CHECK(j["normal_stop_reason"] == "steps");
+  CHECK(j["normal_repair"]["folding_quads"].get<std::size_t>() >= 1);
+  CHECK(j["inverted_after"].get<std::size_t>() <= j["inverted_before"].get<std::size_t>());
+  CHECK(j["normal_repair"]["folded_after"].get<std::size_t>() == 0);
+}
+
+TEST_CASE("denoise on a unit cube with 1 % noise (seeds 2 and 3): face flatness spread falls >= 5x, "
+          "edge vertices within 0.012 of their edge lines (0.024-0.029 before), dihedral angles "
+          "at the edges and corner angles within 7 degrees of 90",
+          "[flow][diffusion][features][denoise]") {
+  const QuadMesh clean = make_cube_surface(12, 1.0);
+  for (std::uint64_t seed : {2, 3}) {
+    INFO("seed " << seed);
+    QuadMesh m = noisy_cube(seed);
+    const double f0 = flatness(m, clean), e0 = edge_deviation(m, clean);
+    SurfaceFlowOptions o;
+    o.denoise = true;
+    const nlohmann::json j = flow_surface(m, o).to_json();
+    const double f1 = flatness(m, clean), e1 = edge_deviation(m, clean);
+    INFO("flatness " << f0 << " -> " << f1 << ", edge deviation " << e0 << " -> " << e1);
+    CHECK(j["features"]["curves"] == 12);
+    CHECK(j["features"]["corner_vertices"] == 8);
+    CHECK(f0 / f1 >= 5);
+    CHECK(e1 <= 0.012);
+    // Dihedral angles across the cube edges.
+    const QuadTopology& t = m.topology();
+    const double deg = 180 / std::acos(-1.0);
+    double worst = 0;
+    for (std::size_t e = 0; e < t.edges.size(); ++e) {
+      if (plane_axes(clean.point(t.edges[e][0])) < 2 || plane_axes(clean.point(t.edges[e][1])) < 2) continue;
+      const Vec3 a = quad_normal(m, t.edge_quads[e][0]), b = quad_normal(m, t.edge_quads[e][1]);
+      worst = std::max(worst, std::abs(std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * deg - 90));
+    }
+    INFO("largest dihedral deviation from 90 degrees " << worst);
+    CHECK(worst <= 7);
+    CHECK(j["inverted_after"].get<std::size_t>() == 0);
+  }
+}
+
+TEST_CASE("hex flow --denoise on an O-grid ball with 1 % boundary noise (seed 3): boundary spread "
+          "falls >= 6x, volume within 0.1 %, 0 inverted hexes",
+          "[flow][hex][denoise]") {
+  HexMesh mesh = make_ogrid_ball(12, 4, 1.0);
+  add_boundary_normal_noise(mesh, 0.01, 1.0, 3);
+  auto spread = [](const HexMesh& h) {
+    std::vector<Vec3> b;
+    for (int v : h.topology().boundary_vertices) b.push_back(h.point(v));
+    return radius_stats(b).sd;
+  };
+  const double s0 = spread(mesh);
+  HexFlowOptions o;
+  o.surface.denoise = true;
+  const nlohmann::json j = flow_hex(mesh, o).to_json();
+  INFO("spread " << s0 << " -> " << spread(mesh) << ", volume change " << j["volume_change_relative"].get<double>());
+  CHECK(s0 / spread(mesh) >= 6);
+  CHECK(std::abs(j["volume_change_relative"].get<double>()) < 1e-3);
+  CHECK(j["inverted_after"].get<std::size_t>() == 0);
+  CHECK(summarize(hex_mesh_quality(mesh)).inverted == 0);
+}
