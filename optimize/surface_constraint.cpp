@@ -62,6 +62,8 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& surface, double feature_ang
     // curve, kCorner is fixed.
     FeatureOptions fo;
     fo.angle_deg = feature_angle_deg;
+    fo.smoothing_passes = 0;   // the raw dihedral rule: every sharp edge of the input is kept
+    fo.min_feature_edges = 1;
     Features features = detect_features(input_, fo);
     std::vector<std::vector<int>> nbrs(nv);
     for (std::size_t e = 0; e < topo.edges.size(); ++e)
