@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "metrics/mesh_quality.h"
+
 namespace hexflow::cli {
 
 std::string html_escape(const std::string& s) {
@@ -32,9 +34,7 @@ std::string svg_histogram(const std::string& title, const std::string& xlabel, d
   for (std::size_t s = 0; s < series.size(); ++s) {
     for (double v : series[s].values) {
       if (!std::isfinite(v)) continue;
-      int b = static_cast<int>(std::floor((v - lo) / (hi - lo) * bins));
-      b = std::clamp(b, 0, bins - 1);
-      ++counts[s][b];
+      ++counts[s][histogram_bin(v, lo, hi, bins)];
     }
     for (std::size_t c : counts[s]) peak = std::max(peak, c);
   }

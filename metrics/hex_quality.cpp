@@ -125,12 +125,13 @@ inline double oddy_of(const Acc& s) {
              : clamp_verdict(std::max(0.0, s.oddy_num / std::pow(s.oddy_det, 4.0 / 3.0)));
 }
 
-inline void finish(const Acc& s, HexQuality& q) {
+// `e`: the element was measured scaled by 2^e (unit_exponent).
+inline void finish(const Acc& s, int e, HexQuality& q) {
   const bool zero_length = s.lmin <= kVerdictMin;
   q.scaled_jacobian = scaled_jacobian_of(s);
   q.condition = condition_of(s);
   q.oddy = oddy_of(s);
-  q.min_corner_jacobian = s.min_det;
+  q.min_corner_jacobian = e == 0 ? s.min_det : std::ldexp(s.min_det, -3 * e);
   q.inverted = s.min_det <= 0;
   q.degenerate = zero_length || s.lmin <= kDegenerateRel * kDegenerateRel * s.lmax ||
                  s.min_abs_key <= kDegenerateRel * kDegenerateRel;
@@ -140,7 +141,9 @@ inline void finish(const Acc& s, HexQuality& q) {
   a.cond_key, a.cond_num, a.cond_det, a.bad_corner, a.oddy_key, a.oddy_num, a.oddy_det,  \
   a.bad_frame, a.min_det
 
-inline __attribute__((always_inline)) Acc scalar_frames(const std::array<Vec3, 8>& p) {
+// The frames of one element; `e` as to_unit (the element far from unit size is measured scaled).
+inline __attribute__((always_inline)) Acc scalar_frames(std::array<Vec3, 8> p, int& e) {
+  e = to_unit(p);
   Acc s;
   for (int f = 0; f < 8; ++f) {
     const Vec3& o = p[f];
@@ -213,6 +216,34 @@ HEXFLOW_CLONES __attribute__((noinline)) void block_frames(const Block& b, Acc* 
   }
 }
 
+// Scales the lanes of `b` whose hex is far from unit size; e[l] as unit_exponent (the same
+// extent and exponent as to_unit). The extents
+// are one vectorised pass; lanes are rescaled only when some hex needs it.
+inline void block_to_unit(Block& b, int (&e)[kLanes]) {
+  double extent[kLanes];
+  for (int l = 0; l < kLanes; ++l) extent[l] = 0;
+  for (int k = 1; k < 8; ++k)
+    for (int l = 0; l < kLanes; ++l) {
+      const double dx = std::abs(b.x[k][l] - b.x[0][l]), dy = std::abs(b.y[k][l] - b.y[0][l]),
+                   dz = std::abs(b.z[k][l] - b.z[0][l]);
+      extent[l] = std::max(extent[l], std::max(dx, std::max(dy, dz)));
+    }
+  bool any = false;
+  for (int l = 0; l < kLanes; ++l) any |= !(extent[l] >= kUnitLo && extent[l] <= kUnitHi);
+  for (int l = 0; l < kLanes; ++l) e[l] = 0;
+  if (!any) return;
+  for (int l = 0; l < kLanes; ++l) {
+    e[l] = unit_exponent(extent[l]);
+    if (e[l] == 0) continue;
+    const double s = std::ldexp(1.0, e[l]);
+    for (int k = 0; k < 8; ++k) {
+      b.x[k][l] *= s;
+      b.y[k][l] *= s;
+      b.z[k][l] *= s;
+    }
+  }
+}
+
 // Evaluates hexes get(i) -> Hex for i in [0, n) with point(vertex) -> const Vec3&.
 template <class GetHex, class GetPoint>
 void evaluate_many(std::size_t n, GetHex get_hex, GetPoint point, HexQuality* out) {
@@ -229,8 +260,10 @@ void evaluate_many(std::size_t n, GetHex get_hex, GetPoint point, HexQuality* ou
         b.z[k][l] = v[2];
       }
     }
+    int e[kLanes];
+    block_to_unit(b, e);
     block_frames(b, acc);
-    for (int l = 0; l < m; ++l) finish(acc[l], out[start + l]);
+    for (int l = 0; l < m; ++l) finish(acc[l], e[l], out[start + l]);
   }
 }
 
@@ -238,7 +271,8 @@ void evaluate_many(std::size_t n, GetHex get_hex, GetPoint point, HexQuality* ou
 
 HexQuality hex_quality(const std::array<Vec3, 8>& p) {
   HexQuality q;
-  finish(scalar_frames(p), q);
+  int e = 0;
+  finish(scalar_frames(p, e), e, q);
   return q;
 }
 
@@ -261,12 +295,19 @@ void hex_quality_of(const HexMesh& mesh, const int* ids, std::size_t n, int move
 
 // The single-metric forms inline the same frame code; the compiler drops what they do not use.
 double hex_scaled_jacobian(const std::array<Vec3, 8>& p) {
-  return scaled_jacobian_of(scalar_frames(p));
+  int e = 0;
+  return scaled_jacobian_of(scalar_frames(p, e));
 }
 
-double hex_condition(const std::array<Vec3, 8>& p) { return condition_of(scalar_frames(p)); }
+double hex_condition(const std::array<Vec3, 8>& p) {
+  int e = 0;
+  return condition_of(scalar_frames(p, e));
+}
 
-double hex_oddy(const std::array<Vec3, 8>& p) { return oddy_of(scalar_frames(p)); }
+double hex_oddy(const std::array<Vec3, 8>& p) {
+  int e = 0;
+  return oddy_of(scalar_frames(p, e));
+}
 
 double hex_min_corner_jacobian(const std::array<Vec3, 8>& p) {
   double m = 0;

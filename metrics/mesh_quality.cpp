@@ -45,6 +45,15 @@ void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out) {
   }
 }
 
+int histogram_bin(double v, double lo, double hi, int bins) {
+  // Clamped in floating point: converting a huge t (an inverted element's 1e30) to int first
+  // would be undefined.
+  const double t = (v - lo) / (hi - lo) * bins;
+  if (!(t >= 0)) return 0;
+  if (t >= bins - 1) return bins - 1;
+  return static_cast<int>(t);
+}
+
 std::vector<HexQuality> hex_mesh_quality(const HexMesh& mesh) {
   std::vector<HexQuality> out;
   hex_mesh_quality(mesh, out);
@@ -173,10 +182,7 @@ void accumulate(const Q* qs, std::size_t n, const MetricSpec (&spec)[3], Part& p
         p.any_valid[m] = true;
       }
       if (v[m] >= spec[m].acceptable.lo && v[m] <= spec[m].acceptable.hi) ++p.accept[m];
-      const double t = (v[m] - spec[m].hist.lo) / (spec[m].hist.hi - spec[m].hist.lo);
-      int bin = static_cast<int>(std::floor(t * kBins));
-      bin = std::clamp(bin, 0, kBins - 1);
-      ++p.hist[m][bin];
+      ++p.hist[m][histogram_bin(v[m], spec[m].hist.lo, spec[m].hist.hi, kBins)];
     }
     ++p.count;
   }
@@ -242,7 +248,7 @@ QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
 }
 
 constexpr MetricSpec kHexSpec[3] = {{true, {0.5, 1.0}, {-1.0, 1.0}},
-                                    {false, {1.0, 3.0}, {1.0, 5.0}},
+                                    {false, {1.0, 8.0}, {1.0, 5.0}},
                                     {false, {0.0, 0.5}, {0.0, 2.0}}};
 constexpr MetricSpec kQuadSpec[3] = {{true, {0.3, 1.0}, {-1.0, 1.0}},
                                      {false, {1.0, 4.0}, {1.0, 5.0}},

@@ -14,8 +14,8 @@
 //                 (an inverted hex has Verdict condition 1e30/3 and Oddy 1e30, which swamp the
 //                 plain average exactly as in ParaView's).
 //   acceptable    share of all elements inside Verdict's acceptable range (degenerate elements
-//                 never are): hex SJ [0.5,1], condition [1,3], Oddy [0,0.5]; quad SJ [0.3,1],
-//                 condition [1,4], Oddy [0,0.5].
+//                 never are), the ranges of the Verdict manual: hex SJ [0.5,1], condition
+//                 [1,8], Oddy [0,0.5]; quad SJ [0.3,1], condition [1,4], Oddy [0,0.5].
 #pragma once
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -64,6 +64,10 @@ struct QualitySummary {
   MetricStats scaled_jacobian, condition, oddy;
   nlohmann::json to_json() const;
 };
+
+// The bin (0 .. bins-1) of v among `bins` equal bins over [lo, hi] (lo < hi): values below lo
+// (and NaN) go to the first bin, values above hi, however large, to the last.
+int histogram_bin(double v, double lo, double hi, int bins);
 
 QualitySummary summarize(const std::vector<HexQuality>& q);
 QualitySummary summarize(const std::vector<QuadQuality>& q);

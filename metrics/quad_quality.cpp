@@ -34,8 +34,9 @@ void triangle_values(const std::array<Vec3, 4>& p, double& sj, double& cond) {
 
 // Everything, with the corner areas measured against `nref` (unit or zero); `ncheck` (unit or
 // zero) is the normal the min_corner_jacobian is measured against.
-QuadQuality evaluate(const std::array<Vec3, 4>& p, const V* surface) {
+QuadQuality evaluate(std::array<Vec3, 4> p, const V* surface) {
   QuadQuality q;
+  const int e = to_unit(p);  // far from unit size: measured scaled (verdict_detail.h)
   V L[4];
   double len2[4];
   for (int i = 0; i < 4; ++i) {
@@ -99,7 +100,7 @@ QuadQuality evaluate(const std::array<Vec3, 4>& p, const V* surface) {
     q.condition = clamp_verdict(max_cond / 2.0);
   }
   q.oddy = clamp_verdict(max_oddy);
-  q.min_corner_jacobian = min_area;
+  q.min_corner_jacobian = e == 0 ? min_area : std::ldexp(min_area, -2 * e);
   q.inverted = min_area <= 0 || flipped;
   q.degenerate = zero_edge || ncl == 0 || min_abs_sj <= kDegenerateRel;
   return q;

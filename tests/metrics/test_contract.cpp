@@ -251,3 +251,55 @@ TEST_CASE("degenerate quads (collapsed edge, collinear corner, all points on a l
       CHECK(quad_quality(ps, rotations()[2] * Vec3(0, 0, 1)).degenerate);
     }
 }
+
+TEST_CASE("hex and quad metrics at 1e-200 and 1e200 scale equal the unit-scale element's within 1e-13, not inverted or degenerate",
+          "[contract][scale]") {
+  const HexPts p = distorted_hex();
+  const HexQuality q0 = hex_quality(p);
+  const QuadPts pq = distorted_quad();
+  const QuadQuality r0 = quad_quality(pq);
+  for (double s : {1e-200, 1e-100, 1e-12, 1e12, 1e100, 1e200}) {
+    const HexPts pt = transformed(p, Eigen::Matrix3d::Identity(), s, Vec3(s, -2 * s, 0.5 * s));
+    const HexQuality q = hex_quality(pt);
+    for (const auto& m : kHexMetrics) {
+      INFO(m.name << " scale " << s);
+      CHECK(std::abs(m.value(q) - m.value(q0)) <= 1e-13 * std::abs(m.value(q0)));
+      CHECK(std::abs(m.cheap(pt) - m.value(q0)) <= 1e-13 * std::abs(m.value(q0)));
+    }
+    CHECK_FALSE(q.inverted);
+    CHECK_FALSE(q.degenerate);
+    const QuadPts qt = transformed(pq, Eigen::Matrix3d::Identity(), s, Vec3(0, s, 0));
+    const QuadQuality r = quad_quality(qt);
+    const QuadQuality rs = quad_quality(qt, Vec3(0, 0, 1));
+    for (const auto& m : kQuadMetrics) {
+      INFO(m.name << " scale " << s);
+      CHECK(std::abs(m.value(r) - m.value(r0)) <= 1e-13 * std::abs(m.value(r0)));
+      CHECK(std::abs(m.value(rs) - m.value(r0)) <= 1e-13 * std::abs(m.value(r0)));
+    }
+    CHECK_FALSE(r.inverted);
+    CHECK_FALSE(r.degenerate);
+  }
+  // The mirrored element stays inverted at any scale.
+  HexPts mirrored = p;
+  for (Vec3& x : mirrored) x = Vec3(-1e-200 * x[0], 1e-200 * x[1], 1e-200 * x[2]);
+  const HexQuality qm = hex_quality(mirrored);
+  CHECK(qm.inverted);
+  CHECK(qm.scaled_jacobian < 0);
+}
+
+TEST_CASE("Verdict's 1e-30 thresholds hold as given up to extent 2^-16: a flat hex of extent 2^-15 has condition 1e30/3, a cube of 1e-11 condition 1",
+          "[contract][scale]") {
+  // Inside [2^-16, 2^16] an element is measured as given, so values stay VTK's bit for bit;
+  // below, it is measured at unit size (a perfect cube of 1e-11 has corner determinants 1e-33).
+  HexPts flat = unit_cube();
+  for (Vec3& x : flat) x = Vec3(0x1p-15 * x[0], 0x1p-15 * x[1], 1e-22 * x[2]);
+  const HexQuality qf = hex_quality(flat);
+  CHECK(qf.condition == kVerdictMax / 3);
+  CHECK(qf.degenerate);
+  HexPts t = unit_cube();
+  for (Vec3& x : t) x *= 1e-11;
+  const HexQuality qt = hex_quality(t);
+  CHECK(std::abs(qt.condition - 1.0) < 1e-13);
+  CHECK(std::abs(qt.scaled_jacobian - 1.0) < 1e-13);
+  CHECK_FALSE(qt.degenerate);
+}

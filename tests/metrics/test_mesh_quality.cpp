@@ -242,3 +242,97 @@ TEST_CASE("the summary of 75,000 hexes is identical on 1 and 2 threads and its a
   for (auto c : a.scaled_jacobian.histogram) in_hist += c;
   CHECK(in_hist == n);
 }
+
+TEST_CASE("histogram_bin puts 1e30, 1e30/3 and inf in the last of 20 bins and -1e30 and NaN in the first",
+          "[summary][histogram]") {
+  for (double v : {kVerdictMax, kVerdictMax / 3, 2e31, 1e300, HUGE_VAL, 5.0, 7.5})
+    CHECK(histogram_bin(v, 1.0, 5.0, 20) == 19);
+  for (double v : {-kVerdictMax, -HUGE_VAL, 1.0, 0.5, std::nan("")})
+    CHECK(histogram_bin(v, 1.0, 5.0, 20) == 0);
+  CHECK(histogram_bin(1.1, 1.0, 5.0, 20) == 0);
+  CHECK(histogram_bin(1.2, 1.0, 5.0, 20) == 1);
+  CHECK(histogram_bin(4.99, 1.0, 5.0, 20) == 19);
+}
+
+TEST_CASE("an inverted hex (condition 1e30/3, Oddy 1e30) is counted in the last condition and Oddy bin of 20, and its SJ -1 in the first",
+          "[summary][histogram]") {
+  const ReadResult r =
+      read_mesh(std::string(HEXFLOW_DATA_DIR) + "/bad-inputs/inverted_hex_lands_in_best_histogram_bin.vtk");
+  const std::vector<HexQuality> q = hex_mesh_quality(r.hex);
+  REQUIRE(q.size() == 1);
+  REQUIRE(q[0].inverted);
+  CHECK(q[0].condition == kVerdictMax / 3);
+  CHECK(q[0].oddy == kVerdictMax);
+  const QualitySummary s = summarize(q);
+  REQUIRE(s.condition.histogram.size() == 20);
+  CHECK(s.condition.histogram.back() == 1);
+  CHECK(s.oddy.histogram.back() == 1);
+  CHECK(s.scaled_jacobian.histogram.front() == 1);
+}
+
+TEST_CASE("64 valid 1e6:1 hexes (Oddy 6.7e15) are all counted in the last Oddy bin of 20, not the best",
+          "[summary][histogram]") {
+  const ReadResult r =
+      read_mesh(std::string(HEXFLOW_DATA_DIR) + "/bad-inputs/aniso_1e6_oddy_in_best_histogram_bin.vtk");
+  const QualitySummary s = summarize(hex_mesh_quality(r.hex));
+  REQUIRE(s.elements == 64);
+  CHECK(s.inverted == 0);
+  CHECK(s.degenerate == 0);
+  CHECK(s.oddy.worst > 1e15);
+  CHECK(s.oddy.histogram.back() == 64);
+  CHECK(s.oddy.histogram.front() == 0);
+  CHECK(s.condition.histogram.back() == 64);
+}
+
+TEST_CASE("a 3x3x3 grid at 1e-200 and 1e200 spacing has the unit grid's values within 1e-13 and 0 inverted or degenerate",
+          "[summary][scale]") {
+  const ReadResult r =
+      read_mesh(std::string(HEXFLOW_DATA_DIR) + "/bad-inputs/perfect_grid_1e-200_reported_inverted.vtk");
+  const QualitySummary tiny = summarize(hex_mesh_quality(r.hex));
+  CHECK(tiny.elements == 27);
+  CHECK(tiny.inverted == 0);
+  CHECK(tiny.degenerate == 0);
+  CHECK(std::abs(tiny.scaled_jacobian.worst - 1) < 1e-13);
+  CHECK(std::abs(tiny.condition.worst - 1) < 1e-13);
+  CHECK(std::abs(tiny.oddy.worst) < 1e-13);
+
+  // A perturbed grid: every element's values, through the vectorised pass and one at a time.
+  HexMesh unit = make_grid(6, 6, 6, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(unit, 0.3, 7);
+  const std::vector<HexQuality> q0 = hex_mesh_quality(unit);
+  for (double s : {1e-200, 1e200}) {
+    std::vector<Vec3> pts = unit.points();
+    for (Vec3& p : pts) p *= s;
+    const HexMesh scaled(pts, unit.hexes());
+    const std::vector<HexQuality> q = hex_mesh_quality(scaled);
+    REQUIRE(q.size() == q0.size());
+    int differ = 0;
+    for (std::size_t h = 0; h < q.size(); ++h) {
+      const HexQuality one = hex_quality(hex_points(scaled, static_cast<int>(h)));
+      for (const HexQuality* x : {&q[h], &one}) {
+        const bool same =
+            std::abs(x->scaled_jacobian - q0[h].scaled_jacobian) <= 1e-13 * std::abs(q0[h].scaled_jacobian) &&
+            std::abs(x->condition - q0[h].condition) <= 1e-13 * q0[h].condition &&
+            std::abs(x->oddy - q0[h].oddy) <= 1e-13 * q0[h].oddy + 1e-300 &&
+            x->inverted == q0[h].inverted && x->degenerate == q0[h].degenerate;
+        differ += !same;
+      }
+    }
+    INFO("scale " << s);
+    CHECK(differ == 0);
+    const QualitySummary sum = summarize(q);
+    CHECK(sum.inverted == summarize(q0).inverted);
+    CHECK(sum.degenerate == 0);
+  }
+}
+
+TEST_CASE("the hex condition number's acceptable range is Verdict's 1 to 8: a 1x1x10 box (condition 4.77) is acceptable, a 1x1x20 box (9.46) is not",
+          "[summary]") {
+  const QualitySummary a = summarize(hex_mesh_quality(make_grid(1, 1, 1, Vec3(0, 0, 0), Vec3(1, 1, 10))));
+  CHECK(a.condition.worst == Approx(std::sqrt(102.0) * std::sqrt(2.01) / 3).epsilon(1e-12));
+  CHECK(a.condition.acceptable == 1.0);
+  const QualitySummary b = summarize(hex_mesh_quality(make_grid(1, 1, 1, Vec3(0, 0, 0), Vec3(1, 1, 20))));
+  CHECK(b.condition.worst > 8);
+  CHECK(b.condition.acceptable == 0.0);
+  CHECK(b.to_json()["condition"]["acceptable_range"][1] == 8.0);
+}
