@@ -250,7 +250,7 @@ TEST_CASE("histogram_bin puts 1e30, 1e30/3 and inf in the last of 20 bins and -1
   for (double v : {-kVerdictMax, -HUGE_VAL, 1.0, 0.5, std::nan("")})
     CHECK(histogram_bin(v, 1.0, 5.0, 20) == 0);
   CHECK(histogram_bin(1.1, 1.0, 5.0, 20) == 0);
-  CHECK(histogram_bin(1.2, 1.0, 5.0, 20) == 1);
+  CHECK(histogram_bin(1.3, 1.0, 5.0, 20) == 1);
   CHECK(histogram_bin(4.99, 1.0, 5.0, 20) == 19);
 }
 

@@ -1,5 +1,6 @@
 // Equality with Verdict (VTK 9.1 vtkMeshQuality) on data/verdict-reference/{hex,quad}.csv:
-// 1,000 random hexes and 1,000 random 3D quads with their scaled Jacobian, condition and Oddy.
+// 1,000 random hexes and 1,000 random 3D quads with their scaled Jacobian, condition and Oddy,
+// computed by VTK on double points (the coordinates in the files are exact doubles).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -33,21 +34,19 @@ std::vector<std::vector<double>> read_csv(const std::string& path) {
   return rows;
 }
 
-// Our value matches VTK's: within 1e-9 relative (absolute 1e-12 near zero); where VTK reports
-// its "infinite" 1e30 (or 1e30/3) ours is the same value or the element is flagged degenerate.
-bool agrees(double ours, double vtk, bool degenerate, double& worst_rel) {
-  if (std::abs(vtk) >= 1e29) return degenerate || std::abs(ours - vtk) <= 1e-9 * std::abs(vtk);
+// Our value matches VTK's within 1e-13 relative; where VTK reports its "infinite" 1e30 (or
+// 1e30/3, 5e29) ours is exactly the same value.
+bool agrees(double ours, double vtk, double& worst_rel) {
+  if (std::abs(vtk) >= 1e29) return ours == vtk;
   const double err = std::abs(ours - vtk);
-  const double rel = err / std::max(std::abs(vtk), 1e-3);
+  const double rel = vtk != 0 ? err / std::abs(vtk) : err;
   worst_rel = std::max(worst_rel, rel);
-  return err <= 1e-9 * std::abs(vtk) || err <= 1e-12;
+  return rel <= 1e-13;
 }
-
-double F(double x) { return static_cast<double>(static_cast<float>(x)); }
 
 }  // namespace
 
-TEST_CASE("hex metrics equal VTK 9.1's on all 1000 reference hexes within 1e-9 relative",
+TEST_CASE("hex metrics equal VTK 9.1's on all 1000 reference hexes within 1e-13 relative, every 1e30 exactly",
           "[verdict][hex]") {
   const auto rows = read_csv(std::string(HEXFLOW_DATA_DIR) + "/verdict-reference/hex.csv");
   REQUIRE(rows.size() == 1000);
@@ -57,13 +56,13 @@ TEST_CASE("hex metrics equal VTK 9.1's on all 1000 reference hexes within 1e-9 r
     const auto& row = rows[r];
     REQUIRE(row.size() == 27);
     std::array<Vec3, 8> p;
-    for (int k = 0; k < 8; ++k) p[k] = Vec3(F(row[3 * k]), F(row[3 * k + 1]), F(row[3 * k + 2]));
+    for (int k = 0; k < 8; ++k) p[k] = Vec3(row[3 * k], row[3 * k + 1], row[3 * k + 2]);
     const HexQuality q = hex_quality(p);
     const double ours[3] = {q.scaled_jacobian, q.condition, q.oddy};
     const double cheap[3] = {hex_scaled_jacobian(p), hex_condition(p), hex_oddy(p)};
     for (int m = 0; m < 3; ++m) {
-      const bool ok = agrees(ours[m], row[24 + m], q.degenerate, worst_rel) &&
-                      agrees(cheap[m], row[24 + m], q.degenerate, worst_rel);
+      const bool ok = agrees(ours[m], row[24 + m], worst_rel) &&
+                      agrees(cheap[m], row[24 + m], worst_rel);
       if (!ok && ++bad <= 10)
         WARN("hex row " << r + 2 << " metric " << m << ": ours " << ours[m] << " / " << cheap[m]
                         << ", VTK " << row[24 + m] << (q.degenerate ? " (degenerate)" : ""));
@@ -73,7 +72,7 @@ TEST_CASE("hex metrics equal VTK 9.1's on all 1000 reference hexes within 1e-9 r
   CHECK(bad == 0);
 }
 
-TEST_CASE("quad metrics equal VTK 9.1's on all 1000 reference quads within 1e-9 relative",
+TEST_CASE("quad metrics equal VTK 9.1's on all 1000 reference quads within 1e-13 relative, every 1e30 exactly",
           "[verdict][quad]") {
   const auto rows = read_csv(std::string(HEXFLOW_DATA_DIR) + "/verdict-reference/quad.csv");
   REQUIRE(rows.size() == 1000);
@@ -83,11 +82,11 @@ TEST_CASE("quad metrics equal VTK 9.1's on all 1000 reference quads within 1e-9 
     const auto& row = rows[r];
     REQUIRE(row.size() == 15);
     std::array<Vec3, 4> p;
-    for (int k = 0; k < 4; ++k) p[k] = Vec3(F(row[3 * k]), F(row[3 * k + 1]), F(row[3 * k + 2]));
+    for (int k = 0; k < 4; ++k) p[k] = Vec3(row[3 * k], row[3 * k + 1], row[3 * k + 2]);
     const QuadQuality q = quad_quality(p);
     const double ours[3] = {q.scaled_jacobian, q.condition, q.oddy};
     for (int m = 0; m < 3; ++m) {
-      if (!agrees(ours[m], row[12 + m], q.degenerate, worst_rel) && ++bad <= 10)
+      if (!agrees(ours[m], row[12 + m], worst_rel) && ++bad <= 10)
         WARN("quad row " << r + 2 << " metric " << m << ": ours " << ours[m] << ", VTK "
                          << row[12 + m] << (q.degenerate ? " (degenerate)" : ""));
     }
@@ -105,7 +104,7 @@ TEST_CASE("the vectorised mesh pass gives bit-identical values to hex_quality on
     Hex h;
     for (int k = 0; k < 8; ++k) {
       h[k] = static_cast<int>(pts.size());
-      pts.emplace_back(F(row[3 * k]), F(row[3 * k + 1]), F(row[3 * k + 2]));
+      pts.emplace_back(row[3 * k], row[3 * k + 1], row[3 * k + 2]);
     }
     hexes.push_back(h);
   }
