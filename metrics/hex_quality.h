@@ -12,10 +12,14 @@
 //   Oddy             max over the 9 frames of (|A^T A|^2 - |A|^4/3) / det(A)^{4/3}; a frame with
 //                    det <= 1e-30 gives kVerdictMax.
 // Results are clamped to [-kVerdictMax, kVerdictMax] as VTK does. Reference:
-// data/verdict-reference/hex.csv (VTK 9.1, computed on float32 points: rounded so, all values
-// agree to 6e-14 relative and every 1e30 / 1e30/3 exactly). No fused multiply-add (the library is
-// built with -ffp-contract=off), so the vectorised mesh pass equals hex_quality bit for bit. All values are dimensionless
-// and invariant under translation, rotation and uniform scaling; the unit cube gives 1, 1, 0.
+// data/verdict-reference/hex.csv (VTK 9.1 on double points: all values agree to 1e-13 relative
+// and every 1e30 / 1e30/3 exactly). No fused multiply-add (the library is built with
+// -ffp-contract=off), so the vectorised mesh pass equals hex_quality bit for bit. All values are
+// dimensionless and invariant under translation, rotation and uniform scaling; the unit cube
+// gives 1, 1, 0. An element whose extent (largest coordinate difference from corner 0) is
+// outside [2^-16, 2^16] is measured scaled by a power of two into [1, 2) (exact), so that tiny
+// and huge elements neither underflow nor fall under the 1e-30 thresholds: a grid at 1e-200
+// spacing has the unit grid's values. Inside that range the element is measured as given.
 #pragma once
 #include <array>
 
@@ -30,7 +34,8 @@ inline constexpr double kVerdictMin = 1.0e-30;
 
 struct HexQuality {
   double scaled_jacobian = 1, condition = 1, oddy = 0;
-  // Minimum of the 8 corner determinants det[e1 e2 e3] (length^3; not normalised).
+  // Minimum of the 8 corner determinants det[e1 e2 e3] (length^3; not normalised; may underflow
+  // to 0 for elements far below unit size, whose `inverted` is still decided on the scaled one).
   double min_corner_jacobian = 1;
   bool inverted = false;    // some corner Jacobian <= 0
   bool degenerate = false;  // a zero-length edge or principal axis, or a corner whose

@@ -14,9 +14,10 @@
 // A quad whose last two points coincide is treated as a triangle, as Verdict does (triangle
 // scaled Jacobian and condition). A degenerate quad (zero-length edge or zero corner area) is
 // also `inverted` (a corner area <= 0).
-// Reference: data/verdict-reference/quad.csv; VTK computed it on float32 points (vtkPoints'
-// default), so the test rounds the CSV coordinates to float first: then all values agree to 4e-14.
-// The unit square gives 1, 1, 0. Dimensionless; invariant under translation, rotation, scaling.
+// Reference: data/verdict-reference/quad.csv (VTK 9.1 on double points): all values agree to
+// 1e-13 relative, every 1e30 and 5e29 exactly. The unit square gives 1, 1, 0. Dimensionless;
+// invariant under translation, rotation, scaling (a quad far from unit size is measured scaled
+// by a power of two, as hexes are: hex_quality.h).
 //
 // Surface orientation: the centre normal flips with a quad that is folded over as a whole, so
 // Verdict's value cannot see that fold. quad_quality(p, surface_normal) measures against the
