@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <unordered_map>
 
 #include "mesh/errors.h"
 
@@ -59,12 +62,71 @@ std::size_t count_unused(const std::vector<std::array<int, N>>& cells, std::size
   return static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
 }
 
+struct PointKey {
+  std::uint64_t x, y, z;
+  bool operator==(const PointKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct PointKeyHash {
+  std::size_t operator()(const PointKey& k) const {
+    std::uint64_t h = k.x * 0x9E3779B97F4A7C15ull;
+    h = (h ^ (h >> 29) ^ k.y) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 31) ^ k.z) * 0x94D049BB133111EBull;
+    return static_cast<std::size_t>(h ^ (h >> 32));
+  }
+};
+std::uint64_t bits(double v) {
+  if (v == 0) v = 0;  // -0 and +0 are the same place
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+void warn_coincident(const std::vector<Vec3>& pts, const char* elements, const ValidationOptions& o,
+                     ValidationReport& r) {
+  const CoincidentVertices c = coincident_vertices(pts);
+  r.coincident_vertex_groups = c.groups;
+  r.coincident_vertices = c.vertices;
+  if (c.groups == 0) return;
+  r.warnings.push_back(prefix(o) + std::to_string(c.vertices) + " vertices lie at " +
+                       std::to_string(c.groups) + " places shared by two or more vertices (points " +
+                       "never merged? vertices " + id_list(c.examples) + "): the " + elements +
+                       " there are not connected, so those vertices are boundary corners that "
+                       "improve never moves");
+}
+
 }  // namespace
+
+CoincidentVertices coincident_vertices(const std::vector<Vec3>& pts, std::size_t max_examples) {
+  CoincidentVertices c;
+  std::unordered_map<PointKey, int, PointKeyHash> first;  // place -> first vertex there
+  first.reserve(pts.size());
+  std::vector<int> count(pts.size(), 0);  // vertices at the place, kept at its first vertex
+  for (std::size_t v = 0; v < pts.size(); ++v) {
+    const PointKey k{bits(pts[v][0]), bits(pts[v][1]), bits(pts[v][2])};
+    const auto [it, fresh] = first.emplace(k, static_cast<int>(v));
+    ++count[static_cast<std::size_t>(it->second)];
+  }
+  for (std::size_t v = 0; v < pts.size(); ++v)
+    if (count[v] > 1) {
+      ++c.groups;
+      c.vertices += static_cast<std::size_t>(count[v]);
+      if (c.examples.size() < max_examples) c.examples.push_back(static_cast<int>(v));
+    }
+  return c;
+}
 
 OrientationCounts hex_orientation(const HexMesh& mesh) {
   OrientationCounts c;
   for (std::size_t h = 0; h < mesh.num_hexes(); ++h) {
-    const auto p = hex_points(mesh, static_cast<int>(h));
+    auto p = hex_points(mesh, static_cast<int>(h));
+    // Far from unit size the signs are taken on the element scaled by a power of two (exact), so
+    // that a grid at 1e-200 spacing does not underflow to zero determinants.
+    double extent = 0;
+    for (int k = 1; k < 8; ++k) extent = std::max(extent, (p[k] - p[0]).cwiseAbs().maxCoeff());
+    if (extent > 0 && std::isfinite(extent) && (extent < 0x1p-16 || extent > 0x1p16)) {
+      const double s = std::ldexp(1.0, std::clamp(-std::ilogb(extent), -1022, 1023));
+      for (Vec3& x : p) x *= s;
+    }
     bool zero_edge = false;
     for (const auto& e : kHexEdges)
       if (p[e[0]] == p[e[1]]) zero_edge = true;
@@ -91,8 +153,10 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
   if (r.unused_vertices)
     r.warnings.push_back(prefix(o) + std::to_string(r.unused_vertices) + " vertices belong to no hex");
 
+  warn_coincident(mesh.points(), "hexes", o, r);
+
   r.orientation = hex_orientation(mesh);
-  const OrientationCounts& oc = r.orientation;
+  const OrientationCounts oc = r.orientation;  // as read (r.orientation is updated by a flip)
   if (oc.negative > 0 && oc.positive == 0 && oc.tangled == 0) {
     if (o.fix_orientation) {
       std::vector<Hex> flipped = mesh.hexes();
@@ -138,6 +202,18 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
                            id_list(qt.nonmanifold_edges) + "; vertices " + pairs +
                            (qt.nonmanifold_edges.size() > 5 ? ", ..." : "") + ")");
     }
+    // Vertices where the boundary is pinched, other than on the non-manifold edges above: hexes
+    // that meet there at this vertex only.
+    std::vector<char> on_edge(t.surface_to_mesh.size(), 0);
+    for (int e : qt.nonmanifold_edges)
+      for (int k = 0; k < 2; ++k) on_edge[static_cast<std::size_t>(qt.edges[static_cast<std::size_t>(e)][k])] = 1;
+    for (int sv : qt.nonmanifold_vertices)
+      if (!on_edge[static_cast<std::size_t>(sv)])
+        r.nonmanifold_vertices.push_back(t.surface_to_mesh[static_cast<std::size_t>(sv)]);
+    if (!r.nonmanifold_vertices.empty())
+      r.warnings.push_back(prefix(o) + std::to_string(r.nonmanifold_vertices.size()) +
+                           " non-manifold vertices (hexes meet there at the vertex only; vertices " +
+                           id_list(r.nonmanifold_vertices) + ")");
   }
   return r;
 }
@@ -149,6 +225,7 @@ ValidationReport validate(QuadMesh& mesh, const ValidationOptions& o) {
   r.unused_vertices = count_unused(mesh.quads(), mesh.num_vertices());
   if (r.unused_vertices)
     r.warnings.push_back(prefix(o) + std::to_string(r.unused_vertices) + " vertices belong to no quad");
+  warn_coincident(mesh.points(), "quads", o, r);
   const QuadTopology& t = mesh.topology();
   r.nonmanifold_edges = t.nonmanifold_edges;
   if (!t.nonmanifold_edges.empty())

@@ -2,10 +2,12 @@
 // returned. What is which (documented in README "Input checks"):
 //   errors:   vertex index out of range, non-finite coordinate, an element with a repeated vertex,
 //             duplicate elements (same vertex set), a mesh with no elements;
-//   warnings: non-manifold boundary edges / faces (ids listed), unused vertices, hex orientation
-//             mixed (counts of positive, negative, tangled and degenerate hexes), all hexes
-//             negatively oriented (flipped when ValidationOptions::fix_orientation), quads whose
-//             orientation is inconsistent with their neighbours.
+//   warnings: non-manifold boundary edges / faces (ids listed), non-manifold vertices (hexes
+//             that meet only at a vertex), unused vertices, groups of coincident vertices (points
+//             never merged: the elements there are not connected), hex orientation mixed (counts
+//             of positive, negative, tangled and degenerate hexes), all hexes negatively oriented
+//             (flipped when ValidationOptions::fix_orientation), quads whose orientation is
+//             inconsistent with their neighbours.
 #pragma once
 #include <string>
 #include <vector>
@@ -36,8 +38,22 @@ struct ValidationReport {
   OrientationCounts orientation;
   bool flipped = false;                  // fix_orientation was applied
   std::vector<int> nonmanifold_edges;    // boundary edges (surface edge ids) not shared by 2 faces
+  // Hex meshes: vertices where hexes meet only at that vertex (the boundary surface around it
+  // is not one fan) and on no non-manifold edge. Mesh vertex ids.
+  std::vector<int> nonmanifold_vertices;
   std::size_t unused_vertices = 0;
+  // Places where two or more vertices have exactly the same coordinates, and the vertices there.
+  std::size_t coincident_vertex_groups = 0, coincident_vertices = 0;
 };
+
+// Groups of vertices with bitwise-equal coordinates (-0 and +0 equal), found by hashing in O(n):
+// the number of groups with two or more vertices, their vertex count, and up to `max_examples`
+// vertex ids (the first vertex of each group, in id order).
+struct CoincidentVertices {
+  std::size_t groups = 0, vertices = 0;
+  std::vector<int> examples;
+};
+CoincidentVertices coincident_vertices(const std::vector<Vec3>& points, std::size_t max_examples = 10);
 
 ValidationReport validate(HexMesh& mesh, const ValidationOptions& options = {});
 ValidationReport validate(QuadMesh& mesh, const ValidationOptions& options = {});
