@@ -16,6 +16,7 @@
 #include "drivers/command.h"
 #include "drivers/html.h"
 #include "drivers/metric_text.h"
+#include "drivers/output_check.h"
 #include "drivers/pipeline_flags.h"
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
@@ -274,8 +275,34 @@ std::string unique_stem(const std::string& path, std::set<std::string>& used) {
   return s;
 }
 
+// The files of one mesh in DIR (as make_plots and run_modes name them).
+std::vector<std::string> mesh_files(const std::string& stem) {
+  std::vector<std::string> f;
+  for (const char* mode : kModes) f.push_back(stem + "-" + mode + ".vtu");
+  for (int k = 1; k < 4; ++k) {
+    f.push_back(stem + "-scaled_jacobian-" + kModes[k] + ".svg");
+    f.push_back(stem + "-condition-" + kModes[k] + ".svg");
+  }
+  return f;
+}
+
 void run(const CompareArgs& a) {
   const PipelineOptions base = pipeline_options(a.flags);
+  // Every output is checked before any work: the folder, and no file in it is an input.
+  check_output_folder("--out", a.out);
+  std::vector<std::string> stems;
+  {
+    std::set<std::string> used;
+    std::vector<Output> outputs;
+    for (const std::string& in : a.inputs) {
+      stems.push_back(unique_stem(in, used));
+      for (const std::string& f : mesh_files(stems.back()))
+        outputs.push_back({"--out", (fs::path(a.out) / f).string()});
+    }
+    for (const char* f : {"table.md", "table.csv", "table.json", "index.html"})
+      outputs.push_back({"--out", (fs::path(a.out) / f).string()});
+    check_outputs(a.inputs, outputs, false);
+  }
   // Read everything first: bad input fails before any work or output.
   std::vector<ReadResult> inputs;
   for (const std::string& in : a.inputs) {
@@ -285,29 +312,39 @@ void run(const CompareArgs& a) {
     if (!a.quiet)
       for (const std::string& w : inputs.back().warnings) std::cerr << "hexflow: warning: " << w << "\n";
   }
-  std::error_code ec;
-  fs::create_directories(a.out, ec);
-  if (ec || !fs::is_directory(a.out))
-    throw WorkFailed("cannot create output folder " + a.out + ": " + ec.message());
+  // Everything is written into a staging folder beside DIR and moved into DIR at the end; a run
+  // that fails leaves DIR as it was.
+  std::unique_ptr<StagedFolder> staged;
+  try {
+    staged = std::make_unique<StagedFolder>(a.out);
+  } catch (const IoError& e) {
+    throw WorkFailed(e.what());
+  }
+  const std::string dir = staged->path().string();
+  // Messages name the files as they will be, in DIR.
+  const auto in_dir = [&](std::string msg) {
+    for (std::size_t at = msg.find(dir); at != std::string::npos; at = msg.find(dir, at + a.out.size()))
+      msg.replace(at, dir.size(), a.out);
+    return msg;
+  };
   Progress progress(!a.quiet && !a.json);
   std::vector<MeshResult> meshes;
-  std::set<std::string> used;
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     MeshResult res;
     res.input = a.inputs[i];
-    res.stem = unique_stem(a.inputs[i], used);
+    res.stem = stems[i];
     try {
       if (inputs[i].kind == MeshKind::hex) {
         res.element = "hex";
         res.elements = inputs[i].hex.num_hexes();
-        run_modes(inputs[i].hex, base, a.out, res, progress);
+        run_modes(inputs[i].hex, base, dir, res, progress);
       } else {
         res.element = "quad";
         res.elements = inputs[i].quad.num_quads();
-        run_modes(inputs[i].quad, base, a.out, res, progress);
+        run_modes(inputs[i].quad, base, dir, res, progress);
       }
     } catch (const IoError& e) {
-      throw WorkFailed(e.what());
+      throw WorkFailed(in_dir(e.what()));
     }
     inputs[i] = ReadResult{};  // free the input
     meshes.push_back(std::move(res));
@@ -330,15 +367,16 @@ void run(const CompareArgs& a) {
 
   const std::string md = markdown_table(meshes);
   try {
-    const fs::path dir(a.out);
+    const fs::path d(dir);
     for (const auto& ps : plots)
-      for (const Plot& p : ps) write_text((dir / p.file).string(), p.svg);
-    write_text((dir / "table.md").string(), md);
-    write_text((dir / "table.csv").string(), csv_table(meshes));
-    write_text((dir / "table.json").string(), j.dump(2) + "\n");
-    write_text((dir / "index.html").string(), html_page(meshes, plots, j["options"]));
+      for (const Plot& p : ps) write_text((d / p.file).string(), p.svg);
+    write_text((d / "table.md").string(), md);
+    write_text((d / "table.csv").string(), csv_table(meshes));
+    write_text((d / "table.json").string(), j.dump(2) + "\n");
+    write_text((d / "index.html").string(), html_page(meshes, plots, j["options"]));
+    staged->commit();
   } catch (const IoError& e) {
-    throw WorkFailed(e.what());
+    throw WorkFailed(in_dir(e.what()));
   }
   if (a.json) std::cout << j.dump(2) << "\n";
   else if (!a.quiet) std::cout << md << "\n" << "written to " << a.out << "/ (index.html, table.md, table.csv, table.json)\n";

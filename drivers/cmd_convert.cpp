@@ -1,10 +1,10 @@
 // hexflow convert IN OUT: reads any supported format and writes any other that can hold the mesh
 // (a hex mesh cannot go into .obj/.off/.ply). The output is written atomically; IN is never
 // overwritten.
-#include <filesystem>
 #include <iostream>
 
 #include "drivers/command.h"
+#include "drivers/output_check.h"
 #include "mesh/io/mesh_io.h"
 
 namespace hexflow::cli {
@@ -18,13 +18,6 @@ struct ConvertArgs {
   bool fix_orientation = false;
   bool no_fields = false;
 };
-
-bool same_file(const std::string& a, const std::string& b) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(b, ec) && fs::equivalent(a, b, ec)) return true;
-  return fs::weakly_canonical(fs::absolute(a), ec) == fs::weakly_canonical(fs::absolute(b), ec);
-}
 
 void setup(CLI::App& root) {
   auto args = std::make_shared<ConvertArgs>();
@@ -47,8 +40,7 @@ void setup(CLI::App& root) {
       throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .obj .off .ply)");
     if (!is_supported_extension(args->in))
       throw UsageError(args->in + ": unknown input format (use .vtk .vtu .msh .mesh .obj .off .ply)");
-    if (same_file(args->in, args->out))
-      throw UsageError("OUT is the same file as IN (" + args->out + "); refusing to overwrite the input");
+    check_outputs({args->in}, {{"OUT", args->out}});
     ReadOptions ro;
     ro.validation.fix_orientation = args->fix_orientation;
     const ReadResult r = read_mesh(args->in, ro);

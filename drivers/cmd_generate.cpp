@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "drivers/command.h"
+#include "drivers/output_check.h"
 #include "drivers/pipeline_flags.h"
 #include "mesh/errors.h"
 #include "mesh/generators.h"
@@ -17,7 +18,7 @@ namespace {
 struct GenerateArgs {
   std::string kind, output, surface, atoms;
   std::uint64_t seed = 1;
-  int n = 0;
+  int n = 0;  // 0: not given (the kind's default)
   double radius = 1.0;
   double noise = -1;    // < 0: the kind's default
   double perturb = -1;  // < 0: the kind's default
@@ -27,6 +28,7 @@ struct GenerateArgs {
   double spacing = 0.35;
   double blobbiness = 2.0;
   bool binary = false, quiet = false, json = false, pillow = false;
+  bool n_given = false;
 };
 
 double mean_edge(const HexMesh& m) {
@@ -38,6 +40,16 @@ double mean_edge(const HexMesh& m) {
       ++c;
     }
   return c ? s / static_cast<double>(c) : 0.0;
+}
+
+// A write failure is the work's failure (exit 1), as in every command.
+template <class Mesh>
+void write_output(const std::string& path, const Mesh& m, const WriteOptions& wo) {
+  try {
+    write_mesh(path, m, wo);
+  } catch (const IoError& e) {
+    throw WorkFailed(e.what());
+  }
 }
 
 void run(const GenerateArgs& a) {
@@ -52,7 +64,8 @@ void run(const GenerateArgs& a) {
     if (!ok) throw UsageError(what);
   };
   need(a.radius > 0, "--radius must be > 0");
-  need(a.n >= 0, "--n must be >= 0");
+  need(!a.n_given || a.n >= 1, "--n must be >= 1, got " + std::to_string(a.n));
+  check_outputs({a.atoms}, {{"OUT", a.output}, {"--surface", a.surface}});
   WriteOptions wo;
   wo.binary = a.binary;
   nlohmann::json info;
@@ -65,7 +78,7 @@ void run(const GenerateArgs& a) {
     const double noise = a.noise >= 0 ? a.noise : 0.02;
     QuadMesh m = make_cube_sphere(n, a.radius);
     if (noise > 0) add_normal_noise(m, noise, a.radius, a.seed);
-    write_mesh(a.output, m, wo);
+    write_output(a.output, m, wo);
     const QualitySummary s = mesh_summary(m);
     info["n"] = n;
     info["noise"] = noise;
@@ -132,9 +145,9 @@ void run(const GenerateArgs& a) {
   }
   info["perturb"] = perturb;
   info["noise"] = noise;
-  write_mesh(a.output, m, wo);
+  write_output(a.output, m, wo);
   if (!a.surface.empty()) {
-    write_mesh(a.surface, m.boundary_surface(), wo);
+    write_output(a.surface, m.boundary_surface(), wo);
     info["surface"] = a.surface;
     info["surface_quads"] = m.topology().surface_quads.size();
   }
@@ -189,7 +202,10 @@ void setup(CLI::App& root) {
   cmd->add_flag("--binary", a->binary, "binary output (.vtk binary, .vtu base64)");
   cmd->add_flag("--quiet", a->quiet, "print nothing");
   cmd->add_flag("--json", a->json, "print what was made as JSON");
-  cmd->callback([a] { run(*a); });
+  cmd->callback([a, cmd] {
+    a->n_given = cmd->count("--n") > 0;
+    run(*a);
+  });
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "drivers/command.h"
 #include "drivers/metric_text.h"
+#include "drivers/output_check.h"
 #include "drivers/pipeline_flags.h"
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
@@ -38,11 +39,26 @@ void print_quality_table(const PipelineReport& r) {
   row("after", r.after, r.bad_after);
 }
 
+// A stage's effect on a count: "3 fixed", "5 more", "unchanged".
+std::string change_text(long long fixed) {
+  if (fixed == 0) return "unchanged";
+  return fixed > 0 ? fmt::format("{} fixed", fixed) : fmt::format("{} more", -fixed);
+}
+
+// A relative change in per cent: "0 %" when exactly none, small ones in significant digits
+// (never "-0.0000 %").
+std::string percent_text(double change) {
+  const double p = 100 * change;
+  if (p == 0) return "0 %";
+  if (std::abs(p) < 0.01) return fmt::format("{:+.2g} %", p);
+  return fmt::format("{:+.4f} %", p);
+}
+
 void print_stages(const PipelineReport& r) {
   for (const PipelineStage& s : r.stages) {
-    fmt::print("  stage {:<9} {:>8.2f} s  inverted fixed {:>5}  bad fixed {:>6}  SJ worst {:>8}  {}\n",
-               s.name, s.seconds, s.inverted_fixed, s.bad_fixed, num(s.after.scaled_jacobian.worst),
-               s.status);
+    fmt::print("  stage {:<9} {:>8.2f} s  inverted {:<13} bad {:<13} SJ worst {:>8}  {}\n", s.name,
+               s.seconds, change_text(s.inverted_fixed), change_text(s.bad_fixed),
+               num(s.after.scaled_jacobian.worst), s.status);
     // Elements the optimiser found it cannot fix, and why (all of them in the JSON report).
     const auto u = s.detail.find("unfixable");
     if (u != s.detail.end() && u->is_array() && !u->empty()) {
@@ -64,9 +80,20 @@ double max_distance_to_input(const QuadMesh& input_surface, const QuadMesh& outp
   return worst;
 }
 
+// Writes the report to `path` (nothing when empty); a failure is the work's failure (exit 1).
+void save_report(const std::string& path, const nlohmann::json& j) {
+  if (path.empty()) return;
+  try {
+    write_atomically(path, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
+  } catch (const IoError& e) {
+    throw WorkFailed(e.what());
+  }
+}
+
 void run(const ImproveArgs& a) {
   const PipelineOptions base = pipeline_options(a.flags);
   if (!is_supported_extension(a.output)) throw UsageError("unsupported output extension: " + a.output);
+  check_outputs({a.input}, {{"OUT", a.output}, {"--report", a.report}});
   ReadOptions ro;
   ro.validation.fix_orientation = true;
   ReadResult in = read_mesh(a.input, ro);
@@ -77,18 +104,39 @@ void run(const ImproveArgs& a) {
 
   const QuadMesh input_surface = in.kind == MeshKind::hex ? in.hex.boundary_surface() : in.quad;
 
+  // Unmerged points: their vertices are boundary corners, which no mode moves.
+  const std::size_t unmerged = in.validation.coincident_vertex_groups;
+  std::vector<Vec3> points_before;
+  if (unmerged > 0) points_before = in.kind == MeshKind::hex ? in.hex.points() : in.quad.points();
+
   Progress progress(!a.quiet && !a.json);
   PipelineOptions o = base;
   o.progress = progress.callback();
-  PipelineReport r = in.kind == MeshKind::hex ? run_pipeline(in.hex, o) : run_pipeline(in.quad, o);
-  progress.clear();
-
   nlohmann::json j;
   j["command"] = "improve";
   j["input"] = a.input;
   j["output"] = a.output;
   j["options"] = options_json(o);
+  PipelineReport r;
+  try {
+    r = in.kind == MeshKind::hex ? run_pipeline(in.hex, o) : run_pipeline(in.quad, o);
+  } catch (const Error& e) {
+    progress.clear();
+    j["written"] = false;
+    j["error"] = e.what();
+    save_report(a.report, j);
+    throw;
+  }
+  progress.clear();
   j.update(r.to_json());
+  if (unmerged > 0) {
+    const bool moved = points_before != (in.kind == MeshKind::hex ? in.hex.points() : in.quad.points());
+    j["coincident_vertex_groups"] = unmerged;
+    j["note"] = fmt::format(
+        "{}{} groups of coincident vertices were never merged: their vertices are boundary corners "
+        "of separate elements and stay fixed (merge the points of the mesh first)",
+        moved ? "" : "nothing moved: ", unmerged);
+  }
   {
     const double d = in.kind == MeshKind::hex
                          ? max_distance_to_input(input_surface, in.hex.boundary_surface())
@@ -121,16 +169,13 @@ void run(const ImproveArgs& a) {
         write_mesh(a.output, in.quad, wo);
       }
     } catch (const IoError& e) {
+      j["written"] = false;
+      j["error"] = e.what();
+      save_report(a.report, j);
       throw WorkFailed(e.what());
     }
   }
-  if (!a.report.empty()) {
-    try {
-      write_atomically(a.report, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
-    } catch (const IoError& e) {
-      throw WorkFailed(e.what());
-    }
-  }
+  save_report(a.report, j);
   if (a.json) {
     std::cout << j.dump(2) << "\n";
   } else if (!a.quiet) {
@@ -143,13 +188,15 @@ void run(const ImproveArgs& a) {
     const double change = r.measure_before != 0
                               ? (r.measure_after - r.measure_before) / std::abs(r.measure_before)
                               : 0.0;
-    fmt::print("  {} change: {:+.4f} %   ({:.6g} -> {:.6g})\n", r.measure, 100 * change,
+    fmt::print("  {} change: {}   ({:.6g} -> {:.6g})\n", r.measure, percent_text(change),
                r.measure_before, r.measure_after);
     fmt::print("  largest distance of the surface from the input: {:.3g} ({:.3g} of the diagonal)\n",
                j["max_distance_to_input"].get<double>(),
                j["max_distance_to_input_relative"].get<double>());
     fmt::print("  {:.2f} s\n", r.seconds);
   }
+  if (unmerged > 0 && !a.quiet && !a.json)
+    std::cerr << "hexflow: note: " << j["note"].get<std::string>() << "\n";
   if (!refusal.empty()) throw WorkFailed(refusal);
 }
 

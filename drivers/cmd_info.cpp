@@ -8,6 +8,7 @@
 
 #include "drivers/command.h"
 #include "mesh/io/mesh_io.h"
+#include "metrics/mesh_quality.h"
 
 namespace hexflow::cli {
 namespace {
@@ -81,6 +82,15 @@ nlohmann::ordered_json info_json(const ReadResult& r, const std::string& path) {
     j["point_fields"] = fields_json(m.point_fields());
     j["cell_fields"] = fields_json(m.cell_fields());
   }
+  // The same counts, in the same terms, as `hexflow quality`.
+  std::size_t inverted = 0, degenerate = 0;
+  const auto count = [&](const auto& qs) {
+    for (const auto& q : qs) inverted += q.inverted, degenerate += q.degenerate;
+  };
+  if (r.kind == MeshKind::hex) count(hex_mesh_quality(r.hex));
+  else count(quad_mesh_quality(r.quad));
+  j["inverted"] = inverted;
+  j["degenerate"] = degenerate;
   j["warnings"] = r.warnings;
   return j;
 }
@@ -115,11 +125,15 @@ void print_table(const nlohmann::ordered_json& j) {
   for (const auto& [k, n] : j["valence_histogram"].items())
     hist += (hist.empty() ? "" : ", ") + k + ": " + std::to_string(n.get<std::size_t>());
   row(j["kind"] == "hex" ? "hexes per vertex" : "quads per vertex", hist);
+  row("inverted", std::to_string(j["inverted"].get<std::size_t>()) +
+                     " (some corner Jacobian <= 0, as hexflow quality counts them)");
+  row("degenerate", std::to_string(j["degenerate"].get<std::size_t>()));
   if (j["kind"] == "hex") {
     const auto& o = j["orientation"];
-    row("orientation", fmt::format("{} positive, {} negative, {} tangled, {} degenerate",
-                                   o["positive"].get<std::size_t>(), o["negative"].get<std::size_t>(),
-                                   o["tangled"].get<std::size_t>(), o["degenerate"].get<std::size_t>()));
+    row("corner signs", fmt::format("{} all positive, {} all negative (mirrored), {} mixed "
+                                    "(tangled), {} with a zero corner Jacobian or edge",
+                                    o["positive"].get<std::size_t>(), o["negative"].get<std::size_t>(),
+                                    o["tangled"].get<std::size_t>(), o["degenerate"].get<std::size_t>()));
   }
   auto names = [](const nlohmann::ordered_json& a) {
     std::string s;

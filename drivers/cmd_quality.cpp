@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "drivers/command.h"
+#include "drivers/output_check.h"
 #include "mesh/io/mesh_io.h"
 #include "metrics/mesh_quality.h"
 
@@ -90,11 +91,8 @@ void setup(CLI::App& root) {
       const std::string e = ext_of(args->cells);
       if (e != ".vtu" && e != ".vtk")
         throw UsageError(args->cells + ": --cells writes .vtu or .vtk only");
-      std::error_code ec;
-      if (std::filesystem::exists(args->cells, ec) &&
-          std::filesystem::equivalent(args->cells, args->mesh, ec))
-        throw UsageError("--cells " + args->cells + " is the input mesh; refusing to overwrite it");
     }
+    check_outputs({args->mesh}, {{"--cells", args->cells}});
     if (!is_supported_extension(args->mesh))
       throw UsageError(args->mesh + ": unknown mesh format (use .vtk .vtu .msh .mesh .obj .off .ply)");
     auto t0 = std::chrono::steady_clock::now();

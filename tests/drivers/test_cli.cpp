@@ -2,52 +2,12 @@
 // hexflow executable (HEXFLOW_EXE) and check its files and exit codes.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
-namespace fs = std::filesystem;
-
-namespace {
-
-// A fresh folder per test case.
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() /
-                     ("hexflow_test_drivers_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-// Runs hexflow with `args` (stdout and stderr to files in `dir`); returns the exit code.
-int hexflow(const fs::path& dir, const std::string& args) {
-  const std::string cmd = std::string("\"") + HEXFLOW_EXE + "\" " + args + " > \"" +
-                          (dir / "stdout.txt").string() + "\" 2> \"" +
-                          (dir / "stderr.txt").string() + "\"";
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
-
-// Fast flow settings for small meshes.
-const std::string kFast = " --tangent-steps 5 --interior-steps 5 --max-seconds 10";
-
-}  // namespace
+#include "tests/drivers/cli_support.h"
 
 TEST_CASE("generate gives the same file for the same seed and another for another seed",
           "[drivers]") {
@@ -197,5 +157,35 @@ TEST_CASE("generate with an unsupported --surface extension exits 2 and writes n
   CHECK_FALSE(fs::exists(d / "out.vtk"));
   CHECK_FALSE(fs::exists(d / "s.xyz"));
   CHECK(slurp(d / "stderr.txt").find("unsupported surface extension") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_CASE("a misspelt command or option is refused (exit 2) naming the nearest of the names: 3 typos, 3 suggestions",
+          "[drivers][messages]") {
+  const fs::path d = scratch("typos");
+  CHECK(hexflow(d, "qualty x.vtk") == 2);
+  CHECK(slurp(d / "stderr.txt").find("unknown command 'qualty', did you mean 'quality'?") !=
+        std::string::npos);
+  CHECK(hexflow(d, "quality x.vtk --fromat json") == 2);
+  CHECK(slurp(d / "stderr.txt").find("unknown option '--fromat', did you mean '--format'?") !=
+        std::string::npos);
+  CHECK(slurp(d / "stderr.txt").find("'json'") == std::string::npos);  // taken as its value
+  CHECK(hexflow(d, "improve a.vtk b.vtk --max-secnds 5") == 2);
+  CHECK(slurp(d / "stderr.txt").find("did you mean '--max-seconds'?") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_CASE("generate --n 0 is refused with exit 2 and writes 0 files, and the improve summary prints no negative 'fixed' count and no '-0.0000 %'",
+          "[drivers][messages]") {
+  const fs::path d = scratch("messages");
+  CHECK(hexflow(d, "generate grid " + q(d / "g.vtk") + " --n 0") == 2);
+  CHECK(slurp(d / "stderr.txt").find("--n must be >= 1") != std::string::npos);
+  CHECK_FALSE(fs::exists(d / "g.vtk"));
+  REQUIRE(hexflow(d, "generate grid " + q(d / "g.vtk") + " --n 4 --seed 3") == 0);
+  REQUIRE(hexflow(d, "improve " + q(d / "g.vtk") + " " + q(d / "o.vtk") + kFast) == 0);
+  const std::string out = slurp(d / "stdout.txt");
+  CHECK(out.find("fixed -") == std::string::npos);
+  CHECK(out.find("-0.0000 %") == std::string::npos);
+  CHECK(out.find("volume change: ") != std::string::npos);
   fs::remove_all(d);
 }

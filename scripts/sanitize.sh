@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Builds the library, hexflow and the tests with AddressSanitizer and UndefinedBehaviorSanitizer
+# (gcc, RelWithDebInfo at -O1) in build-asan/ and runs ctest there. Any finding fails its test:
+# UBSan aborts on the first report (-fno-sanitize-recover), and a finding in a hexflow run
+# started by a test exits with code 86 (ASan) or 87 (UBSan), which no test expects.
+# Extra arguments go to ctest (e.g. -R metrics). The benchmarks are not built.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+JOBS=${HEXFLOW_JOBS:-$(nproc)}
+SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
+  -DCMAKE_EXE_LINKER_FLAGS="$SAN" -DCMAKE_SHARED_LINKER_FLAGS="$SAN" \
+  -DHEXFLOW_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
+nice -n 10 cmake --build build-asan -j"$JOBS"
+
+# Leak checking stays on: libgomp's thread pool is reachable at exit, so it reports nothing.
+export ASAN_OPTIONS="exitcode=86:abort_on_error=0:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+export UBSAN_OPTIONS="exitcode=87:halt_on_error=1:print_stacktrace=1"
+# The downstream-project install test builds a separate project against the installed package;
+# it checks packaging, not memory, and is run by the normal build.
+ctest --test-dir build-asan --output-on-failure -j2 -E '^install\.' "$@"
