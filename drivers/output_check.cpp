@@ -26,9 +26,9 @@ void check_writable_folder(const std::string& option, const std::string& path,
                            const fs::path& folder) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec))
-    throw UsageError(option + " " + path + ": folder " + folder.string() + " does not exist");
+    throw WorkFailed(option + " " + path + ": folder " + folder.string() + " does not exist");
   if (access(folder.c_str(), W_OK | X_OK) != 0)
-    throw UsageError(option + " " + path + ": folder " + folder.string() + " is not writable");
+    throw WorkFailed(option + " " + path + ": folder " + folder.string() + " is not writable");
 }
 
 }  // namespace
@@ -55,7 +55,7 @@ void check_outputs(const std::vector<std::string>& inputs, const std::vector<Out
                          " " + outputs[k].path + "; each output needs its own file");
     std::error_code ec;
     if (fs::is_directory(o.path, ec))
-      throw UsageError(o.option + " " + o.path + " is a folder, not a file");
+      throw WorkFailed(o.option + " " + o.path + " is a folder, not a file");
     if (check_folders) check_writable_folder(o.option, o.path, folder_of(o.path));
   }
 }
@@ -64,7 +64,7 @@ void check_output_folder(const std::string& option, const std::string& dir) {
   std::error_code ec;
   const fs::path d = fs::absolute(dir, ec).lexically_normal();
   if (fs::exists(d, ec)) {
-    if (!fs::is_directory(d, ec)) throw UsageError(option + " " + dir + " exists and is not a folder");
+    if (!fs::is_directory(d, ec)) throw WorkFailed(option + " " + dir + " exists and is not a folder");
     check_writable_folder(option, dir, d);
   }
   const fs::path parent = (d.has_filename() ? d : d.parent_path()).parent_path();

@@ -18,13 +18,13 @@ struct Output {
 bool same_file(const std::string& a, const std::string& b);
 
 // Throws UsageError (exit 2) when an output (those with an empty path are skipped) is one of
-// `inputs` or another output, is an existing folder, or (with check_folders) its folder does not
-// exist or is not writable.
+// `inputs` or another output; WorkFailed (exit 1: it cannot be written) when it is an existing
+// folder or (with check_folders) its folder does not exist or is not writable.
 void check_outputs(const std::vector<std::string>& inputs, const std::vector<Output>& outputs,
                    bool check_folders = true);
 
 // An output folder (`compare --out`): an existing writable folder, or a new one whose parent
-// folder exists and is writable. Throws UsageError.
+// folder exists and is writable. Throws WorkFailed.
 void check_output_folder(const std::string& option, const std::string& dir);
 
 // A folder written as a whole: the files go into a fresh hidden folder beside `dir`, which

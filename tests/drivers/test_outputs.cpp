@@ -59,41 +59,51 @@ TEST_CASE("convert, quality --cells, generate --surface and compare --out refuse
   const std::string original = slurp(d / "in.vtu");
   fs::create_symlink(d / "in.vtu", d / "sym.vtu");
   fs::create_hard_link(d / "in.vtu", d / "hard.vtu");
-  CHECK(hexflow(d, "convert " + q(d / "in.vtu") + " " + q(d / "sym.vtu")) == 2);
-  CHECK(hexflow(d, "quality " + q(d / "in.vtu") + " --cells " + q(d / "hard.vtu")) == 2);
-  CHECK(hexflow(d, "generate grid " + q(d / "g.vtu") + " --n 3 --surface " + q(d / "g.vtu")) == 2);
+  // Exit 2 for the refusal itself, not for anything else.
+  const auto refused = [&](const std::string& args) {
+    const int rc = hexflow(d, args);
+    const std::string err = slurp(d / "stderr.txt");
+    return rc == 2 && (err.find("refusing to overwrite") != std::string::npos ||
+                       err.find("needs its own file") != std::string::npos);
+  };
+  CHECK(refused("convert " + q(d / "in.vtu") + " " + q(d / "sym.vtu")));
+  CHECK(refused("quality " + q(d / "in.vtu") + " --cells " + q(d / "hard.vtu")));
+  CHECK(refused("generate grid " + q(d / "g.vtu") + " --n 3 --surface " + q(d / "g.vtu")));
   CHECK_FALSE(fs::exists(d / "g.vtu"));
   // compare would write cmp/in-original.vtu and cmp2/in-flow.vtu: here they are the input.
   fs::create_directories(d / "cmp");
   fs::create_hard_link(d / "in.vtu", d / "cmp" / "in-original.vtu");
-  CHECK(hexflow(d, "compare " + q(d / "in.vtu") + " --out " + q(d / "cmp") + kFast) == 2);
+  CHECK(refused("compare " + q(d / "in.vtu") + " --out " + q(d / "cmp") + kFast));
   fs::create_directories(d / "cmp2");
   fs::create_symlink(d / "in.vtu", d / "cmp2" / "in-flow.vtu");
-  CHECK(hexflow(d, "compare " + q(d / "in.vtu") + " --out " + q(d / "cmp2") + kFast) == 2);
+  CHECK(refused("compare " + q(d / "in.vtu") + " --out " + q(d / "cmp2") + kFast));
   CHECK(entries(d / "cmp") == 1);
   CHECK(entries(d / "cmp2") == 1);
   CHECK(slurp(d / "in.vtu") == original);
   fs::remove_all(d);
 }
 
-TEST_CASE("an output in a missing folder or onto a folder is refused with exit 2 before any work: 0 files written",
+TEST_CASE("an output in a missing folder or onto a folder fails with exit 1 before any work, 0 files written",
           "[drivers][outputs]") {
   const fs::path d = scratch("folders");
   REQUIRE(hexflow(d, "generate grid " + q(d / "in.vtu") + " --n 3 --seed 2") == 0);
   const fs::path in = d / "in.vtu", out = d / "out.vtu";
   fs::create_directories(d / "afolder");
   for (const std::string& c :
-       {"improve " + q(in) + " " + q(out) + " --report " + q(d / "nodir" / "r.json"),
-        "improve " + q(in) + " " + q(d / "nodir" / "out.vtu"),
-        "improve " + q(in) + " " + q(out) + " --report " + q(d / "afolder"),
+       {"improve " + q(in) + " " + q(out) + " --report " + q(d / "nodir" / "r.json") + kFast,
+        "improve " + q(in) + " " + q(d / "nodir" / "out.vtu") + kFast,
+        "improve " + q(in) + " " + q(out) + " --report " + q(d / "afolder") + kFast,
         "convert " + q(in) + " " + q(d / "nodir" / "out.vtk"),
         "quality " + q(in) + " --cells " + q(d / "nodir" / "c.vtu"),
         "generate grid " + q(out) + " --n 3 --surface " + q(d / "nodir" / "s.vtu"),
-        "compare " + q(in) + " --out " + q(d / "nodir" / "cmp")}) {
+        "compare " + q(in) + " --out " + q(d / "nodir" / "cmp") + kFast}) {
     INFO(c);
-    CHECK(hexflow(d, c + kFast) == 2);
+    CHECK(hexflow(d, c) == 1);
     CHECK(slurp(d / "stdout.txt").empty());
-    CHECK(slurp(d / "stderr.txt").find("hexflow: ") == 0);
+    const std::string err = slurp(d / "stderr.txt");
+    CHECK(err.find("hexflow: ") == 0);
+    CHECK((err.find("does not exist") != std::string::npos ||
+           err.find("is a folder") != std::string::npos));
     CHECK_FALSE(fs::exists(out));
     CHECK_FALSE(fs::exists(d / "nodir"));
     CHECK(entries(d) == 4);  // in.vtu, afolder, stdout.txt, stderr.txt
