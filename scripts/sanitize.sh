@@ -18,7 +18,9 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DHEXFLOW_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 nice -n 10 cmake --build build-asan -j"$JOBS"
 
-# Leak checking stays on: libgomp's thread pool is reachable at exit, so it reports nothing.
+# Leak checking is on. libgomp's thread pool is still reachable at exit, which LeakSanitizer does
+# not report; should a libgomp frame show up as a leak, add leak:libgomp to a suppressions file
+# (LSAN_OPTIONS=suppressions=...) rather than turning detect_leaks off.
 export ASAN_OPTIONS="exitcode=86:abort_on_error=0:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 export UBSAN_OPTIONS="exitcode=87:halt_on_error=1:print_stacktrace=1"
 # The downstream-project install test builds a separate project against the installed package;
