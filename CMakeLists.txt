@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(HEXFLOW_BUILD_TESTS "Build the Catch2 tests" ON)
 option(HEXFLOW_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(HEXFLOW_FUZZ "Build the libFuzzer harnesses of the readers (tests/fuzz/, clang only)" OFF)
 
 include(GNUInstallDirs)
 
@@ -53,6 +54,10 @@ add_subdirectory(drivers)
 
 if(HEXFLOW_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(HEXFLOW_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(HEXFLOW_BUILD_TESTS)

@@ -8,7 +8,10 @@ cd "$(dirname "$0")/.."
 PACKAGES=(g++ cmake make pkg-config
   libeigen3-dev libceres-dev libopenmesh-dev catch2 libcli11-dev nlohmann-json3-dev libfmt-dev
   # real readers that the interoperability tests check our files against
-  python3 python3-meshio python3-vtk9 gmsh)
+  python3 python3-meshio python3-vtk9 gmsh
+  # the libFuzzer harnesses of the readers (scripts/fuzz.sh): clang, its fuzzer and sanitizer
+  # runtimes, and its OpenMP
+  clang libclang-rt-14-dev libomp-dev)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

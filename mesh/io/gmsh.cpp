@@ -35,17 +35,28 @@ const char* gmsh_name(std::int64_t t) {
   }
 }
 
+// Node tag -> point index. Dense (a vector indexed by tag) while the tags stay below
+// 4 * (nodes) + 1024, where `nodes` is a node count already bounded by the file's size; a tag
+// beyond that moves every entry into a hash map, so the map never outgrows the file.
 struct NodeMap {
   std::vector<int> dense;  // tag -> index, -1 if none
   std::unordered_map<std::int64_t, int> sparse;
   bool use_dense = true;
+  std::int64_t dense_limit = 1024;
   void reserve(std::int64_t max_tag, std::int64_t n) {
-    use_dense = max_tag >= 0 && max_tag <= 4 * n + 1024 && max_tag < (1LL << 30);
+    dense_limit = 4 * n + 1024;
+    use_dense = max_tag >= 0 && max_tag <= dense_limit;
     if (use_dense) dense.assign(static_cast<std::size_t>(max_tag) + 1, -1);
   }
+  void to_sparse() {
+    for (std::size_t t = 0; t < dense.size(); ++t)
+      if (dense[t] >= 0) sparse.emplace(static_cast<std::int64_t>(t), dense[t]);
+    dense = {};
+    use_dense = false;
+  }
   bool add(std::int64_t tag, int idx) {
+    if (use_dense && (tag < 0 || tag > dense_limit)) to_sparse();
     if (use_dense) {
-      if (tag < 0) return false;
       if (static_cast<std::size_t>(tag) >= dense.size()) dense.resize(static_cast<std::size_t>(tag) + 1, -1);
       if (dense[static_cast<std::size_t>(tag)] >= 0) return false;
       dense[static_cast<std::size_t>(tag)] = idx;
@@ -90,9 +101,7 @@ void add_element(Scanner& s, RawMesh& m, std::int64_t type, const std::vector<st
 
 }  // namespace
 
-RawMesh read_gmsh(const std::string& path) {
-  const std::string data = read_whole_file(path);
-  if (data.empty()) throw ParseError(path, 1, "empty file");
+RawMesh read_gmsh(const std::string& path, std::string_view data) {
   Scanner s(data, path);
   RawMesh m;
   std::string_view t = s.token();
@@ -116,6 +125,7 @@ RawMesh read_gmsh(const std::string& path) {
       have_nodes = true;
       if (!v4) {
         const std::int64_t n = s.integer_in(0, INT32_MAX, "node count");
+        s.check_tokens(n, 4, "node count");  // tag x y z
         nodes.reserve(n, n);
         m.points.reserve(static_cast<std::size_t>(n));
         for (std::int64_t i = 0; i < n; ++i) {
@@ -131,6 +141,8 @@ RawMesh read_gmsh(const std::string& path) {
         const std::int64_t n = s.integer_in(0, INT32_MAX, "node count");
         s.integer("min node tag");
         const std::int64_t max_tag = s.integer("max node tag");
+        s.check_tokens(n, 4, "node count");  // tag, then x y z
+        s.check_tokens(blocks, 4, "entity block count");  // dim tag param count
         nodes.reserve(max_tag, n);
         m.points.reserve(static_cast<std::size_t>(n));
         std::vector<std::int64_t> tags;
@@ -139,6 +151,7 @@ RawMesh read_gmsh(const std::string& path) {
           s.integer("entity tag");
           const std::int64_t param = s.integer_in(0, 1, "parametric flag");
           const std::int64_t nb = s.integer_in(0, n, "nodes in block");
+          s.check_tokens(nb, 4, "nodes in block");
           tags.resize(static_cast<std::size_t>(nb));
           for (auto& x : tags) x = s.integer("a node tag");
           for (std::int64_t i = 0; i < nb; ++i) {
@@ -162,7 +175,9 @@ RawMesh read_gmsh(const std::string& path) {
       std::vector<std::int64_t> ids;
       if (!v4) {
         const std::int64_t n = s.integer_in(0, INT32_MAX, "element count");
+        s.check_tokens(n, 4, "element count");  // tag type ntags node...
         phys.reserve(static_cast<std::size_t>(n));
+        geom.reserve(static_cast<std::size_t>(n));
         for (std::int64_t i = 0; i < n; ++i) {
           const std::int64_t tag = s.integer("an element tag");
           const std::int64_t type = s.integer("an element type");
@@ -185,6 +200,8 @@ RawMesh read_gmsh(const std::string& path) {
         const std::int64_t n = s.integer_in(0, INT32_MAX, "element count");
         s.integer("min element tag");
         s.integer("max element tag");
+        s.check_tokens(n, 2, "element count");  // tag node...
+        s.check_tokens(blocks, 4, "entity block count");
         for (std::int64_t b = 0; b < blocks; ++b) {
           const std::int64_t dim = s.integer_in(0, 3, "entity dimension");
           const std::int64_t etag = s.integer("entity tag");

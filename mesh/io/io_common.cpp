@@ -1,8 +1,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <new>
 
 #include "mesh/io/io_detail.h"
 
@@ -18,6 +20,51 @@ std::string read_whole_file(const std::string& path) {
   in.seekg(0);
   if (size > 0 && !in.read(&data[0], size)) throw IoError(path + ": read failed");
   return data;
+}
+
+namespace {
+thread_local std::string g_last_count;
+}  // namespace
+
+bool count_fits(std::uint64_t count, std::uint64_t min_bytes, std::uint64_t bytes_left) {
+  if (count == 0 || min_bytes == 0) return true;
+  return count <= bytes_left / min_bytes;
+}
+
+std::string count_too_large(const char* what, std::uint64_t count, std::uint64_t min_bytes,
+                            std::uint64_t bytes_left) {
+  std::string need;
+  if (count > UINT64_MAX / std::max<std::uint64_t>(min_bytes, 1)) need = "more than 2^64";
+  else need = std::to_string(count * min_bytes);
+  return std::string(what) + " " + std::to_string(count) + " needs at least " + need +
+         " bytes, the file has " + std::to_string(bytes_left) + " left (count too large or file truncated)";
+}
+
+void check_count(const std::string& file, long line, std::int64_t count, std::uint64_t min_bytes,
+                 std::uint64_t bytes_left, const char* what) {
+  if (count < 0) throw ParseError(file, line, std::string("negative ") + what + " " + std::to_string(count));
+  const auto c = static_cast<std::uint64_t>(count);
+  if (!count_fits(c, min_bytes, bytes_left)) throw ParseError(file, line, count_too_large(what, c, min_bytes, bytes_left));
+  if (c > 0) g_last_count = std::string(what) + " " + std::to_string(c);
+}
+
+std::string last_checked_count() { return g_last_count; }
+void clear_checked_count() { g_last_count.clear(); }
+
+bool double_to_index(double v, std::int64_t lo, std::int64_t hi, std::int64_t& out) {
+  // 2^63 is exactly representable; every double below it in magnitude converts without UB.
+  if (!(v >= -9223372036854775808.0 && v < 9223372036854775808.0)) return false;
+  if (v != std::floor(v)) return false;
+  const auto i = static_cast<std::int64_t>(v);
+  if (i < lo || i > hi) return false;
+  out = i;
+  return true;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 namespace {
@@ -247,14 +294,16 @@ void decode_any(const unsigned char* p, std::size_t n, DataType t, bool big, Out
 void decode(const unsigned char* p, std::size_t n, DataType t, bool big, double* out) {
   decode_any(p, n, t, big, out);
 }
-void decode(const unsigned char* p, std::size_t n, DataType t, bool big, std::int64_t* out) {
+std::size_t decode(const unsigned char* p, std::size_t n, DataType t, bool big, std::int64_t* out) {
   if (t == DataType::f32 || t == DataType::f64) {
     std::vector<double> tmp(n);
     decode_any(p, n, t, big, tmp.data());
-    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::int64_t>(tmp[i]);
-    return;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!double_to_index(tmp[i], INT64_MIN, INT64_MAX, out[i])) return i;
+    return n;
   }
   decode_any(p, n, t, big, out);
+  return n;
 }
 
 std::string lower(std::string_view s) {

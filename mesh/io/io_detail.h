@@ -16,6 +16,35 @@ namespace hexflow::io {
 // Whole file as bytes; IoError when it cannot be opened.
 std::string read_whole_file(const std::string& path);
 
+// ---- Counts read from a file --------------------------------------------------------------------
+// Every count a reader takes from a file is bounded by the bytes left before anything is sized by
+// it: `count` items of at least `min_bytes` bytes each need count * min_bytes bytes. A file that
+// says "POINTS 100000000" in 91 bytes is then a ParseError at once, not gigabytes of zeros.
+// Minimum sizes: binary items their byte size; text items 2 bytes per whitespace-separated token
+// (one character and one separator; the check allows the last separator to be missing).
+
+// True when `count` items of `min_bytes` bytes each fit into `bytes_left` (no overflow).
+bool count_fits(std::uint64_t count, std::uint64_t min_bytes, std::uint64_t bytes_left);
+// "point count 100000000 needs at least 1600000000 bytes, the file has 70 left".
+std::string count_too_large(const char* what, std::uint64_t count, std::uint64_t min_bytes,
+                            std::uint64_t bytes_left);
+// Throws ParseError(file, line) with count_too_large() when the count does not fit; records the
+// count for read_raw's out-of-memory message otherwise. Negative counts never fit.
+void check_count(const std::string& file, long line, std::int64_t count, std::uint64_t min_bytes,
+                 std::uint64_t bytes_left, const char* what);
+// Minimum bytes of one text item of `tokens` tokens.
+constexpr std::uint64_t text_item_bytes(std::uint64_t tokens) { return 2 * tokens; }
+// The last count that passed check_count on this thread ("" when none): names the count in the
+// message when an allocation fails anyway.
+std::string last_checked_count();
+void clear_checked_count();
+
+// A double read where an integer is expected (an index, a count): true and `out` set when `v` is
+// finite, integral and within [lo, hi]; false otherwise (NaN, 2.7, 1e24). Never casts out of range.
+bool double_to_index(double v, std::int64_t lo, std::int64_t hi, std::int64_t& out);
+// Text of a value that may be far outside the integers ("1.2e+24", "nan", "2.7"), for messages.
+std::string number_text(double v);
+
 // Everything a reader found in a file.
 struct RawMesh {
   std::vector<Vec3> points;
@@ -43,12 +72,18 @@ struct RawMesh {
   std::size_t num_cells() const { return cell_kind.size(); }
 };
 
-// Reader and writer of each format (the file name is used in messages only for writers).
-RawMesh read_vtk_legacy(const std::string& path);
-RawMesh read_vtu(const std::string& path);
-RawMesh read_gmsh(const std::string& path);
-RawMesh read_medit(const std::string& path);
-RawMesh read_surface(const std::string& path);  // .obj .off .ply (own parsers: exact doubles)
+// Readers of each format over the file's bytes `data` (`path` names the file in messages).
+RawMesh read_vtk_legacy(const std::string& path, std::string_view data);
+RawMesh read_vtu(const std::string& path, std::string_view data);
+RawMesh read_gmsh(const std::string& path, std::string_view data);
+RawMesh read_medit(const std::string& path, std::string_view data);
+// .obj .off .ply by the extension of `path` (own parsers: exact doubles).
+RawMesh read_surface(const std::string& path, std::string_view data);
+
+// The reader of `format` ("vtk-legacy", "vtu", "gmsh", "medit", "obj", "off", "ply") on `data`.
+// An empty file is a ParseError; so is an allocation that fails inside the reader (std::bad_alloc
+// becomes "out of memory reading <count>", naming the file and the last count checked).
+RawMesh read_raw(const std::string& format, const std::string& path, std::string_view data);
 
 // What a writer gets: points, cells of one kind (8 or 4 vertices each), fields.
 struct MeshView {
@@ -96,6 +131,16 @@ class Scanner {
   void skip_line();
   // Binary data: `n` bytes from the current position.
   const unsigned char* bytes(std::size_t n, const char* what);
+  // Bytes after the current position.
+  std::size_t bytes_left() const { return p_ < d_.size() ? d_.size() - p_ : 0; }
+  // check_count() against the bytes left: `count` items of `tokens` text tokens each, or (binary)
+  // of `bytes` bytes each. ParseError at the line of the last token when they cannot fit.
+  void check_tokens(std::int64_t count, std::uint64_t tokens, const char* what) const {
+    check_count(file_, tok_line_, count, text_item_bytes(tokens), bytes_left() + 1, what);
+  }
+  void check_bytes(std::int64_t count, std::uint64_t bytes, const char* what) const {
+    check_count(file_, tok_line_, count, bytes, bytes_left(), what);
+  }
 
   long line() const { return tok_line_; }
   std::size_t pos() const { return p_; }
@@ -139,7 +184,9 @@ bool vtk_legacy_type(std::string_view name, DataType& t);
 bool vtk_xml_type(std::string_view name, DataType& t);
 // Decodes n values stored with type t (big-endian when `big`) into doubles / int64.
 void decode(const unsigned char* p, std::size_t n, DataType t, bool big, double* out);
-void decode(const unsigned char* p, std::size_t n, DataType t, bool big, std::int64_t* out);
+// Into integers: returns the index of the first floating-point value that is not an integer
+// within int64 (NaN, 2.7, 1e30), n when all are; the values before it are decoded.
+std::size_t decode(const unsigned char* p, std::size_t n, DataType t, bool big, std::int64_t* out);
 
 bool host_is_little_endian();
 

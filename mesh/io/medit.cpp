@@ -1,5 +1,7 @@
 // MEDIT .mesh reader and writer (ASCII): Vertices, Quadrilaterals, Hexahedra; other sections are
 // read and their elements reported. Vertex and element references become the fields "medit:ref".
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "mesh/io/atomic_file.h"
@@ -28,11 +30,66 @@ const std::pair<const char*, int> kLists[] = {
     {"NormalAtVertices", 2}, {"TangentAtVertices", 2}, {"NormalAtTriangleVertices", 3},
     {"NormalAtQuadrilateralVertices", 3}, {"Identifier", 0}, {"Geometry", 0}};
 
+bool is_number(std::string_view tok) {
+  double v;
+  return parse_double(tok, v);
+}
+
+// Number of tokens of a row when each is a number; -1 otherwise.
+long row_width(std::string_view row) {
+  long w = 0;
+  std::size_t p = 0;
+  while (p < row.size()) {
+    while (p < row.size() && (row[p] == ' ' || row[p] == '\t' || row[p] == '\r')) ++p;
+    if (p >= row.size()) break;
+    std::size_t e = p;
+    while (e < row.size() && row[e] != ' ' && row[e] != '\t' && row[e] != '\r') ++e;
+    if (!is_number(row.substr(p, e - p))) return -1;
+    ++w;
+    p = e;
+  }
+  return w;
+}
+
+// A keyword this reader does not know. Skipped with a warning when it has the layout of every
+// MEDIT entity section: the keyword, an entry count alone on its line, then that many rows, one per
+// line, all with the same number of numbers. Anything else is a ParseError saying why it cannot be
+// skipped (the width of its entries is unknown, so the rest of the file cannot be found).
+void skip_unknown_section(Scanner& s, std::string_view key, std::vector<std::string>& warnings) {
+  const std::string name(key.substr(0, 40));
+  const auto first = static_cast<unsigned char>(key.empty() ? '0' : key[0]);
+  if (!std::isalpha(first)) s.fail("unexpected '" + name + "' where a MEDIT keyword should be (wrong counts?)");
+  const std::string cannot = "unknown MEDIT keyword '" + name + "' cannot be skipped: ";
+  std::int64_t n = 0;
+  if (!parse_int(s.peek(), n) || n < 0)
+    s.fail(cannot + "it is not followed by an entry count, so the size of its data is unknown");
+  s.token();
+  if (!s.rest_of_line().empty()) s.fail(cannot + "its entry count is not alone on its line");
+  long width = -1;
+  for (std::int64_t i = 0; i < n; ++i) {
+    std::string_view row;
+    do {
+      if (s.pos() >= s.data().size())
+        s.fail(cannot + "the file ends after " + std::to_string(i) + " of its " + std::to_string(n) + " entries");
+      row = s.rest_of_line();
+    } while (row.empty() || row[0] == '#');
+    const long w = row_width(row);
+    if (w < 0) s.fail(cannot + "entry " + std::to_string(i + 1) + " is not a row of numbers");
+    if (i == 0) {
+      width = w;
+      s.check_tokens(n - 1, static_cast<std::uint64_t>(w), (name + " entry count").c_str());
+    } else if (w != width) {
+      s.fail(cannot + "entry " + std::to_string(i + 1) + " has " + std::to_string(w) + " values, the first has " +
+             std::to_string(width) + " (one entry per line is needed to skip it)");
+    }
+  }
+  warnings.push_back(s.file() + ": unknown MEDIT section '" + name + "' (" + std::to_string(n) + " entries of " +
+                     std::to_string(std::max(width, 0L)) + " values) skipped");
+}
+
 }  // namespace
 
-RawMesh read_medit(const std::string& path) {
-  const std::string data = read_whole_file(path);
-  if (data.empty()) throw ParseError(path, 1, "empty file");
+RawMesh read_medit(const std::string& path, std::string_view data) {
   Scanner s(data, path);
   RawMesh m;
   auto skip_comments = [&]() {
@@ -64,6 +121,7 @@ RawMesh read_medit(const std::string& path) {
       if (have_vertices) s.fail("a second Vertices section");
       have_vertices = true;
       const std::int64_t n = s.integer_in(0, INT32_MAX, "vertex count");
+      s.check_tokens(n, static_cast<std::uint64_t>(dim) + 1, "vertex count");
       m.points.resize(static_cast<std::size_t>(n));
       vref.resize(static_cast<std::size_t>(n));
       for (std::int64_t i = 0; i < n; ++i) {
@@ -81,6 +139,8 @@ RawMesh read_medit(const std::string& path) {
     if (sec) {
       if (!have_vertices) s.fail(std::string(sec->key) + " before Vertices");
       const std::int64_t n = s.integer_in(0, INT32_MAX, "element count");
+      s.check_tokens(n, static_cast<std::uint64_t>(sec->nodes) + 1, (std::string(sec->key) + " count").c_str());
+      cref.reserve(cref.size() + static_cast<std::size_t>(n));
       const std::int64_t nv = static_cast<std::int64_t>(m.points.size());
       ids.resize(static_cast<std::size_t>(sec->nodes));
       const bool hex = std::string_view(sec->key) == "Hexahedra";
@@ -106,6 +166,7 @@ RawMesh read_medit(const std::string& path) {
       if (t == k) per = c;
     if (per > 0) {
       const std::int64_t n = s.integer_in(0, INT32_MAX, "entry count");
+      s.check_tokens(n, static_cast<std::uint64_t>(per), "entry count");
       for (std::int64_t i = 0; i < n * per; ++i) s.real("a value");
       continue;
     }
@@ -113,7 +174,7 @@ RawMesh read_medit(const std::string& path) {
       s.skip_line();
       continue;
     }
-    s.fail("unknown MEDIT keyword '" + std::string(t.substr(0, 40)) + "'");
+    skip_unknown_section(s, t, m.warnings);
   }
   if (!have_vertices) s.fail("truncated file: no Vertices section");
   if (!ended) m.warnings.push_back(path + ": no End keyword (file may be truncated)");

@@ -1,6 +1,7 @@
 #include "mesh/io/mesh_io.h"
 
 #include <cmath>
+#include <new>
 
 #include "mesh/errors.h"
 #include "mesh/io/io_detail.h"
@@ -40,6 +41,27 @@ Fields filter_cells(const Fields& all, const std::vector<signed char>& kind, sig
 
 }  // namespace
 
+namespace io {
+
+RawMesh read_raw(const std::string& format, const std::string& path, std::string_view data) {
+  if (data.empty()) throw ParseError(path, 1, "empty file");
+  clear_checked_count();
+  try {
+    if (format == "vtk-legacy") return read_vtk_legacy(path, data);
+    if (format == "vtu") return read_vtu(path, data);
+    if (format == "gmsh") return read_gmsh(path, data);
+    if (format == "medit") return read_medit(path, data);
+    if (format == "obj" || format == "off" || format == "ply") return read_surface(path, data);
+  } catch (const std::bad_alloc&) {
+    const std::string count = last_checked_count();
+    throw ParseError(path, -1, "out of memory reading " + (count.empty() ? std::string("the file") : count) +
+                                   " (" + std::to_string(data.size()) + " bytes of file)");
+  }
+  throw IoError(path + ": unknown mesh format '" + format + "'");
+}
+
+}  // namespace io
+
 bool is_supported_extension(const std::string& path) {
   return !format_of(io::extension_of(path)).empty();
 }
@@ -55,12 +77,7 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
                   "' (known: .vtk .vtu .msh .mesh .obj .off .ply)");
-  RawMesh raw;
-  if (format == "vtk-legacy") raw = io::read_vtk_legacy(path);
-  else if (format == "vtu") raw = io::read_vtu(path);
-  else if (format == "gmsh") raw = io::read_gmsh(path);
-  else if (format == "medit") raw = io::read_medit(path);
-  else raw = io::read_surface(path);
+  RawMesh raw = io::read_raw(format, path, io::read_whole_file(path));
 
   ReadResult r;
   r.format = format;

@@ -16,7 +16,7 @@ void add_face(RawMesh& m, const std::vector<std::int64_t>& f) {
   else m.add_other(f.size() == 3 ? "triangle" : "polygon");
 }
 
-RawMesh read_obj(const std::string& path, const std::string& data) {
+RawMesh read_obj(const std::string& path, std::string_view data) {
   Scanner s(data, path);
   RawMesh m;
   std::vector<std::int64_t> f;
@@ -70,7 +70,7 @@ RawMesh read_obj(const std::string& path, const std::string& data) {
   return m;
 }
 
-RawMesh read_off(const std::string& path, const std::string& data) {
+RawMesh read_off(const std::string& path, std::string_view data) {
   Scanner s(data, path);
   RawMesh m;
   auto skip_comments = [&] {
@@ -87,6 +87,8 @@ RawMesh read_off(const std::string& path, const std::string& data) {
   const std::int64_t nf = s.integer_in(0, INT32_MAX, "face count");
   s.integer("edge count");
   s.rest_of_line();
+  s.check_tokens(nv, 3, "vertex count");  // x y z
+  s.check_tokens(nf, 2, "face count");    // n, then n indices
   m.points.reserve(static_cast<std::size_t>(nv));
   for (std::int64_t i = 0; i < nv; ++i) {
     skip_comments();
@@ -100,6 +102,7 @@ RawMesh read_off(const std::string& path, const std::string& data) {
   for (std::int64_t i = 0; i < nf; ++i) {
     skip_comments();
     const std::int64_t n = s.integer_in(1, 1 << 20, "face vertex count");
+    s.check_tokens(n, 1, "face vertex count");
     f.resize(static_cast<std::size_t>(n));
     for (auto& v : f) {
       v = s.integer("a vertex index");
@@ -143,7 +146,7 @@ bool ply_type(std::string_view n, DataType& t) {
   return false;
 }
 
-RawMesh read_ply(const std::string& path, const std::string& data) {
+RawMesh read_ply(const std::string& path, std::string_view data) {
   Scanner s(data, path);
   RawMesh m;
   std::string_view magic = s.rest_of_line();
@@ -206,21 +209,38 @@ RawMesh read_ply(const std::string& path, const std::string& data) {
     }
     if (vert && (ix < 0 || iy < 0 || iz < 0)) s.fail("vertex element without x, y, z");
     if (face && ilist < 0) s.fail("face element without vertex_indices");
+    if (e.props.empty()) continue;  // rows without data
+    {
+      std::uint64_t row_bytes = 0;
+      for (const PlyProp& pr : e.props)
+        row_bytes += static_cast<std::uint64_t>(type_size(pr.list ? pr.count_type : pr.type));
+      const std::string what = "element '" + e.name + "' count";
+      if (format == 0) s.check_tokens(e.count, e.props.size(), what.c_str());
+      else s.check_bytes(e.count, row_bytes, what.c_str());
+    }
     for (std::int64_t r = 0; r < e.count; ++r) {
       Vec3 p(0, 0, 0);
       for (std::size_t i = 0; i < e.props.size(); ++i) {
         const PlyProp& pr = e.props[i];
         if (pr.list) {
-          const double n = read_one(pr.count_type, "a list count");
-          if (n < 0 || n > (1 << 20)) s.fail("bad list count " + std::to_string(n));
+          const double nd = read_one(pr.count_type, "a list count");
+          std::int64_t n = 0;
+          if (!double_to_index(nd, 0, 1 << 20, n))
+            s.fail(e.name + " " + std::to_string(r) + ": bad list count " + number_text(nd));
+          if (format == 0) s.check_tokens(n, 1, "list count");
+          else s.check_bytes(n, static_cast<std::uint64_t>(type_size(pr.type)), "list count");
           if (face && int(i) == ilist) f.resize(static_cast<std::size_t>(n));
-          for (int k = 0; k < int(n); ++k) {
+          for (std::int64_t k = 0; k < n; ++k) {
             const double v = read_one(pr.type, "a list value");
             if (face && int(i) == ilist) {
-              if (v < 0 || v >= double(m.points.size()))
-                s.fail("face " + std::to_string(r) + ": vertex index " + std::to_string(std::int64_t(v)) +
-                       " out of range (" + std::to_string(m.points.size()) + " vertices)");
-              f[static_cast<std::size_t>(k)] = static_cast<std::int64_t>(v);
+              const auto nv = static_cast<std::int64_t>(m.points.size());
+              std::int64_t idx = 0;
+              if (!std::isfinite(v) || v != std::floor(v))
+                s.fail("face " + std::to_string(r) + ": vertex index " + number_text(v) + " is not an integer");
+              if (!double_to_index(v, 0, nv - 1, idx))
+                s.fail("face " + std::to_string(r) + ": vertex index " + number_text(v) + " out of range (" +
+                       std::to_string(nv) + " vertices)");
+              f[static_cast<std::size_t>(k)] = idx;
             }
           }
         } else {
@@ -242,9 +262,7 @@ RawMesh read_ply(const std::string& path, const std::string& data) {
 
 }  // namespace
 
-RawMesh read_surface(const std::string& path) {
-  const std::string data = read_whole_file(path);
-  if (data.empty()) throw ParseError(path, 1, "empty file");
+RawMesh read_surface(const std::string& path, std::string_view data) {
   const std::string ext = extension_of(path);
   if (ext == ".obj") return read_obj(path, data);
   if (ext == ".off") return read_off(path, data);

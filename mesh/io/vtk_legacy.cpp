@@ -1,6 +1,8 @@
 // VTK legacy .vtk reader and writer: ASCII and binary (big-endian), UNSTRUCTURED_GRID and
 // POLYDATA, classic CELLS layout (2.0-4.2) and the 5.1 OFFSETS/CONNECTIVITY layout.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "mesh/io/atomic_file.h"
@@ -23,7 +25,7 @@ struct Reader {
   bool binary = false;
   double version = 0;
 
-  Reader(const std::string& data, const std::string& path) : s(data, path) {}
+  Reader(std::string_view data, const std::string& path) : s(data, path) {}
 
   [[noreturn]] void fail_value(const Block& b, std::size_t k, const std::string& msg) {
     if (b.binary) s.fail_byte(b.pos + k * static_cast<std::size_t>(b.size), msg);
@@ -53,18 +55,28 @@ struct Reader {
   template <class T>
   Block values(DataType t, std::size_t n, const char* what, std::vector<T>& out) {
     Block b = begin_block(t);
+    if (binary) s.check_bytes(static_cast<std::int64_t>(n), static_cast<std::uint64_t>(b.size), what);
+    else s.check_tokens(static_cast<std::int64_t>(n), 1, what);
     out.resize(n);
     if (binary) {
       const unsigned char* p = s.bytes(n * static_cast<std::size_t>(b.size), what);
-      decode(p, n, t, true, out.data());
+      if constexpr (std::is_same_v<T, double>) {
+        decode(p, n, t, true, out.data());
+      } else {
+        const std::size_t bad = decode(p, n, t, true, out.data());
+        if (bad < n) fail_value(b, bad, std::string(what) + ": value is not an integer");
+      }
     } else {
       const bool is_real = t == DataType::f32 || t == DataType::f64;
       for (std::size_t i = 0; i < n; ++i) {
         if constexpr (std::is_same_v<T, double>) {
           out[i] = s.real(what);
+        } else if (is_real) {
+          const double v = s.real(what);
+          if (!double_to_index(v, INT64_MIN, INT64_MAX, out[i]))
+            s.fail(std::string(what) + ": value " + number_text(v) + " is not an integer");
         } else {
-          if (is_real) out[i] = static_cast<T>(s.real(what));
-          else out[i] = s.integer(what);
+          out[i] = s.integer(what);
         }
       }
     }
@@ -150,7 +162,8 @@ void read_cells(Reader& r, CellList& cl, std::int64_t npoints, const char* what)
     std::vector<std::int64_t> raw;
     cl.conn_block = r.values(DataType::i32, static_cast<std::size_t>(b), what, raw);
     cl.offsets.assign(1, 0);
-    cl.offsets.reserve(static_cast<std::size_t>(a) + 1);
+    // Every cell takes at least one value (its count): `a` is bounded by the list read.
+    cl.offsets.reserve(std::min(static_cast<std::size_t>(a), raw.size()) + 1);
     cl.conn.reserve(raw.size());
     std::size_t p = 0;
     for (std::int64_t c = 0; c < a; ++c) {
@@ -299,9 +312,7 @@ bool read_attribute(Reader& r, std::string_view key, std::size_t n, Fields* fiel
 
 }  // namespace
 
-RawMesh read_vtk_legacy(const std::string& path) {
-  const std::string data = read_whole_file(path);
-  if (data.empty()) throw ParseError(path, 1, "empty file");
+RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
   Reader r(data, path);
   Scanner& s = r.s;
   RawMesh m;

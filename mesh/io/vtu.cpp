@@ -231,16 +231,25 @@ struct VtuReader {
     if (!vtk_xml_type(type, t)) doc.fail(a.tag.begin, "DataArray with unknown type '" + type + "'");
     const std::string format = a.tag.attr("format", "ascii");
     const std::string name = a.tag.attr("Name", a.section);
-    out.resize(n);
+    const std::string what = "DataArray '" + name + "' value count";
     if (format == "ascii") {
       Scanner s(doc.d.substr(0, a.content_end), doc.path);
       s.seek(a.content_begin, doc.line_at(a.content_begin));
+      s.check_tokens(static_cast<std::int64_t>(n), 1, what.c_str());
+      out.resize(n);
       const bool real = t == DataType::f32 || t == DataType::f64;
       for (std::size_t i = 0; i < n; ++i) {
         if (s.at_end())
           s.fail("DataArray '" + name + "' has " + std::to_string(i) + " values, expected " + std::to_string(n));
-        if constexpr (std::is_same_v<T, double>) out[i] = s.real("a value");
-        else out[i] = real ? static_cast<T>(s.real("a value")) : s.integer("an integer value");
+        if constexpr (std::is_same_v<T, double>) {
+          out[i] = s.real("a value");
+        } else if (real) {
+          const double v = s.real("a value");
+          if (!double_to_index(v, INT64_MIN, INT64_MAX, out[i]))
+            s.fail("DataArray '" + name + "': value " + number_text(v) + " is not an integer");
+        } else {
+          out[i] = s.integer("an integer value");
+        }
       }
       if (!s.at_end()) {
         s.token();
@@ -251,7 +260,6 @@ struct VtuReader {
     if (format != "binary" && format != "appended")
       doc.fail(a.tag.begin, "DataArray '" + name + "' has unknown format '" + format + "'");
     const std::size_t hs = static_cast<std::size_t>(type_size(header));
-    const std::size_t need = n * static_cast<std::size_t>(type_size(t));
     // Where the bytes come from: base64 text (inline, or appended base64) or raw appended bytes.
     const bool b64 = format == "binary" || !appended_raw;
     std::size_t pos = a.content_begin, end = a.content_end;
@@ -259,10 +267,20 @@ struct VtuReader {
       if (appended_begin == std::string::npos) doc.fail(a.tag.begin, "appended DataArray but no <AppendedData>");
       std::int64_t off = 0;
       if (!parse_int(a.tag.attr("offset"), off) || off < 0) doc.fail(a.tag.begin, "DataArray without a valid offset");
+      if (static_cast<std::uint64_t>(off) > doc.d.size() - appended_begin)
+        throw ParseError::at_byte(doc.path, off, "appended offset past the end of the file");
       pos = appended_begin + static_cast<std::size_t>(off);
       end = doc.d.size();
-      if (pos > end) throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos), "appended offset past the end of the file");
     }
+    // Bytes the stream can hold: base64 carries 3 bytes per 4 characters; zlib expands at most
+    // 1032 times (the longest match of deflate per bit).
+    std::uint64_t avail = end - pos;
+    if (b64) avail = avail / 4 * 3 + 3;
+    if (compressed) avail = avail > UINT64_MAX / 1032 ? UINT64_MAX : avail * 1032;
+    check_count(doc.path, doc.line_at(a.tag.begin), static_cast<std::int64_t>(n),
+                static_cast<std::uint64_t>(type_size(t)), avail, what.c_str());
+    const std::size_t need = n * static_cast<std::size_t>(type_size(t));
+    out.resize(n);
     std::string buf;
     std::size_t used = 0;
     // The next k bytes of the array's stream.
@@ -293,7 +311,7 @@ struct VtuReader {
         throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
                                   "DataArray '" + name + "' holds " + std::to_string(nbytes) + " bytes, expected " +
                                       std::to_string(need));
-      decode(take(need, "values missing"), n, t, big, out.data());
+      store(take(need, "values missing"), n, t, name, pos, out);
       return;
     }
     // Compressed: [blocks, block size, last block size, compressed size of each block], then
@@ -303,6 +321,8 @@ struct VtuReader {
     const std::int64_t lbs = header_value("no compression header");
     if (nb < 0 || bs < 0 || lbs < 0 || nb > (std::int64_t{1} << 32))
       throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos), "bad compression header in DataArray '" + name + "'");
+    check_count(doc.path, doc.line_at(a.tag.begin), nb, hs, b64 ? (end - pos) / 4 * 3 + 3 : end - pos,
+                ("DataArray '" + name + "' compressed block count").c_str());
     std::vector<std::int64_t> sizes(static_cast<std::size_t>(nb));
     for (auto& z : sizes) z = header_value("compression header cut short");
     const std::int64_t total = nb == 0 ? 0 : (nb - 1) * bs + (lbs ? lbs : bs);
@@ -323,16 +343,26 @@ struct VtuReader {
       throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
                                 "DataArray '" + name + "' decompresses to " + std::to_string(raw.size()) +
                                     " bytes, expected " + std::to_string(need));
-    decode(reinterpret_cast<const unsigned char*>(raw.data()), n, t, big, out.data());
-    return;
+    store(reinterpret_cast<const unsigned char*>(raw.data()), n, t, name, pos, out);
+  }
+
+  template <class T>
+  void store(const unsigned char* p, std::size_t n, DataType t, const std::string& name, std::size_t pos,
+             std::vector<T>& out) {
+    if constexpr (std::is_same_v<T, double>) {
+      decode(p, n, t, big, out.data());
+    } else {
+      const std::size_t bad = decode(p, n, t, big, out.data());
+      if (bad < n)
+        throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
+                                  "DataArray '" + name + "': value " + std::to_string(bad) + " is not an integer");
+    }
   }
 };
 
 }  // namespace
 
-RawMesh read_vtu(const std::string& path) {
-  const std::string data = read_whole_file(path);
-  if (data.empty()) throw ParseError(path, 1, "empty file");
+RawMesh read_vtu(const std::string& path, std::string_view data) {
   VtuReader r{Doc{data, path}};
   Doc& doc = r.doc;
   std::size_t pos = 0;
@@ -371,6 +401,9 @@ RawMesh read_vtu(const std::string& path) {
       if (!parse_int(t.attr("NumberOfPoints"), npoints) || npoints < 0 ||
           !parse_int(t.attr("NumberOfCells"), ncells) || ncells < 0)
         doc.fail(t.begin, "<Piece> without valid NumberOfPoints/NumberOfCells");
+      if (npoints > INT32_MAX || ncells > INT32_MAX)
+        doc.fail(t.begin, "<Piece> NumberOfPoints " + std::to_string(npoints) + " or NumberOfCells " +
+                              std::to_string(ncells) + " above 2^31-1");
     } else if (t.name == "PointData" || t.name == "CellData" || t.name == "Points" || t.name == "Cells") {
       if (!t.self_closing) section = t.name;
     } else if (t.name == "/PointData" || t.name == "/CellData" || t.name == "/Points" || t.name == "/Cells") {
@@ -420,7 +453,7 @@ RawMesh read_vtu(const std::string& path) {
   {
     int nc = 3;
     std::int64_t v;
-    if (parse_int(pts->tag.attr("NumberOfComponents", "1"), v)) nc = static_cast<int>(v);
+    if (parse_int(pts->tag.attr("NumberOfComponents", "1"), v)) nc = v == 3 ? 3 : -1;
     if (nc != 3) doc.fail(pts->tag.begin, "<Points> must have 3 components");
     std::vector<double> xyz;
     r.values(*pts, static_cast<std::size_t>(npoints) * 3, xyz);
