@@ -3,6 +3,10 @@
 #include <catch2/catch.hpp>
 
 #include "io_test_util.h"
+#include <cmath>
+#include <cstdint>
+
+#include "mesh/io/io_detail.h"
 #include "mesh/io/mesh_io.h"
 
 using namespace hexflow;
@@ -259,4 +263,133 @@ TEST_CASE("a zlib-compressed VTU reads, and a damaged compressed block is a Pars
   CHECK(m.point(6) == Vec3(1, 1, 1));
   write_text(tmp.file("bad.vtu"), compressed_vtu(true));
   CHECK(parse_error(tmp.file("bad.vtu"), ": byte ").find("stored block length check failed") != std::string::npos);
+}
+
+TEST_CASE("a count larger than the bytes left is a ParseError at its line in every text reader (7 formats)",
+          "[io][malformed][bounds]") {
+  TempDir tmp;
+  struct Case {
+    const char* name;
+    std::string text;
+    const char* where;
+  };
+  const Case cases[] = {
+      {"p.vtk", "# vtk DataFile Version 4.2\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 100000000 double\n0 0 0\n", ":5:"},
+      {"c.vtk", vtk_hex("1 1 0", "8 0 1 2 3 4 5 6 7", "12", "CELLS 1 300000000"), ":14:"},
+      {"n.msh", msh22("3 1 1 0", "1 5 2 0 1 1 2 3 4 5 6 7 8", "200000000"), ":5:"},
+      {"v.mesh", "MeshVersionFormatted 2\nDimension 3\nVertices\n2147483647\n0 0 0 0\n", ":4:"},
+      {"h.mesh", medit().substr(0, medit().find("Hexahedra")) + "Hexahedra\n900000\n1 2 3 4 5 6 7 8 0\nEnd\n", ":14:"},
+      {"o.off", "OFF\n2147483647 1 0\n0 0 0\n", ":2:"},
+      {"f.off", "OFF\n4 300000000 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n", ":2:"},
+      {"e.ply", "ply\nformat ascii 1.0\nelement vertex 50000000\nproperty float x\nproperty float y\n"
+                "property float z\nend_header\n0 0 0\n", ":7:"},
+      {"u.vtu", "<VTKFile type=\"UnstructuredGrid\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"100000000\" "
+                "NumberOfCells=\"1\">\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+                "format=\"ascii\">0 0 0</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" "
+                "Name=\"connectivity\">0</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\">1</DataArray>\n"
+                "<DataArray type=\"UInt8\" Name=\"types\">1</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n"
+                "</VTKFile>\n", ":5:"},
+  };
+  for (const Case& c : cases) {
+    write_text(tmp.file(c.name), c.text);
+    const std::string msg = parse_error(tmp.file(c.name), c.where);
+    INFO(msg);
+    CHECK(msg.find("needs at least") != std::string::npos);
+    CHECK(msg.find("left") != std::string::npos);
+  }
+}
+
+TEST_CASE("a binary VTK count larger than the bytes left is a ParseError before any allocation", "[io][malformed][bounds]") {
+  TempDir tmp;
+  // 2^31-1 points of 8-byte doubles in a 120-byte file.
+  write_text(tmp.file("b.vtk"), "# vtk DataFile Version 4.2\nt\nBINARY\nDATASET UNSTRUCTURED_GRID\n"
+                                "POINTS 2147483647 double\n" + std::string(24, '\0') + "\n");
+  const std::string msg = parse_error(tmp.file("b.vtk"), ":5:");
+  CHECK(msg.find("needs at least 51539607528 bytes") != std::string::npos);
+}
+
+TEST_CASE("count bound: 10 items of 8 bytes need 80 bytes, also near 2^64 (no overflow)", "[io][bounds]") {
+  CHECK(io::count_fits(10, 8, 80));
+  CHECK_FALSE(io::count_fits(10, 8, 79));
+  CHECK(io::count_fits(0, 8, 0));
+  CHECK_FALSE(io::count_fits(UINT64_MAX / 2, 4, UINT64_MAX));
+  CHECK(io::count_fits(UINT64_MAX / 4, 4, UINT64_MAX));
+  CHECK_THROWS_AS(io::check_count("f", 3, -1, 1, 100, "count"), ParseError);
+  CHECK(io::count_too_large("n", UINT64_MAX, 8, 5).find("more than 2^64") != std::string::npos);
+}
+
+TEST_CASE("double to index: NaN, 2.7, 1e24 and -1 are refused, 7.0 is 7 (no undefined cast)", "[io][bounds]") {
+  std::int64_t v = -5;
+  CHECK_FALSE(io::double_to_index(std::nan(""), 0, 100, v));
+  CHECK_FALSE(io::double_to_index(2.7, 0, 100, v));
+  CHECK_FALSE(io::double_to_index(1.2e24, 0, INT64_MAX, v));
+  CHECK_FALSE(io::double_to_index(9223372036854775808.0, INT64_MIN, INT64_MAX, v));
+  CHECK_FALSE(io::double_to_index(-1.0, 0, 100, v));
+  CHECK_FALSE(io::double_to_index(INFINITY, 0, 100, v));
+  CHECK(v == -5);
+  CHECK(io::double_to_index(7.0, 0, 100, v));
+  CHECK(v == 7);
+  CHECK(io::number_text(1.2e24) == "1.2e+24");
+}
+
+namespace {
+std::string ply_with_index(const std::string& index) {
+  return "ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\nproperty double z\n"
+         "element face 1\nproperty list uchar double vertex_indices\nend_header\n"
+         "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 " + index + " 3\n";
+}
+}  // namespace
+
+TEST_CASE("PLY: a NaN, fractional or huge face index is a ParseError at line 14 printing the value", "[io][malformed]") {
+  TempDir tmp;
+  write_text(tmp.file("nan.ply"), ply_with_index("nan"));
+  CHECK(parse_error(tmp.file("nan.ply"), ":14:").find("vertex index nan is not an integer") != std::string::npos);
+  write_text(tmp.file("frac.ply"), ply_with_index("2.7"));
+  CHECK(parse_error(tmp.file("frac.ply"), ":14:").find("vertex index 2.7 is not an integer") != std::string::npos);
+  write_text(tmp.file("huge.ply"), ply_with_index("1.2e24"));
+  CHECK(parse_error(tmp.file("huge.ply"), ":14:").find("vertex index 1.2e+24 out of range (4 vertices)") !=
+        std::string::npos);
+  write_text(tmp.file("ok.ply"), ply_with_index("2.0"));
+  CHECK(read_mesh(tmp.file("ok.ply")).quad.num_quads() == 1);
+}
+
+TEST_CASE("a fractional or NaN integer value stored as float is a ParseError (VTK CELLS, VTU offsets)", "[io][malformed]") {
+  TempDir tmp;
+  // 5.1 layout with float offsets: 8.5 is not an integer.
+  const std::string v51 = "# vtk DataFile Version 5.1\nh\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 double\n"
+                          "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\nCELLS 2 8\nOFFSETS float\n0 8.5\n"
+                          "CONNECTIVITY vtktypeint64\n0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\n";
+  write_text(tmp.file("f.vtk"), v51);
+  CHECK(parse_error(tmp.file("f.vtk"), ":9:").find("8.5 is not an integer") != std::string::npos);
+  std::string ok = v51;
+  ok.replace(ok.find("0 8.5"), 5, "0 8.0");
+  write_text(tmp.file("ok.vtk"), ok);
+  CHECK(read_mesh(tmp.file("ok.vtk")).hex.num_hexes() == 1);
+}
+
+TEST_CASE("MEDIT: an unknown section of 2 rows of 5 numbers is skipped with 1 warning naming it", "[io][malformed][medit]") {
+  TempDir tmp;
+  std::string t = medit();
+  t.insert(t.find("Hexahedra"), "Quads\n2\n1 2 3 4 0\n5 6 7 8 0\n");
+  write_text(tmp.file("q.mesh"), t);
+  const ReadResult r = read_mesh(tmp.file("q.mesh"));
+  CHECK(r.hex.num_hexes() == 1);
+  std::size_t named = 0;
+  for (const auto& w : r.warnings)
+    if (w.find("unknown MEDIT section 'Quads' (2 entries of 5 values) skipped") != std::string::npos) ++named;
+  CHECK(named == 1);
+}
+
+TEST_CASE("MEDIT: an unknown section whose width cannot be known stays a ParseError saying why", "[io][malformed][medit]") {
+  TempDir tmp;
+  std::string a = medit();
+  a.insert(a.find("Hexahedra"), "Quads\n2\n1 2 3 4 0\n5 6 7\n");  // rows of 5 and 3 values
+  write_text(tmp.file("a.mesh"), a);
+  CHECK(parse_error(tmp.file("a.mesh"), ":16:").find("cannot be skipped: entry 2 has 3 values, the first has 5") !=
+        std::string::npos);
+  std::string b = medit();
+  b.insert(b.find("Hexahedra"), "Foo bar\n");  // no count
+  write_text(tmp.file("b.mesh"), b);
+  CHECK(parse_error(tmp.file("b.mesh"), ":13:").find("'Foo' cannot be skipped: it is not followed by an entry count") !=
+        std::string::npos);
 }
