@@ -258,19 +258,29 @@ bool host_is_little_endian() {
 }
 
 namespace {
+template <std::size_t S> struct UintOf;
+template <> struct UintOf<1> { using type = std::uint8_t; static type swap(type v) { return v; } };
+template <> struct UintOf<2> { using type = std::uint16_t; static type swap(type v) { return __builtin_bswap16(v); } };
+template <> struct UintOf<4> { using type = std::uint32_t; static type swap(type v) { return __builtin_bswap32(v); } };
+template <> struct UintOf<8> { using type = std::uint64_t; static type swap(type v) { return __builtin_bswap64(v); } };
+
+// One loop per byte order, each value loaded as an unsigned word (swapped by one instruction).
 template <class Raw, class Out>
 void decode_as(const unsigned char* p, std::size_t n, bool swap, Out* out) {
   constexpr std::size_t s = sizeof(Raw);
-  for (std::size_t i = 0; i < n; ++i) {
-    unsigned char b[s];
-    if (swap)
-      for (std::size_t k = 0; k < s; ++k) b[k] = p[i * s + s - 1 - k];
-    else
-      std::memcpy(b, p + i * s, s);
+  using U = UintOf<s>;
+  auto one = [&](std::size_t i, bool sw) {
+    typename U::type u;
+    std::memcpy(&u, p + i * s, s);
+    if (sw) u = U::swap(u);
     Raw r;
-    std::memcpy(&r, b, s);
+    std::memcpy(&r, &u, s);
     out[i] = static_cast<Out>(r);
-  }
+  };
+  if (swap)
+    for (std::size_t i = 0; i < n; ++i) one(i, true);
+  else
+    for (std::size_t i = 0; i < n; ++i) one(i, false);
 }
 
 template <class Out>
