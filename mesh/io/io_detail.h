@@ -138,7 +138,11 @@ class Scanner {
   void check_tokens(std::int64_t count, std::uint64_t tokens, const char* what) const {
     check_count(file_, tok_line_, count, text_item_bytes(tokens), bytes_left() + 1, what);
   }
+  // The binary form names the byte offset: "byte N: binary data cut short: ...".
   void check_bytes(std::int64_t count, std::uint64_t bytes, const char* what) const {
+    if (count >= 0 && !count_fits(static_cast<std::uint64_t>(count), bytes, bytes_left()))
+      fail_byte(p_, "binary data cut short: " +
+                        count_too_large(what, static_cast<std::uint64_t>(count), bytes, bytes_left()));
     check_count(file_, tok_line_, count, bytes, bytes_left(), what);
   }
 

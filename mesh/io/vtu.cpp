@@ -277,6 +277,10 @@ struct VtuReader {
     std::uint64_t avail = end - pos;
     if (b64) avail = avail / 4 * 3 + 3;
     if (compressed) avail = avail > UINT64_MAX / 1032 ? UINT64_MAX : avail * 1032;
+    if (!count_fits(n, static_cast<std::uint64_t>(type_size(t)), avail))
+      throw ParseError::at_byte(doc.path, static_cast<std::int64_t>(pos),
+                                "binary data cut short: " +
+                                    count_too_large(what.c_str(), n, static_cast<std::uint64_t>(type_size(t)), avail));
     check_count(doc.path, doc.line_at(a.tag.begin), static_cast<std::int64_t>(n),
                 static_cast<std::uint64_t>(type_size(t)), avail, what.c_str());
     const std::size_t need = n * static_cast<std::size_t>(type_size(t));

@@ -304,8 +304,8 @@ TEST_CASE("a binary VTK count larger than the bytes left is a ParseError before 
   // 2^31-1 points of 8-byte doubles in a 120-byte file.
   write_text(tmp.file("b.vtk"), "# vtk DataFile Version 4.2\nt\nBINARY\nDATASET UNSTRUCTURED_GRID\n"
                                 "POINTS 2147483647 double\n" + std::string(24, '\0') + "\n");
-  const std::string msg = parse_error(tmp.file("b.vtk"), ":5:");
-  CHECK(msg.find("needs at least 51539607528 bytes") != std::string::npos);
+  const std::string msg = parse_error(tmp.file("b.vtk"), ": byte 87: binary data cut short");
+  CHECK(msg.find("needs at least 51539607528 bytes, the file has 25 left") != std::string::npos);
 }
 
 TEST_CASE("count bound: 10 items of 8 bytes need 80 bytes, also near 2^64 (no overflow)", "[io][bounds]") {
