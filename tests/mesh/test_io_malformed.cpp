@@ -78,17 +78,17 @@ TEST_CASE("a file with the wrong magic is a ParseError naming the first line", "
   }
 }
 
-TEST_CASE("a truncated text file is a ParseError at its last line", "[io][malformed]") {
+TEST_CASE("a truncated text file is a ParseError at its last line, or at the count it cannot hold", "[io][malformed]") {
   TempDir tmp;
   const std::string vtk = vtk_hex();
   write_text(tmp.file("t.vtk"), vtk.substr(0, vtk.find("0 0 1\n")));  // cut after line 9
-  CHECK(parse_error(tmp.file("t.vtk"), ":9: unexpected end of file").size());
+  CHECK(parse_error(tmp.file("t.vtk"), ":5: point coordinates 24 needs at least 48 bytes, the file has 26 left").size());
   const std::string msh = msh22();
   write_text(tmp.file("t.msh"), msh.substr(0, msh.find("$EndNodes")));
   CHECK(parse_error(tmp.file("t.msh"), ":13:").size());
   const std::string me = medit();
   write_text(tmp.file("t.mesh"), me.substr(0, me.find("Hexahedra") + 12));
-  CHECK(parse_error(tmp.file("t.mesh"), ":14: unexpected end of file").size());
+  CHECK(parse_error(tmp.file("t.mesh"), ":14: Hexahedra count 1 needs at least 18 bytes, the file has 2 left").size());
   TempDir d2;
   HexMesh m = hexflow::test::grid_hex(1, 1, 1, false);
   write_mesh(tmp.file("full.vtu"), m);
