@@ -16,6 +16,7 @@ option(HEXFLOW_WERROR "Treat compiler warnings as errors (every target: librarie
 if(HEXFLOW_WERROR)
   add_compile_options(-Werror)
 endif()
+option(HEXFLOW_FUZZ "Build the libFuzzer harnesses of the readers (tests/fuzz/, clang only)" OFF)
 
 include(GNUInstallDirs)
 
@@ -98,6 +99,10 @@ endif()
 
 if(HEXFLOW_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(HEXFLOW_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(HEXFLOW_BUILD_TESTS)

@@ -13,7 +13,10 @@ PACKAGES=(g++ cmake make pkg-config
   # real readers that the interoperability tests check our files against
   python3 python3-meshio python3-vtk9 gmsh
   # the Python module hexflow (python/) and its tests
-  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
+  # the libFuzzer harnesses of the readers (scripts/fuzz.sh): clang, its fuzzer and sanitizer
+  # runtimes, and its OpenMP
+  clang libclang-rt-14-dev libomp-dev)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -189,9 +189,7 @@ std::vector<int> read_set(Parser& p, bool generate, std::size_t defined, const c
 
 }  // namespace
 
-RawMesh read_abaqus(const std::string& path) {
-  const std::string data = read_whole_file(path);
-  if (data.empty()) throw ParseError(path, 1, "empty file");
+RawMesh read_abaqus(const std::string& path, std::string_view data) {
   Parser p;
   p.path = path;
   p.data = data;

@@ -96,7 +96,7 @@ int vtk_of(std::int64_t t) {
 
 }  // namespace
 
-RawMesh read_gmsh_binary(const std::string& path, const std::string& data) {
+RawMesh read_gmsh_binary(const std::string& path, std::string_view data) {
   Bin b{path, data, 0, false};
   RawMesh m;
   // Header: "$MeshFormat\n4.1 1 8\n" then the int 1.
