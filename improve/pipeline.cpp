@@ -166,7 +166,17 @@ struct Candidate {
 // The run's surface domain (docs/METHOD.md §10), built once on the input and passed to both
 // stages: hex meshes only (a quad surface is its own surface).
 std::unique_ptr<SurfaceDomain> make_domain(const HexMesh& m, const PipelineOptions& o) {
-  return std::make_unique<SurfaceDomain>(m, o.surface_domain);
+  // Pinned: the options' flags, else the point field fixed_field; and every vertex of a cell
+  // that is not a hex (tets, pyramids, wedges kept with the mesh are never distorted).
+  SurfaceDomainOptions d = o.surface_domain;
+  if (d.pinned.empty() && !o.fixed_field.empty()) d.pinned = pinned_from_field(m, o.fixed_field);
+  if (m.num_other_cells() > 0) {
+    const std::vector<char> other = m.other_cell_vertex_mask();
+    if (d.pinned.empty()) d.pinned.assign(m.num_vertices(), 0);
+    for (std::size_t v = 0; v < other.size() && v < d.pinned.size(); ++v)
+      if (other[v]) d.pinned[v] = 1;
+  }
+  return std::make_unique<SurfaceDomain>(m, d);
 }
 std::unique_ptr<SurfaceDomain> make_domain(const QuadMesh&, const PipelineOptions& o) {
   if (o.surface_domain.target || !o.surface_domain.pinned.empty())

@@ -72,6 +72,9 @@ struct PipelineOptions {
   // passed to the flow and the optimiser (their own domain pointers are then overwritten):
   // feature_angle, the target surface (--surface), the pinned vertices.
   SurfaceDomainOptions surface_domain;
+  // Hex meshes, when surface_domain.pinned is empty: the point field whose nonzero values pin
+  // vertices (Mesquite's convention; "" = none). Vertices of non-hex cells are always pinned.
+  std::string fixed_field = "fixed";
   bool fallback = false;      // combined: also optimise the input alone (step 3)
   int final_pass_steps = 5;   // combined: steps of the final smart pass (0: none)
   const PrecomputedFallback* precomputed_fallback = nullptr;  // combined: see above

@@ -169,16 +169,21 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
     }
   };
   // Turn of the curve at each two-edge vertex (cosine of the angle between the chords).
-  std::vector<double> turn(nv, 1.0);
+  // turn: over the window; turn1: between the vertex's own two feature edges.
+  std::vector<double> turn(nv, 1.0), turn1(nv, 1.0);
   std::vector<int> back, ahead;
+  auto cos_between = [&](int a, int v, int b) {
+    const Vec3 din = mesh.point(v) - mesh.point(a);
+    const Vec3 dout = mesh.point(b) - mesh.point(v);
+    const double l = din.norm() * dout.norm();
+    return l > 0 ? din.dot(dout) / l : -1.0;
+  };
   for (int v = 0; v < nv; ++v) {
     if (vfe[v].size() != 2) continue;
     walk(v, vfe[v][0], back);
     walk(v, vfe[v][1], ahead);
-    const Vec3 din = mesh.point(v) - mesh.point(back.back());
-    const Vec3 dout = mesh.point(ahead.back()) - mesh.point(v);
-    const double l = din.norm() * dout.norm();
-    turn[v] = l > 0 ? din.dot(dout) / l : -1.0;
+    turn[v] = cos_between(back.back(), v, ahead.back());
+    turn1[v] = cos_between(back.front(), v, ahead.front());
   }
   for (int v = 0; v < nv; ++v) {
     const std::size_t k = vfe[v].size();
@@ -188,14 +193,17 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
       continue;
     }
     f.vertex_kind[v] = kCurve;
-    if (turn[v] >= cos_corner) continue;
-    // A sharp turn is a corner where it is sharpest within the window (ties: the smaller id), so
-    // the wide chords next to a corner do not make more corners.
+    // A corner turns sharply both over the window (so a noisy zigzag is not a corner) and at the
+    // vertex itself (so the wide chords next to a corner, which span it, do not make more
+    // corners). Of two such neighbours (a corner rounded over two vertices) the sharper is kept
+    // (ties: the smaller id); two corners further apart (a short step of a CAD part) both stay.
+    if (turn[v] >= cos_corner || turn1[v] >= cos_corner) continue;
     bool sharpest = true;
-    for (int side = 0; side < 2 && sharpest; ++side) {
-      walk(v, vfe[v][side], back);
-      for (int u : back)
-        if (vfe[u].size() == 2 && (turn[u] < turn[v] || (turn[u] == turn[v] && u < v))) sharpest = false;
+    for (int e : vfe[v]) {
+      const int u = other(e, v);
+      if (vfe[u].size() == 2 && turn[u] < cos_corner && turn1[u] < cos_corner &&
+          (turn1[u] < turn1[v] || (turn1[u] == turn1[v] && u < v)))
+        sharpest = false;
     }
     if (sharpest) f.vertex_kind[v] = kCorner;
   }

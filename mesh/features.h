@@ -24,12 +24,13 @@
 // With smoothing_passes = 0 and min_feature_edges = 1 this is the plain raw-normal rule.
 // Vertex kinds:
 //   kFree   (0): no feature edge; moves on the surface.
-//   kCurve  (1): exactly two feature edges and the curve turns there by no more than
-//                corner_angle_deg; the turn is the angle between the chords from the vertex to the
-//                curve points corner_window edges back and ahead along the curve (fewer where a
-//                curve ends sooner), so the zigzag of a noisy edge is not a corner;
+//   kCurve  (1): exactly two feature edges and not a sharp turn;
 //   kCorner (2): three or more feature edges, exactly one (a curve ends), a sharp turn, or a
-//                non-manifold vertex; stays fixed.
+//                non-manifold vertex; stays fixed. A sharp turn turns by more than
+//                corner_angle_deg both between the vertex's own two feature edges and between the
+//                chords to the curve points corner_window edges back and ahead (fewer where a
+//                curve ends sooner; so the zigzag of a noisy edge is not a corner), and turns
+//                more sharply than a neighbour on the curve that is also a sharp turn.
 // Curves: maximal chains of feature edges between corners (or closed loops without a corner),
 // numbered 0..num_curves-1.
 #pragma once

@@ -40,7 +40,8 @@ file(GLOB _test_lists RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
 foreach(_list IN LISTS _test_lists)
   get_filename_component(_dir ${_list} DIRECTORY)
-  if(_dir STREQUAL "python" AND NOT HEXFLOW_BUILD_PYTHON)
+  # python: only with the module; fuzz: added by the top level with HEXFLOW_FUZZ (clang).
+  if((_dir STREQUAL "python" AND NOT HEXFLOW_BUILD_PYTHON) OR _dir STREQUAL "fuzz")
     continue()
   endif()
   if(NOT _dir IN_LIST HEXFLOW_TEST_DIRS)

@@ -76,6 +76,8 @@ class Quality:
                  "{:.1f} %, condition {:.1f} %, Oddy {:.1f} %)".format(
                      100 * s.scaled_jacobian.acceptable, 100 * s.condition.acceptable,
                      100 * s.oddy.acceptable))
+        text += "\n(standard deviation: scaled Jacobian {}, condition {}, Oddy {})".format(
+            _g(s.scaled_jacobian.stddev), _g(s.condition.stddev), _g(s.oddy.stddev))
         return text
 
     def __repr__(self):

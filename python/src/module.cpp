@@ -449,6 +449,10 @@ void bind_classes(py::module_& m) {
                     "worst over the elements neither inverted nor degenerate")
       .def_readonly("average_valid", &MetricStats::average_valid,
                     "average over the elements neither inverted nor degenerate")
+      .def_readonly("stddev", &MetricStats::stddev,
+                    "standard deviation over the non-degenerate elements")
+      .def_readonly("stddev_valid", &MetricStats::stddev_valid,
+                    "standard deviation over the elements neither inverted nor degenerate")
       .def_readonly("acceptable", &MetricStats::acceptable,
                     "share (0..1) of all elements inside Verdict's acceptable range")
       .def_readonly("hist_lo", &MetricStats::hist_lo, "lower end of the histogram")

@@ -1,6 +1,8 @@
 #include "options.h"
 
 #include <climits>
+#include <cmath>
+#include <limits>
 #include <functional>
 #include <type_traits>
 
@@ -61,6 +63,19 @@ Option field(const char* name, const char* help, F field) {
   return o;
 }
 
+// A number that may be absent (None; infinity inside): a budget or a target.
+template <class F>
+Option optional_number(const char* name, const char* help, F field) {
+  return {name, "float", help,
+          [field](const Options& opts) {
+            const double v = field(const_cast<Options&>(opts));
+            return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none());
+          },
+          [field, name](Options& opts, py::handle v) {
+            field(opts) = v.is_none() ? std::numeric_limits<double>::infinity() : as_float(v, name);
+          }};
+}
+
 // A no_... flag: True sets the field false.
 template <class F>
 Option negated(const char* name, const char* help, F field) {
@@ -108,8 +123,12 @@ const std::vector<Option>& options_table() {
        [](Options&, py::handle v) { (void)as_bool(v, "free_boundary"); }},
       field("surface_tolerance", "distance (mesh units) a boundary vertex may keep from the surface",
             [](Options& o) -> double& { return o.optimize.surface_tolerance; }),
-      field("max_seconds", "time budget of each optimisation run (seconds)",
-            [](Options& o) -> double& { return o.optimize.max_seconds; }),
+      optional_number("max_seconds", "time budget of the optimisation (seconds; None: no budget)",
+                      [](Options& o) -> double& { return o.optimize.max_seconds; }),
+      optional_number("target_scaled_jacobian",
+                      "stop raising the worst scaled Jacobian once it reaches this (None: until no "
+                      "move raises it)",
+                      [](Options& o) -> double& { return o.optimize.target_scaled_jacobian; }),
       field("min_scaled_jacobian", "elements with a smaller scaled Jacobian are bad (optimised)",
             [](Options& o) -> double& { return o.optimize.min_scaled_jacobian; }),
       field("max_condition", "elements with a larger condition number are bad (optimised)",

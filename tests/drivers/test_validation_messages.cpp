@@ -53,14 +53,14 @@ TEST_CASE("two hexes sharing only one vertex give a warning naming 1 non-manifol
   fs::remove_all(d);
 }
 
-TEST_CASE("a 64-hex grid whose points were never merged warns of 117 places with coincident vertices, and improve says nothing moved",
+TEST_CASE("a 64-hex grid whose points were never merged warns of 117 places with coincident vertices, and improve says that their 117 groups stay fixed",
           "[drivers][validate]") {
   const fs::path d = scratch("unmerged");
   const std::string in = bad_input("exploded_unmerged_grid_no_warning.mesh");
   const std::string w = warnings_of(info(d, in));
   CHECK(w.find("vertices lie at 117 places shared by two or more vertices") != std::string::npos);
   REQUIRE(hexflow(d, "improve " + q(in) + " " + q(d / "out.mesh") + " --report " + q(d / "r.json") + kFast) == 0);
-  CHECK(slurp(d / "stderr.txt").find("nothing moved: 117 groups of coincident vertices") != std::string::npos);
+  CHECK(slurp(d / "stderr.txt").find("117 groups of coincident vertices were never merged") != std::string::npos);
   const auto r = nlohmann::json::parse(slurp(d / "r.json"));
   CHECK(r["coincident_vertex_groups"] == 117);
   // A merged grid has no such warning.

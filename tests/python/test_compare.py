@@ -11,7 +11,12 @@ MESH = "pave2.e.vtk"  # 2,704 hexes, 4 inverted, 1 degenerate (Mesquite tangled 
 
 
 def test_compare_rows_equal_the_cli_meshes_and_table_json(data, tmp_path):
-    run_cli("compare", data / MESH, "--out", tmp_path, "--quiet", "--free-boundary")
+    # The arrays carry no point field `fixed`, which the CLI would honour: the CLI runs on the
+    # same points and hexes without fields.
+    (tmp_path / "in").mkdir()
+    plain = tmp_path / "in" / MESH
+    hexflow.write(plain, hexflow.read(data / MESH), fields=False)
+    run_cli("compare", plain, "--out", tmp_path, "--quiet", "--free-boundary")
     table = json.loads((tmp_path / "table.json").read_text())
     mesh = hexflow.read(data / MESH)
     comparison = hexflow.compare(mesh.points, mesh.cells, free_boundary=True)

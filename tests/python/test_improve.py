@@ -22,9 +22,13 @@ MESH = "pave2.e.vtk"  # 2,704 hexes, 4 inverted, 1 degenerate (Mesquite tangled 
      {"min_scaled_jacobian": 0.3, "max_condition": 5.0}),
 ])
 def test_improve_points_equal_the_cli_output_bit_for_bit(data, tmp_path, mode, flags, kwargs):
+    # The arrays carry no point field `fixed`, which the CLI would honour: the CLI runs on the
+    # same points and hexes without fields.
+    plain = tmp_path / MESH
+    hexflow.write(plain, hexflow.read(data / MESH), fields=False)
     out = tmp_path / "out.vtu"
     report_file = tmp_path / "report.json"
-    run_cli("improve", data / MESH, out, "--mode", mode, "--quiet", "--binary",
+    run_cli("improve", plain, out, "--mode", mode, "--quiet", "--binary",
             "--report", report_file, *flags)
     cli = hexflow.read(out)
     cli_report = json.loads(report_file.read_text())
@@ -50,7 +54,7 @@ def test_progress_callback_sees_every_stage_and_its_exception_stops_the_run(data
     seen = []
     hexflow.improve(mesh.points, mesh.cells, progress=lambda *a: seen.append(a))
     stages = {s for s, _, _ in seen}
-    assert {"flow", "optimize", "fallback", "smart"} <= stages
+    assert {"flow", "optimize", "smart"} <= stages
     assert all(isinstance(step, int) and isinstance(total, int) for _, step, total in seen)
 
     class Stop(Exception):

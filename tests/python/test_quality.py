@@ -45,7 +45,7 @@ def test_meshio_arrays_print_the_cli_table_numbers(data):
     q = hexflow.quality(m.points, m.cells_dict["hexahedron"])
     cli = run_cli("quality", data / "molecule.vtk").stdout.splitlines()
     ours = str(q).splitlines()
-    assert len(ours) == len(cli) == 4
+    assert len(ours) == len(cli) == 5
     assert ours[0] == cli[0]
     for a, b in zip(ours[1:], cli[1:]):  # the same numbers; the name column differs
         assert a[28:] == b[28:]
