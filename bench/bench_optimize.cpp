@@ -1,4 +1,4 @@
-// Speed of optimize_hex (issue 6) on perturbed grids, single and two threads:
+// Speed of optimize_hex on perturbed grids, single and two threads:
 //   bench_optimize [n] [fraction] [threads] [min_sj] [max_cond]
 // Default job: the 50^3 = 125,000-hex box whose interior vertices are moved by up to `fraction`
 // of the local spacing (perturb_interior), untangled and shape-improved with the boundary fixed.

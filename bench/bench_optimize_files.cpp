@@ -1,4 +1,4 @@
-// Optimisation (issue 6) on mesh files: before/after rows and time.
+// Optimisation on mesh files: before/after rows and time.
 //   bench_optimize_files [--fixed-boundary] [--surface-tolerance D] [--scale S] [--max-seconds S] [--max-rings R]
 //                        [--max-patch-elements N] [--feature-angle A] [--json] FILE...
 // Prints one row per file: elements, inverted before -> after, worst scaled Jacobian and worst

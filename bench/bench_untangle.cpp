@@ -1,4 +1,4 @@
-// Speed of untangling and shape improvement (optimize_hex, issue 6 "Speed"), boundary fixed:
+// Speed of untangling and shape improvement (optimize_hex), boundary fixed:
 //   bench_untangle [JOB... | all] [--threads N] [--max-seconds S] [--fraction F] [--seed N]
 //                  [--min-sj T] [--max-cond K] [--rings R] [--data DIR] [--dry-run] [--list]
 // Jobs (`all` or no job: every one, in this order):

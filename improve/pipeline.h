@@ -1,4 +1,4 @@
-// The combined improvement pipeline of `hexflow improve` and `hexflow compare` (issue 7): geometric
+// The combined improvement pipeline of `hexflow improve` and `hexflow compare`: geometric
 // flow (flow/) over the whole mesh, then local optimisation (optimize/) only on patches around
 // the elements that are still bad, then a final smart pass and the final check. Lives in improve/
 // (HexFlow::improve) because it uses both flow and optimize (which never include each other).

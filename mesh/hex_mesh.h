@@ -1,4 +1,4 @@
-// HexMesh: hexahedral mesh with vertex positions in double, hexes in VTK node order (MATH.md §1),
+// HexMesh: hexahedral mesh with vertex positions in double, hexes in VTK node order (docs/METHOD.md §1),
 // optional named per-vertex and per-cell scalar fields, and its topology built once and cached.
 #pragma once
 #include <memory>
@@ -89,7 +89,7 @@ Eigen::Matrix3d hex_corner_frame(const std::array<Vec3, 8>& p, int c);
 // The eight corner positions of hex h.
 std::array<Vec3, 8> hex_points(const HexMesh& mesh, int h);
 
-// Volume of a hex by the trilinear map and the 2x2x2 Gauss rule (MATH.md §6); negative for an
+// Volume of a hex by the trilinear map and the 2x2x2 Gauss rule (docs/METHOD.md §6); negative for an
 // inverted hex.
 double hex_volume(const std::array<Vec3, 8>& p);
 

@@ -73,7 +73,7 @@ class QuadMesh {
 };
 
 // Unit normal of each vertex: the normalised sum of the corner normals
-// (p_next - p_i) x (p_prev - p_i) of the quads around it (MATH.md §3; each corner normal has the
+// (p_next - p_i) x (p_prev - p_i) of the quads around it (docs/METHOD.md §3; each corner normal has the
 // length of twice the corner triangle's area, so this is an area-weighted normal). Outward for a
 // surface whose quads are counter-clockwise seen from outside. Zero for an isolated vertex.
 std::vector<Vec3> vertex_normals(const QuadMesh& mesh);

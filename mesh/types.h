@@ -11,7 +11,7 @@ namespace hexflow {
 
 using Vec3 = Eigen::Vector3d;
 // Hex in VTK node order: [0 1 2 3] bottom (counter-clockwise seen from below... i.e. right-handed
-// with 4 above 0), [4 5 6 7] top. See MATH.md §1.
+// with 4 above 0), [4 5 6 7] top. See docs/METHOD.md §1.
 using Hex = std::array<int, 8>;
 // Quad in VTK order [0 1 2 3], counter-clockwise seen from outside.
 using Quad = std::array<int, 4>;
@@ -48,7 +48,7 @@ inline constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}
 // The 12 edges of a hex.
 inline constexpr int kHexEdges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
                                          {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
-// Corner edge triples (right-handed on the unit cube), MATH.md §1: corner c has edges to
+// Corner edge triples (right-handed on the unit cube), docs/METHOD.md §1: corner c has edges to
 // kHexCornerNeighbors[c][0..2].
 inline constexpr int kHexCornerNeighbors[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
                                                   {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};

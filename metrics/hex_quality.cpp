@@ -1,4 +1,4 @@
-// Verdict-exact hex metrics (see hex_quality.h, MATH.md §7). Written from the definitions; the
+// Verdict-exact hex metrics (see hex_quality.h, docs/METHOD.md §7). Written from the definitions; the
 // degenerate conventions follow Verdict's as observed in VTK 9.1 (data/verdict-reference/hex.csv).
 #include "metrics/hex_quality.h"
 #include "metrics/verdict_detail.h"

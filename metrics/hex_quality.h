@@ -1,7 +1,7 @@
 // Per-element quality of a hexahedron, exactly as Verdict (the copy inside VTK 9.1 that
-// vtkMeshQuality runs) defines it. MATH.md §7.
+// vtkMeshQuality runs) defines it. docs/METHOD.md §7.
 //
-// Corners are in VTK order (MATH.md §1). Frames: the 8 corner frames (edge triples
+// Corners are in VTK order (docs/METHOD.md §1). Frames: the 8 corner frames (edge triples
 // kHexCornerNeighbors) and the centre frame whose columns are the principal axes, each the sum of
 // the four parallel edges. Verdict's conventions, kept bit for bit where they decide a value:
 //   scaled Jacobian  min over the 9 frames of det[a b c] / (|a||b||c|); a zero-length edge or

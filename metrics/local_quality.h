@@ -1,4 +1,4 @@
-// Worst quality of the elements around one vertex: what smart acceptance (MATH.md §6, after
+// Worst quality of the elements around one vertex: what smart acceptance (docs/METHOD.md §6, after
 // Freitag) in flow and optimize calls to decide whether a vertex move is kept.
 // Values are Verdict's (metrics/hex_quality.h, metrics/quad_quality.h).
 #pragma once

@@ -1,4 +1,4 @@
-// Quality of every element of a mesh and the paper's summary row (MATH.md §7, paper Fig. 10):
+// Quality of every element of a mesh and the paper's summary row (docs/METHOD.md §7, paper Fig. 10):
 // (best, average, worst) of scaled Jacobian, condition number and Oddy, the inverted and
 // degenerate counts, the share of elements inside Verdict's acceptable ranges and a histogram
 // per metric.

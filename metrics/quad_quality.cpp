@@ -1,4 +1,4 @@
-// Verdict-exact quad metrics (see quad_quality.h, MATH.md §7). Written from the definitions; the
+// Verdict-exact quad metrics (see quad_quality.h, docs/METHOD.md §7). Written from the definitions; the
 // degenerate conventions follow Verdict's as observed in VTK 9.1 (data/verdict-reference/quad.csv).
 #include "metrics/quad_quality.h"
 #include "metrics/verdict_detail.h"

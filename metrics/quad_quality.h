@@ -1,5 +1,5 @@
 // Per-element quality of a quadrilateral in 3D, exactly as Verdict (VTK 9.1's vtkMeshQuality)
-// defines it, plus inversion judged against a surface's orientation. MATH.md §7.
+// defines it, plus inversion judged against a surface's orientation. docs/METHOD.md §7.
 //
 // Edges L_i = P_{i+1} - P_i (VTK order, counter-clockwise seen from outside). Verdict measures
 // the signed corner areas alpha_k = n_c . (L_{k-1} x L_k) against the quad's centre unit normal

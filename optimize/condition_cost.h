@@ -1,7 +1,7 @@
 // Worst-condition-number objective of one element frame as a Ceres cost (templated for
 // autodiff). Internal to optimize/ (included by .cpp files and tests only).
 //
-// Corner condition number (MATH.md §7, Verdict's hex condition):
+// Corner condition number (docs/METHOD.md §7, Verdict's hex condition):
 //   hex corner  kappa = |A|_F |adj A|_F / (3 det A),  |adj A|_F^2 = |b x c|^2 + |c x a|^2 + |a x b|^2
 //               for A = [a b c] the corner's edge triple;
 //   quad corner kappa = (|e1|^2 + |e2|^2) / (2 n . (e1 x e2)), n the unit surface normal.

@@ -1,7 +1,7 @@
-// Local optimisation with Ceres Solver (issue 6): remove every inverted element and lower the
+// Local optimisation with Ceres Solver: remove every inverted element and lower the
 // worst condition number, working only on patches around the bad elements.
 //
-// What it computes (quality values are Verdict's, metrics/, MATH.md §7):
+// What it computes (quality values are Verdict's, metrics/, docs/METHOD.md §7):
 //   1. Seeds: elements that are inverted (a corner Jacobian <= 0, or a centre-frame / scaled
 //      Jacobian <= 0), degenerate, with scaled Jacobian < min_scaled_jacobian or with condition
 //      number > max_condition. Patches: the seeds grown by `rings` vertex rings, merged into

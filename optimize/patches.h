@@ -1,4 +1,4 @@
-// Patch selection for local optimisation (issue 6): the bad elements (seeds), each grown by k
+// Patch selection for local optimisation: the bad elements (seeds), each grown by k
 // vertex rings, merged into connected patches. Works on any mesh whose elements have a fixed
 // number of vertices (hexes: 8, quads: 4).
 //

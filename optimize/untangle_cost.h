@@ -3,7 +3,7 @@
 //
 // Formulation (our own, after the regularised foldover-free barrier of Garanzha, Kaporin,
 // Kudryavtseva, Protais, Ray, Sokolov 2021, "Foldover-free maps in 50 lines of code"):
-// for every frame J of an element (hex: the 8 corner frames of MATH.md §1 and the centre frame
+// for every frame J of an element (hex: the 8 corner frames of docs/METHOD.md §1 and the centre frame
 // of the principal axes divided by 4; quad: the 4 corner frames measured against the surface
 // normal), first divided by the element's target size s (J' = J / s, so everything below is
 // dimensionless and the same at every mesh unit),

@@ -15,7 +15,7 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
   -DCMAKE_EXE_LINKER_FLAGS="$SAN" -DCMAKE_SHARED_LINKER_FLAGS="$SAN" \
-  -DHEXFLOW_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
+  -DHEXFLOW_BUILD_BENCH=OFF -DHEXFLOW_BUILD_PYTHON=OFF "${launcher[@]}" >/dev/null
 nice -n 10 cmake --build build-asan -j"$JOBS"
 
 # Leak checking is on. libgomp's thread pool is still reachable at exit, which LeakSanitizer does
@@ -25,4 +25,7 @@ export ASAN_OPTIONS="exitcode=86:abort_on_error=0:detect_leaks=1:strict_string_c
 export UBSAN_OPTIONS="exitcode=87:halt_on_error=1:print_stacktrace=1"
 # The downstream-project install test builds a separate project against the installed package;
 # it checks packaging, not memory, and is run by the normal build.
-ctest --test-dir build-asan --output-on-failure -j2 -E '^install\.' "$@"
+# Not here: the slow label (the same code paths as faster tests, minutes under ASan), the
+# install tests (packaging), the memory and time limits of the bad-input replay (ASan's own
+# memory and speed; the readers are fuzzed under ASan by scripts/fuzz.sh instead).
+ctest --test-dir build-asan --output-on-failure -j2 -LE slow -E '^install\.|< 2 s CPU, < 200 MB' "$@"

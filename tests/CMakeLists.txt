@@ -63,5 +63,7 @@ endforeach()
 set(HEXFLOW_INTEROP_TESTS
   "meshio" "VTK" "vtk" "gmsh" "Gmsh" "^python_")
 set(HEXFLOW_SLOW_TESTS
-  "^install\\.")
+  "^install\\." "between 1 and 2 threads" "^molecule" "within 1e-9 of the diagonal"
+  "combined keeps the average" "clean sphere \\(24578" "^stopping rules" "^cub_fru"
+  "^python_test_(improve|compare)")
 hexflow_label_tests()

@@ -66,7 +66,7 @@ TEST_CASE("boundary surface map: interior vertices map to -1 and boundary ones r
   for (std::size_t i = 0; i < s.num_vertices(); ++i) CHECK(s.points()[i] == m.points()[t.surface_to_mesh[i]]);
 }
 
-TEST_CASE("an interior face whose 4 vertices are all on the boundary is not part of the surface (MATH.md 6)",
+TEST_CASE("an interior face whose 4 vertices are all on the boundary is not part of the surface (docs/METHOD.md §6)",
           "[topology]") {
   const HexMesh m = hexflow::test::grid_hex(2, 1, 1, false);  // two hexes sharing face x = 1
   const HexTopology& t = m.topology();
