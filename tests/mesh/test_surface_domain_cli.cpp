@@ -39,7 +39,8 @@ double boundary_distance(const HexMesh& m, const SurfaceDomain& d) {
 
 }  // namespace
 
-TEST_CASE("improve honours the field 'fixed' of Mesquite's mixed mesh: 408 pinned, 0 moved bit for bit",
+TEST_CASE("improve honours the field 'fixed' of Mesquite's mixed mesh: 408 pinned, 0 of them and 0 "
+          "vertices of its tets and pyramids moved, bit for bit",
           "[surface_domain][cli]") {
   TempDir t;
   const std::string in = data_file("mixed-hex-pyr-tet.vtk");
@@ -48,16 +49,23 @@ TEST_CASE("improve honours the field 'fixed' of Mesquite's mixed mesh: 408 pinne
   CHECK(r["fixed_vertices"]["count"] == 408);
   CHECK(r["fixed_vertices"]["from"] == "field fixed");
   CHECK(r["fixed_vertices"]["moved"] == 0);
-  CHECK(r["surface_domain"]["pinned"] == 408);
   const HexMesh a = read_hex_mesh(in), b = read_hex_mesh(t.file("out.vtk"));
   const std::vector<char> pinned = pinned_from_field(a, "fixed");
-  std::size_t moved = 0, others_moved = 0;
+  const std::vector<char> other = a.other_cell_vertex_mask();
+  // The domain pins the field's 408 vertices and every vertex of a tet or pyramid.
+  std::size_t pinned_or_other = 0;
+  for (std::size_t v = 0; v < pinned.size(); ++v) pinned_or_other += pinned[v] || other[v];
+  CHECK(r["surface_domain"]["pinned"] == pinned_or_other);
+  std::size_t moved = 0, other_moved = 0, others_moved = 0;
   for (std::size_t v = 0; v < pinned.size(); ++v) {
     const bool same = a.point(v).x() == b.point(v).x() && a.point(v).y() == b.point(v).y() &&
                       a.point(v).z() == b.point(v).z();
-    (pinned[v] ? moved : others_moved) += !same;
+    if (pinned[v]) moved += !same;
+    else if (other[v]) other_moved += !same;
+    else others_moved += !same;
   }
   CHECK(moved == 0);
+  CHECK(other_moved == 0);  // no vertex of a non-hex cell moves either
   CHECK(others_moved > 0);  // the run did move the other vertices
 }
 
