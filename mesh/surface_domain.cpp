@@ -189,6 +189,14 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
   FeatureOptions fo;
   fo.angle_deg = options.feature_angle;
   fo.corner_angle_deg = options.corner_angle;
+  if (options.target) {
+    // With a target the target decides what is a feature: the boundary's creases are found by
+    // the plain dihedral rule (no filter, no minimum size) and then kept only where they match
+    // the target's features (below), so noise on the mesh makes no feature, while a real crease
+    // along thin elements (which the noise filter of detect_features blurs) is kept.
+    fo.smoothing_passes = 0;
+    fo.min_feature_edges = 1;
+  }
   features_ = detect_features(surface_, fo);
   const int ns = static_cast<int>(surface_.num_vertices());
 

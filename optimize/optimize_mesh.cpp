@@ -163,9 +163,12 @@ void solve_batches(const ElementMeshView& view, std::vector<Vec3>& points,
   }
 }
 
-// The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason.
+// The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason. The
+// global max-min rounds may let the worst condition number rise up to global_condition_factor
+// times max(max_condition, its value when they start).
 void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Csr& vertex_elements,
-                const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
+                const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0,
+                double global_condition_factor) {
   const int n = view.nodes;
   const std::vector<int>& ev = *view.element_vertices;
   const long ne = static_cast<long>(ev.size() / n);
@@ -524,8 +527,97 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       ++mm_rings;
     }
   }
+  // Global rounds (docs/METHOD.md §9): when small patches stall, the worst elements are often a
+  // band (a layer of thin hexes) in which raising one lowers its neighbour. Then every element
+  // within kGlobalBand of the worst, grown by the rings, is solved at once (one patch per
+  // connected region, no size cap, all threads), the guard's floor raised kRaise above the
+  // region's worst: the continuation of a target scaled Jacobian over the whole band.
+  constexpr double kGlobalBand = 0.1;
+  while (mm_stop == "no_improvement") {
+    if (round >= options.max_rounds || seconds_since(t0) >= options.max_seconds) break;
+    double kworst = 0;
+    const double worst = worst_valid(&kworst);
+    if (!std::isfinite(worst) || worst >= options.target_scaled_jacobian || worst >= 1 - 1e-12)
+      break;
+    std::vector<int> seeds;
+    for (long e = 0; e < ne; ++e)
+      if (!frozen[e] && !skip[e] && !judged[e].broken && judged[e].sj <= worst + kGlobalBand)
+        seeds.push_back(static_cast<int>(e));
+    std::stable_sort(seeds.begin(), seeds.end(),
+                     [&](int a, int b) { return judged[a].sj < judged[b].sj; });
+    ++round;
+    ++mm_rounds;
+    report.rounds = round;
+    PatchSelection sel = build_patches(*view.element_vertices, n, vertex_elements, movable, seeds,
+                                       mm_rings, std::numeric_limits<std::size_t>::max());
+    PatchSettings settings;
+    settings.untangle = false;
+    settings.shape = true;
+    settings.shape_iterations = 4 * options.solver_iterations;
+    settings.sj_raise = kRaise;
+    settings.condition_cap = global_condition_factor * std::max(options.max_condition, kworst);
+    {
+      // The round may spend what is left of the stage's average budget, shared out over the
+      // patches' elements.
+      std::size_t in_patches = 0;
+      for (const Patch& patch : sel.patches) in_patches += patch.elements.size();
+      const double left = (average_sj() - (mm_average - kAverageLoss)) * static_cast<double>(ne);
+      settings.sj_average_loss =
+          in_patches ? std::max(0.0, left) / static_cast<double>(in_patches) : 0.0;
+    }
+    settings.guard_only = true;
+    settings.ceres_threads = threads;
+    const std::vector<Vec3> round_start = points;
+    for (const Patch& patch : sel.patches) {
+      settings.seconds = options.max_seconds - seconds_since(t0);
+      if (!(settings.seconds > 0)) break;
+      const PatchOutcome o = solve_patch(view, patch, points, skip, settings);
+      ++report.patches_solved;
+      if (o.accepted) ++report.patches_accepted;
+    }
+    judge_all();
+    if (average_sj() < mm_average - kAverageLoss) {
+      points = round_start;
+      judge_all();
+      mm_stop = "average";
+      break;
+    }
+    if (worst_valid(nullptr) < worst + kMinGain) break;
+  }
   report.data["max_min_rounds"] = mm_rounds;
   report.data["max_min_stop"] = mm_stop;
+}
+
+// Two passes (docs/METHOD.md §9): the global max-min rounds of the first may raise the worst
+// condition number (up to 4 times; not with a time budget) for a higher worst scaled Jacobian;
+// the second pass starts again from the bad elements, so its shape rounds bring the condition
+// numbers down again without lowering any patch's worst scaled Jacobian, and its max-min stage
+// goes on from there without raising the worst condition number any more. Rounds add up; max_rounds and max_seconds hold for each pass and for the
+// whole run respectively. The second pass finds the same unfixable elements again (listed once).
+void run_passes(const ElementMeshView& view, std::vector<Vec3>& points, const Csr& vertex_elements,
+                const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
+  // With a time budget the second pass may not get to run: then the condition numbers may not
+  // rise in the first.
+  const double first_factor = std::isfinite(options.max_seconds) ? 1.0 : 4.0;
+  run_rounds(view, points, vertex_elements, options, report, t0, first_factor);
+  const int mm_rounds = report.data.value("max_min_rounds", 0);
+  if (!options.shape || !options.max_min || mm_rounds == 0 ||
+      report.data.value("max_min_stop", std::string()) == "target" ||
+      report.data.value("max_min_stop", std::string()) == "optimal")
+    return;
+  const int rounds = report.rounds;
+  std::vector<UnfixableElement> unfixable = report.unfixable;
+  run_rounds(view, points, vertex_elements, options, report, t0, 1.0);
+  for (std::size_t i = unfixable.size(); i < report.unfixable.size(); ++i) {
+    const UnfixableElement& u = report.unfixable[i];
+    bool seen = false;
+    for (const UnfixableElement& w : unfixable) seen = seen || (w.element == u.element && w.corner == u.corner);
+    if (!seen) unfixable.push_back(u);
+  }
+  report.unfixable = std::move(unfixable);
+  report.rounds += rounds;
+  report.data["max_min_rounds"] = mm_rounds + report.data.value("max_min_rounds", 0);
+  report.data["passes"] = 2;
 }
 
 void fill_summary(OptimizeReport& r, const QualitySummary& s, bool before) {
@@ -668,7 +760,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   // A target surface (--surface): the boundary is put onto it first, where that breaks nothing.
   if (surface && domain->has_target())
     settle_on_surface(view, mesh.points(), topo.vertex_hexes, 1e-12 * domain->diagonal());
-  run_rounds(view, mesh.points(), topo.vertex_hexes, options, report, t0);
+  run_passes(view, mesh.points(), topo.vertex_hexes, options, report, t0);
 
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) ++report.vertices_moved;
@@ -757,7 +849,7 @@ OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
   view.surface_index = &identity;
 
   const std::vector<Vec3> input = mesh.points();
-  run_rounds(view, mesh.points(), topo.vertex_quads, options, report, t0);
+  run_passes(view, mesh.points(), topo.vertex_quads, options, report, t0);
   double dmax = 0;
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) {

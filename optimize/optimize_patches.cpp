@@ -838,10 +838,11 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       }
     }
   }
-  if (!better(after, before) && after.broken == before.broken) {
-    // Shorter steps toward the optimiser's point.
+  if (!better(after, before) && (after.broken == before.broken || settings.sj_raise > 0)) {
+    // Shorter steps toward the optimiser's point (max-min: also when the projection onto the
+    // surface broke an element, which a shorter tangent step may not).
     std::vector<Vec3> trial(verts.size());
-    for (double t : {0.5, 0.25}) {
+    for (double t : {0.5, 0.25, 0.125}) {
       for (std::size_t l = 0; l < verts.size(); ++l) {
         trial[l] = start[l] + t * (result[l] - start[l]);
         const int v = verts[l];
@@ -860,7 +861,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   out.sj_before = before.sj;
   out.cond_before = before.cond;
   out.accepted = better(after, before);
-  OPT_TRACE("TRACE outcome acc %d broken %d->%d sj %.4f->%.4f sjv %.4g->%.4g cond %.3f->%.3f skipbad %d->%d\n", (int)out.accepted, before.broken, after.broken, before.sj, after.sj, before.sj_valid, after.sj_valid, before.cond, after.cond, before.skipped_bad_corners, after.skipped_bad_corners);
+  OPT_TRACE("TRACE outcome acc %d sum %.4f->%.4f loss %.4f broken %d->%d sj %.4f->%.4f sjv %.4g->%.4g cond %.3f->%.3f skipbad %d->%d\n", (int)out.accepted, before.sj_sum, after.sj_sum, rule.sj_sum_loss, before.broken, after.broken, before.sj, after.sj, before.sj_valid, after.sj_valid, before.cond, after.cond, before.skipped_bad_corners, after.skipped_bad_corners);
   if (!out.accepted) {
     out.broken_after = before.broken;
     out.sj_after = before.sj;

@@ -65,5 +65,5 @@ set(HEXFLOW_INTEROP_TESTS
 set(HEXFLOW_SLOW_TESTS
   "^install\\." "between 1 and 2 threads" "^molecule" "within 1e-9 of the diagonal"
   "combined keeps the average" "clean sphere \\(24578" "^stopping rules" "^cub_fru"
-  "^python_test_(improve|compare)")
+  "^python_test_(improve|compare)" "^CAD4 --surface CAD4.obj, no budget")
 hexflow_label_tests()

@@ -117,6 +117,23 @@ TEST_CASE("CAD4 --surface CAD4.obj: every boundary vertex within 1e-6 of the sur
   CHECK(differing_points(a.points(), b.points()) > 0);
 }
 
+TEST_CASE("CAD4 --surface CAD4.obj, no budget: worst scaled Jacobian >= 0.12 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
+          "[surface_domain][cli][maxmin]") {
+  TempDir t;
+  const std::string in = data_file("hexopt-CAD4.vtk"), obj = data_file("hexopt-CAD4.obj");
+  REQUIRE(improve(t, in, "--surface " + q(obj)) == 0);
+  const nlohmann::json r = report(t);
+  const nlohmann::json& b = r["quality_before"];
+  const nlohmann::json& a = r["quality_after"];
+  INFO("worst " << a["scaled_jacobian"]["worst"] << ", average " << a["scaled_jacobian"]["average"]);
+  CHECK(b["scaled_jacobian"]["worst"].get<double>() < 0.07);
+  CHECK(a["scaled_jacobian"]["worst"].get<double>() >= 0.12);
+  CHECK(a["scaled_jacobian"]["average"].get<double>() >=
+        b["scaled_jacobian"]["average"].get<double>() - 0.005);
+  CHECK(a["inverted"] == 0);
+  CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
+}
+
 TEST_CASE("by default the optimiser's boundary stays within 1e-9 of the diagonal of the input's own surface (bunny)",
           "[surface_domain][cli]") {
   TempDir t;
