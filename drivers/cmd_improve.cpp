@@ -14,6 +14,7 @@
 #include "mesh/io/atomic_file.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/surface_projection.h"
+#include "metrics/worst_elements.h"
 
 namespace hexflow::cli {
 namespace {
@@ -82,6 +83,32 @@ double max_distance_to_input(const QuadMesh& input_surface, const QuadMesh& outp
   return worst;
 }
 
+// How many of the worst elements the summary and the report list, before and after.
+constexpr std::size_t kWorstListed = 5;
+
+// The mesh's worst elements by scaled Jacobian (metrics/worst_elements.h, as `quality --worst`).
+std::vector<ElementQuality> worst_of(const ReadResult& in) {
+  WorstSelection sel;
+  sel.worst = kWorstListed;
+  return in.kind == MeshKind::hex ? worst_elements(in.hex, hex_mesh_quality(in.hex), sel)
+                                  : worst_elements(in.quad, quad_mesh_quality(in.quad), sel);
+}
+
+nlohmann::json worst_json(const std::vector<ElementQuality>& list) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const ElementQuality& e : list) a.push_back(e.to_json());
+  return a;
+}
+
+// "  worst 5 before   id (0-based)  scaled Jac.  condition  inverted", then one line each.
+void print_worst(const char* when, const std::vector<ElementQuality>& list) {
+  fmt::print("  {:<16} {:>12} {:>12} {:>12}  {}\n", fmt::format("worst {} {}", list.size(), when),
+             "id (0-based)", "scaled Jac.", "condition", "inverted");
+  for (const ElementQuality& e : list)
+    fmt::print("  {:<16} {:>12} {:>12} {:>12}  {}\n", "", e.id, num(e.scaled_jacobian),
+               num(e.condition), e.inverted ? "yes" : (e.degenerate ? "degenerate" : "no"));
+}
+
 // Writes the report to `path` (nothing when empty); a failure is the work's failure (exit 1).
 void save_report(const std::string& path, const nlohmann::json& j) {
   if (path.empty()) return;
@@ -127,6 +154,7 @@ void run(const ImproveArgs& a) {
   j["output"] = a.output;
   j["options"] = options_json(o);
   if (!a.flags.surface.empty()) j["options"]["surface"] = a.flags.surface;
+  const std::vector<ElementQuality> worst_before = worst_of(in);
   PipelineReport r;
   try {
     r = in.kind == MeshKind::hex ? run_pipeline(in.hex, o) : run_pipeline(in.quad, o);
@@ -139,6 +167,9 @@ void run(const ImproveArgs& a) {
   }
   progress.clear();
   j.update(r.to_json());
+  const std::vector<ElementQuality> worst_after = worst_of(in);
+  j["worst_before"] = worst_json(worst_before);
+  j["worst_after"] = worst_json(worst_after);
   if (unmerged > 0) {
     const bool moved = points_before != (in.kind == MeshKind::hex ? in.hex.points() : in.quad.points());
     j["coincident_vertex_groups"] = unmerged;
@@ -204,6 +235,8 @@ void run(const ImproveArgs& a) {
                r.element == "hex" ? "hexes" : "quads");
     print_quality_table(r);
     print_stages(r);
+    print_worst("before", worst_before);
+    print_worst("after", worst_after);
     if (!r.selected.empty()) fmt::print("  selected: {}\n", r.selected);
     const double change = r.measure_before != 0
                               ? (r.measure_after - r.measure_before) / std::abs(r.measure_before)

@@ -197,3 +197,47 @@ TEST_CASE("generate --n 0 is refused with exit 2 and writes 0 files, and the imp
   CHECK(out.find("volume change: ") != std::string::npos);
   fs::remove_all(d);
 }
+
+TEST_CASE("improve lists its worst 5 elements before and after: the ids and values of quality --worst 5 on IN and OUT, in the summary and the report",
+          "[drivers][worst]") {
+  const fs::path d = scratch("worst");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "in.vtk") + " --n 5 --seed 4 --perturb 0.45") == 0);
+  REQUIRE(hexflow(d, "quality " + q(d / "in.vtk") + " --worst 5 --format json") == 0);
+  const auto qin = nlohmann::json::parse(slurp(d / "stdout.txt"))["worst_elements"];
+  REQUIRE(qin.size() == 5u);
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "out.vtk") + " --report " +
+                         q(d / "r.json") + kFast) == 0);
+  const std::string summary = slurp(d / "stdout.txt");
+  REQUIRE(hexflow(d, "quality " + q(d / "out.vtk") + " --worst 5 --format json") == 0);
+  const auto qout = nlohmann::json::parse(slurp(d / "stdout.txt"))["worst_elements"];
+  REQUIRE(qout.size() == 5u);
+  const auto r = nlohmann::json::parse(slurp(d / "r.json"));
+  REQUIRE(r["worst_before"].size() == 5u);
+  REQUIRE(r["worst_after"].size() == 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    CHECK(r["worst_before"][i]["id"] == qin[i]["id"]);
+    CHECK(r["worst_before"][i]["scaled_jacobian"].get<double>() ==
+          Approx(qin[i]["scaled_jacobian"].get<double>()).epsilon(1e-12));
+    CHECK(r["worst_before"][i]["condition"].get<double>() ==
+          Approx(qin[i]["condition"].get<double>()).epsilon(1e-12));
+    CHECK(r["worst_before"][i]["inverted"] == qin[i]["inverted"]);
+    CHECK(r["worst_after"][i]["id"] == qout[i]["id"]);
+    CHECK(r["worst_after"][i]["scaled_jacobian"].get<double>() ==
+          Approx(qout[i]["scaled_jacobian"].get<double>()).epsilon(1e-9));
+  }
+  // the worst before is the summary's worst, and is inverted here; after, none is
+  CHECK(r["worst_before"][0]["scaled_jacobian"].get<double>() ==
+        r["quality_before"]["scaled_jacobian"]["worst"].get<double>());
+  CHECK(r["worst_before"][0]["inverted"] == true);
+  CHECK(r["worst_after"][0]["inverted"] == false);
+  CHECK(summary.find("worst 5 before   id (0-based)") != std::string::npos);
+  CHECK(summary.find("worst 5 after    id (0-based)") != std::string::npos);
+  // each id of the before list is on a line of the summary
+  const std::size_t at = summary.find("worst 5 before");
+  for (const auto& e : r["worst_before"])
+    CHECK(summary.find(" " + std::to_string(e["id"].get<std::size_t>()) + " ", at) != std::string::npos);
+  // --quiet prints nothing
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "out2.vtk") + " --quiet" + kFast) == 0);
+  CHECK(slurp(d / "stdout.txt").empty());
+  fs::remove_all(d);
+}
