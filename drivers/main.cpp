@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "drivers/command.h"
+#include "drivers/option_names.h"
 #include "hexflow/version.h"
 
 namespace hexflow::cli {
@@ -144,7 +145,7 @@ int main(int argc, char** argv) {
     std::cerr << "hexflow: " << e.what() << "\n";
     return 2;
   } catch (const OptionsError& e) {
-    std::cerr << "hexflow: " << e.what() << "\n";
+    std::cerr << "hexflow: " << cli::option_error_text(e) << "\n";
     return 2;
   } catch (const IoError& e) {
     std::cerr << "hexflow: " << e.what() << "\n";

@@ -19,15 +19,13 @@ namespace hexflow {
 
 void HexFlowOptions::validate() const {
   surface.validate();
-  if (interior_steps < 0)
-    throw OptionsError("hex flow: interior_steps must be >= 0, got " +
-                       std::to_string(interior_steps));
-  if (!(interior_step > 0 && interior_step <= 1))
-    throw OptionsError("hex flow: interior_step must be in (0, 1], got " +
-                       std::to_string(interior_step));
+  auto fail = [](const char* field, const std::string& problem, double got) {
+    throw OptionsError("HexFlowOptions", field, problem + ", got " + option_value_text(got));
+  };
+  if (interior_steps < 0) fail("interior_steps", "must be >= 0", interior_steps);
+  if (!(interior_step > 0 && interior_step <= 1)) fail("interior_step", "must be in (0, 1]", interior_step);
   if (grading_passes < 0 || grading_passes > 1000)
-    throw OptionsError("hex flow: grading_passes must be in [0, 1000], got " +
-                       std::to_string(grading_passes));
+    fail("grading_passes", "must be in [0, 1000]", grading_passes);
 }
 
 nlohmann::json HexFlowReport::to_json() const { return data; }

@@ -17,22 +17,21 @@
 namespace hexflow {
 
 void SurfaceFlowOptions::validate() const {
-  if (normal_steps < 0) throw OptionsError("normal steps must be >= 0, got " + std::to_string(normal_steps));
-  if (tangent_steps < 0)
-    throw OptionsError("tangent steps must be >= 0, got " + std::to_string(tangent_steps));
-  if (!(dt >= 0) || !std::isfinite(dt))
-    throw OptionsError("dt must be >= 0 (0 = automatic), got " + std::to_string(dt));
+  auto fail = [](const char* field, const std::string& problem, double got) {
+    throw OptionsError("SurfaceFlowOptions", field, problem + ", got " + option_value_text(got));
+  };
+  if (normal_steps < 0) fail("normal_steps", "must be >= 0", normal_steps);
+  if (tangent_steps < 0) fail("tangent_steps", "must be >= 0", tangent_steps);
+  if (!(dt >= 0) || !std::isfinite(dt)) fail("dt", "must be >= 0 (0 = automatic)", dt);
   if (!(feature_angle_deg > 0 && feature_angle_deg <= 180))
-    throw OptionsError("feature angle must be in (0, 180] degrees, got " + std::to_string(feature_angle_deg));
+    fail("feature_angle_deg", "must be in (0, 180] degrees", feature_angle_deg);
   if (!(corner_angle_deg > 0 && corner_angle_deg <= 180))
-    throw OptionsError("corner angle must be in (0, 180] degrees, got " + std::to_string(corner_angle_deg));
-  if (!(tangent_step > 0 && tangent_step <= 1))
-    throw OptionsError("tangent step must be in (0, 1], got " + std::to_string(tangent_step));
+    fail("corner_angle_deg", "must be in (0, 180] degrees", corner_angle_deg);
+  if (!(tangent_step > 0 && tangent_step <= 1)) fail("tangent_step", "must be in (0, 1]", tangent_step);
   if (denoise_min_feature_edges < 1)
-    throw OptionsError("denoise min feature edges must be >= 1, got " +
-                       std::to_string(denoise_min_feature_edges));
-  if (max_halvings < 0) throw OptionsError("max halvings must be >= 0, got " + std::to_string(max_halvings));
-  if (!(stop_tolerance >= 0)) throw OptionsError("stop tolerance must be >= 0");
+    fail("denoise_min_feature_edges", "must be >= 1", denoise_min_feature_edges);
+  if (max_halvings < 0) fail("max_halvings", "must be >= 0", max_halvings);
+  if (!(stop_tolerance >= 0)) fail("stop_tolerance", "must be >= 0", stop_tolerance);
 }
 
 FeatureOptions SurfaceFlowOptions::feature_options() const {

@@ -371,7 +371,8 @@ void PipelineOptions::validate() const {
   flow.validate();
   optimize.validate();
   if (final_pass_steps < 0)
-    throw OptionsError("final pass steps must be >= 0 (got " + std::to_string(final_pass_steps) + ")");
+    throw OptionsError("PipelineOptions", "final_pass_steps",
+                       "must be >= 0, got " + std::to_string(final_pass_steps));
 }
 
 nlohmann::json PipelineReport::to_json() const {

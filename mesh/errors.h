@@ -1,6 +1,7 @@
 // Typed exceptions of HexFlow. The library throws; only the CLI prints and exits.
 #pragma once
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -49,10 +50,29 @@ class MeshError : public Error {
   using Error::Error;
 };
 
-// An options struct holds an invalid value.
+// An options struct holds an invalid value. When one field is at fault, the error names the
+// struct (`owner`, e.g. "OptimizeOptions"), the field as spelt in the struct (`field`, e.g.
+// "max_seconds") and what is wrong with it (`problem`, e.g. "must be > 0, got -1"), so that a
+// caller can name the value as its user knows it (the CLI names its option); what() is
+// "owner: field problem".
 class OptionsError : public Error {
  public:
   using Error::Error;
+  OptionsError(const std::string& owner, const std::string& field, const std::string& problem)
+      : Error(owner + ": " + field + " " + problem), owner_(owner), field_(field), problem_(problem) {}
+  const std::string& owner() const { return owner_; }
+  const std::string& field() const { return field_; }  // "" when no single field is at fault
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string owner_, field_, problem_;
 };
+
+// A value as option errors show it: the shortest of %g forms ("-1", "0.25", "1e+30").
+inline std::string option_value_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
 
 }  // namespace hexflow

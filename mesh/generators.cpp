@@ -565,9 +565,12 @@ HexMesh make_box_hole(int n, int m, int nz, double hole_radius, double height) {
 // ---- molecules ----
 
 void MoleculeOptions::validate() const {
-  require(spacing > 0, "molecule: spacing must be > 0");
-  require(blobbiness >= 0, "molecule: blobbiness must be >= 0");
-  require(newton_steps >= 0, "molecule: newton steps must be >= 0");
+  auto need = [](bool ok, const char* field, const std::string& problem, double got) {
+    if (!ok) throw OptionsError("MoleculeOptions", field, problem + ", got " + option_value_text(got));
+  };
+  need(spacing > 0, "spacing", "must be > 0", spacing);
+  need(blobbiness >= 0, "blobbiness", "must be >= 0", blobbiness);
+  need(newton_steps >= 0, "newton_steps", "must be >= 0", newton_steps);
 }
 
 double molecule_level_set(const std::vector<Atom>& atoms, double k, const Vec3& x, Vec3* grad) {

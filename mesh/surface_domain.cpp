@@ -160,13 +160,13 @@ TriangleFeatures detect_triangle_features(const TargetSurface& s,
 
 void SurfaceDomainOptions::validate() const {
   if (!(feature_angle > 0 && feature_angle <= 180))
-    throw OptionsError("--feature-angle must be in (0, 180] degrees, got " +
-                       std::to_string(feature_angle));
+    throw OptionsError("SurfaceDomainOptions", "feature_angle",
+                       "must be in (0, 180] degrees, got " + option_value_text(feature_angle));
   if (!(corner_angle > 0 && corner_angle <= 180))
-    throw OptionsError("feature corner angle must be in (0, 180] degrees, got " +
-                       std::to_string(corner_angle));
+    throw OptionsError("SurfaceDomainOptions", "corner_angle",
+                       "must be in (0, 180] degrees, got " + option_value_text(corner_angle));
   if (target && target->triangles.empty())
-    throw OptionsError("--surface: the target surface has no triangles");
+    throw OptionsError("SurfaceDomainOptions", "target", "has no triangles");
 }
 
 SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& options) {

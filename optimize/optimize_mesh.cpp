@@ -22,25 +22,24 @@
 namespace hexflow {
 
 void OptimizeOptions::validate() const {
-  auto fail = [](const std::string& what) { throw OptionsError("OptimizeOptions: " + what); };
+  auto fail = [](const char* field, const std::string& problem, double got) {
+    throw OptionsError("OptimizeOptions", field, problem + ", got " + option_value_text(got));
+  };
   if (!(min_scaled_jacobian >= -1 && min_scaled_jacobian <= 1))
-    fail("min_scaled_jacobian must be in [-1, 1], got " + std::to_string(min_scaled_jacobian));
-  if (!(max_condition >= 1)) fail("max_condition must be >= 1, got " + std::to_string(max_condition));
-  if (rings < 0) fail("rings must be >= 0, got " + std::to_string(rings));
-  if (max_patch_elements < 1)
-    fail("max_patch_elements must be >= 1, got " + std::to_string(max_patch_elements));
-  if (max_rings < rings) fail("max_rings must be >= rings, got " + std::to_string(max_rings));
+    fail("min_scaled_jacobian", "must be in [-1, 1]", min_scaled_jacobian);
+  if (!(max_condition >= 1)) fail("max_condition", "must be >= 1", max_condition);
+  if (rings < 0) fail("rings", "must be >= 0", rings);
+  if (max_patch_elements < 1) fail("max_patch_elements", "must be >= 1", max_patch_elements);
+  if (max_rings < rings) fail("max_rings", "must be >= rings", max_rings);
   if (!(feature_angle > 0 && feature_angle < 180))
-    fail("feature_angle must be in (0, 180) degrees, got " + std::to_string(feature_angle));
-  if (!(surface_tolerance >= 0))
-    fail("surface_tolerance must be >= 0, got " + std::to_string(surface_tolerance));
+    fail("feature_angle", "must be in (0, 180) degrees", feature_angle);
+  if (!(surface_tolerance >= 0)) fail("surface_tolerance", "must be >= 0", surface_tolerance);
   if (!(target_scaled_jacobian > -1))
-    fail("target_scaled_jacobian must be > -1, got " + std::to_string(target_scaled_jacobian));
-  if (!(max_seconds > 0)) fail("max_seconds must be > 0, got " + std::to_string(max_seconds));
-  if (max_rounds < 1) fail("max_rounds must be >= 1, got " + std::to_string(max_rounds));
-  if (solver_iterations < 1)
-    fail("solver_iterations must be >= 1, got " + std::to_string(solver_iterations));
-  if (threads < 0) fail("threads must be >= 0, got " + std::to_string(threads));
+    fail("target_scaled_jacobian", "must be > -1", target_scaled_jacobian);
+  if (!(max_seconds > 0)) fail("max_seconds", "must be > 0", max_seconds);
+  if (max_rounds < 1) fail("max_rounds", "must be >= 1", max_rounds);
+  if (solver_iterations < 1) fail("solver_iterations", "must be >= 1", solver_iterations);
+  if (threads < 0) fail("threads", "must be >= 0", threads);
 }
 
 nlohmann::json OptimizeReport::to_json() const {

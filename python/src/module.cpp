@@ -16,6 +16,7 @@
 
 #include "arrays.h"
 #include "json_py.h"
+#include "drivers/option_names.h"
 #include "improve/pipeline.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
@@ -76,7 +77,16 @@ void register_exceptions(py::module_& m) {
     } catch (const MeshError& e) {
       set_error(g_errors.mesh, e);
     } catch (const OptionsError& e) {
-      set_error(g_errors.options, e);
+      // The field as the keyword that sets it (the CLI's option with '_'): "tangent_steps must
+      // be >= 0, got -3".
+      std::string option = cli::option_for_field(e.owner(), e.field());
+      if (option.empty()) {
+        set_error(g_errors.options, e);
+      } else {
+        option.erase(0, 2);
+        for (char& c : option) c = c == '-' ? '_' : c;
+        PyErr_SetString(g_errors.options.ptr(), (option + " " + e.problem()).c_str());
+      }
     } catch (const Error& e) {
       set_error(g_errors.error, e);
     }

@@ -241,3 +241,30 @@ TEST_CASE("improve lists its worst 5 elements before and after: the ids and valu
   CHECK(slurp(d / "stdout.txt").empty());
   fs::remove_all(d);
 }
+
+TEST_CASE("validation errors name the option: 7 bad values, each refused with exit 2 naming its --option, no struct or field name, 0 files written",
+          "[drivers][messages]") {
+  const fs::path d = scratch("option_names");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "g.vtk") + " --n 3") == 0);
+  const std::string in = q(d / "g.vtk") + " " + q(d / "o.vtk");
+  const std::pair<const char*, const char*> cases[] = {
+      {"--max-seconds -1", "--max-seconds must be > 0, got -1"},
+      {"--tangent-steps=-3", "--tangent-steps must be >= 0, got -3"},
+      {"--feature-angle 200", "--feature-angle must be in (0, 180] degrees, got 200"},
+      {"--min-scaled-jacobian 2", "--min-scaled-jacobian must be in [-1, 1], got 2"},
+      {"--max-condition 0.5", "--max-condition must be >= 1, got 0.5"},
+      {"--final-pass-steps=-1", "--final-pass-steps must be >= 0, got -1"},
+  };
+  for (const auto& [args, message] : cases) {
+    INFO(args);
+    CHECK(hexflow(d, "improve " + in + " " + args) == 2);
+    const std::string err = slurp(d / "stderr.txt");
+    CHECK(err == std::string("hexflow: ") + message + "\n");
+    CHECK(err.find("Options") == std::string::npos);
+    CHECK_FALSE(fs::exists(d / "o.vtk"));
+  }
+  CHECK(hexflow(d, "generate molecule " + q(d / "m.vtk") + " --spacing 0") == 2);
+  CHECK(slurp(d / "stderr.txt") == "hexflow: --spacing must be > 0, got 0\n");
+  CHECK_FALSE(fs::exists(d / "m.vtk"));
+  fs::remove_all(d);
+}
