@@ -35,6 +35,7 @@ struct CompareArgs {
   std::string out = "hexflow-compare";
   PipelineFlags flags;
   bool quiet = false, json = false;
+  bool progress = false;  // --progress: show progress even when stderr is not a terminal
 };
 
 struct ModeResult {
@@ -87,6 +88,7 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
       o.mode = parse_pipeline_mode(r.mode);
       progress.set_prefix(res.stem + " " + r.mode);
       o.progress = progress.callback();
+      o.optimize.on_round = progress.left_callback();
       if (o.mode == PipelineMode::combined && have_optimized) o.precomputed_fallback = &optimized;
       const PipelineReport rep = run_pipeline(m, o);
       r.seconds = rep.seconds;  // combined: includes the reused optimisation's seconds
@@ -327,7 +329,7 @@ void run(const CompareArgs& a) {
       msg.replace(at, dir.size(), a.out);
     return msg;
   };
-  Progress progress(!a.quiet && !a.json);
+  Progress progress(!a.quiet && !a.json, a.progress);
   std::vector<MeshResult> meshes;
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     MeshResult res;
@@ -404,6 +406,8 @@ void setup(CLI::App& root) {
   add_pipeline_flags(*cmd, a->flags, false);
   cmd->add_flag("--quiet", a->quiet, "print nothing but errors (no progress, no table)");
   cmd->add_flag("--json", a->json, "print table.json on stdout instead of the markdown table");
+  cmd->add_flag("--progress", a->progress,
+                "show progress on stderr even when it is not a terminal (one line a second)");
   cmd->callback([a] { run(*a); });
 }
 

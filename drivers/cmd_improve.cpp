@@ -26,6 +26,7 @@ struct ImproveArgs {
   bool binary = false;
   bool quality_fields = false;
   bool drop_other_cells = false;
+  bool progress = false;  // --progress: show progress even when stderr is not a terminal
 };
 
 std::string num(double v) { return metric_text(v, "{:.4g}"); }
@@ -142,12 +143,13 @@ void run(const ImproveArgs& a) {
   std::vector<Vec3> points_before;
   if (unmerged > 0) points_before = in.kind == MeshKind::hex ? in.hex.points() : in.quad.points();
 
-  Progress progress(!a.quiet && !a.json);
+  Progress progress(!a.quiet && !a.json, a.progress);
   PipelineOptions o = base;
   SurfaceInputs surface_inputs;
   load_surface_inputs(a.flags, in.kind == MeshKind::hex ? &in.hex : nullptr, surface_inputs, o);
   const std::vector<Vec3> input_points = in.kind == MeshKind::hex ? in.hex.points() : in.quad.points();
   o.progress = progress.callback();
+  o.optimize.on_round = progress.left_callback();
   nlohmann::json j;
   j["command"] = "improve";
   j["input"] = a.input;
@@ -287,6 +289,8 @@ void setup(CLI::App& root) {
   add_pipeline_flags(*cmd, args->flags, true);
   cmd->add_option("--report", args->report, "write the report (JSON) to this file");
   cmd->add_flag("--quiet", args->quiet, "print nothing but errors (no progress)");
+  cmd->add_flag("--progress", args->progress,
+                "show progress on stderr even when it is not a terminal (one line a second)");
   cmd->add_flag("--json", args->json, "print the report as JSON on stdout");
   cmd->add_flag("--allow-more-inverted", args->allow_more_inverted,
                 "write the result even when it has more inverted elements than the input");

@@ -312,6 +312,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     round_done = true;
     report.rounds = round;
     if (options.progress) options.progress("optimize", round, options.max_rounds);
+    if (options.on_round) options.on_round(state.broken, state.bad, state.sj);
     // Worst first: broken elements, then by scaled Jacobian, then by condition number.
     std::sort(seeds.begin(), seeds.end(), [&](int a, int b) {
       const ElementJudgement &ja = judged[a], &jb = judged[b];
@@ -490,6 +491,15 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     ++mm_rounds;
     report.rounds = round;
     if (options.progress) options.progress("optimize", round, options.max_rounds);
+    if (options.on_round) {
+      long broken = 0, bad = 0;
+      for (long e = 0; e < ne; ++e)
+        if (!frozen[e] && !skip[e]) {
+          broken += judged[e].broken;
+          bad += is_bad(judged[e]);
+        }
+      options.on_round(broken, bad, worst);
+    }
     PatchSettings settings;
     settings.untangle = false;
     settings.shape = true;

@@ -94,6 +94,10 @@ struct OptimizeOptions {
   double target_scaled_jacobian = std::numeric_limits<double>::infinity();  // none by default
   int threads = 0;                   // OpenMP threads (0: OpenMP's default)
   std::function<void(const std::string& stage, int step, int total)> progress;
+  // Called after progress at every round with what is left among the elements that can still
+  // change: inverted or degenerate ones, bad ones (those included) and the worst scaled
+  // Jacobian. For progress displays; it never changes the result.
+  std::function<void(long broken, long bad, double worst_scaled_jacobian)> on_round;
   void validate() const;  // throws OptionsError naming the bad field
   // Is an element bad (a patch seed)? broken: inverted or degenerate.
   bool bad(bool broken, double scaled_jacobian, double condition) const {

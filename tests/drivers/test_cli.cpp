@@ -268,3 +268,35 @@ TEST_CASE("validation errors name the option: 7 bad values, each refused with ex
   CHECK_FALSE(fs::exists(d / "m.vtk"));
   fs::remove_all(d);
 }
+
+TEST_CASE("improve --progress writes progress lines to stderr (not a terminal) with the summary's stage names, the optimiser's rounds and what is left, and the same OUT bytes",
+          "[drivers][progress]") {
+  const fs::path d = scratch("progress");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "in.vtk") + " --n 6 --seed 4 --perturb 0.45") == 0);
+  // without --progress and stderr a file: no progress at all
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "plain.vtk") + kFast) == 0);
+  CHECK(slurp(d / "stderr.txt").find("progress:") == std::string::npos);
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "shown.vtk") + " --progress" + kFast) == 0);
+  const std::string err = slurp(d / "stderr.txt");
+  CHECK(slurp(d / "plain.vtk") == slurp(d / "shown.vtk"));
+  // one line per stage, named as in the summary's "stage flow / optimize / smart"
+  for (const char* stage : {"progress: flow  ", "progress: optimize  ", "progress: smart  "}) {
+    INFO(stage);
+    CHECK(err.find(stage) != std::string::npos);
+  }
+  // the optimiser's last state: its round and the bad elements left, no ETA for rounds
+  const std::size_t at = err.find("progress: optimize  round ");
+  REQUIRE(at != std::string::npos);
+  const std::string line = err.substr(at, err.find('\n', at) - at);
+  CHECK(line.find(" inverted, ") != std::string::npos);
+  CHECK(line.find(" bad left") != std::string::npos);
+  CHECK(line.find("ETA") == std::string::npos);
+  // --mode optimize alone: the same bytes with and without progress, the untangling's counts
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "o1.vtk") + " --mode optimize" + kFast) == 0);
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "o2.vtk") + " --mode optimize --progress --json" +
+                         kFast) == 0);
+  CHECK(slurp(d / "o1.vtk") == slurp(d / "o2.vtk"));
+  CHECK(slurp(d / "stderr.txt").find(" inverted, ") != std::string::npos);
+  CHECK(nlohmann::json::parse(slurp(d / "stdout.txt"))["mode"] == "optimize");  // stdout stays JSON
+  fs::remove_all(d);
+}
