@@ -21,6 +21,7 @@
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
 #include "mesh/io/mesh_io.h"
+#include "metrics/worst_elements.h"
 
 namespace hexflow::cli {
 namespace {
@@ -49,7 +50,24 @@ struct ModeResult {
   double measure_change = 0;
   std::vector<double> sj, cond;  // per element, for the histograms
   std::string vtu;               // file name inside DIR
+  std::vector<ElementQuality> worst;  // the kWorstListed worst elements
+  nlohmann::json surface;        // the pipeline's surface domain report (hex meshes), or null
+  std::string picture;           // the boundary as an inline <svg>
 };
+
+// Worst elements per mode in the report and the page.
+constexpr std::size_t kWorstListed = 10;
+
+// The boundary faces of a mesh for the picture, and the element each belongs to.
+void boundary_faces(const HexMesh& m, std::vector<Quad>& faces, std::vector<int>& owner) {
+  faces = m.topology().boundary_faces;
+  owner = m.topology().boundary_face_hex;
+}
+void boundary_faces(const QuadMesh& m, std::vector<Quad>& faces, std::vector<int>& owner) {
+  faces = m.quads();
+  owner.resize(faces.size());
+  for (std::size_t i = 0; i < owner.size(); ++i) owner[i] = static_cast<int>(i);
+}
 
 struct MeshResult {
   std::string input, stem, element;
@@ -100,6 +118,7 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
         have_optimized = true;
       }
       r.quality = rep.after;
+      r.surface = rep.surface;
       if (!rep.failed.empty()) r.status = rep.failed;
       r.selected = rep.selected;
       r.measure = rep.measure;
@@ -120,6 +139,26 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
     const auto q = qualities(m);
     if (k == 0) r.quality = summarize(q);
     fill_values(q, r);
+    WorstSelection sel;
+    sel.worst = kWorstListed;
+    r.worst = worst_elements(m, q, sel);
+    {
+      std::vector<Quad> faces;
+      std::vector<int> owner;
+      boundary_faces(m, faces, owner);
+      MeshPicture pic;
+      pic.title = res.stem + ": " + r.mode;
+      pic.points = &m.points();
+      pic.faces = &faces;
+      pic.face_element = &owner;
+      pic.element_sj = &r.sj;
+      for (const ElementQuality& e : r.worst) {
+        pic.marked.push_back(e.id);
+        pic.marked_centroids.push_back(e.centroid);
+      }
+      pic.fit = &input.points();  // every mode's picture is fitted to the input
+      r.picture = svg_mesh_picture(pic);
+    }
     set_quality_fields(m.cell_fields(), q);
     r.vtu = res.stem + "-" + r.mode + ".vtu";
     write_mesh((fs::path(dir) / r.vtu).string(), m, wo);
@@ -192,7 +231,14 @@ nlohmann::json mesh_json(const MeshResult& m) {
     if (r.mode != "original") {
       row[r.measure + "_change"] = r.measure_change;
       row["stages"] = r.stages;
+      if (r.surface.is_object()) {
+        row["max_surface_distance_diagonal"] = r.surface.value("max_surface_distance_diagonal", 0.0);
+        row["boundary_vertices_off_surface"] = r.surface.value("boundary_vertices_off_surface", 0);
+      }
     }
+    nlohmann::json worst = nlohmann::json::array();
+    for (const ElementQuality& e : r.worst) worst.push_back(e.to_json());
+    row["worst_elements"] = std::move(worst);
     if (!r.selected.empty()) row["selected"] = r.selected;
     modes[r.mode] = std::move(row);
   }
@@ -204,40 +250,115 @@ struct Plot {
   std::string file, svg;
 };
 
-std::vector<Plot> make_plots(const MeshResult& m) {
+// The optimiser's thresholds of a bad element, drawn on the histograms.
+struct Thresholds {
+  double min_scaled_jacobian = 0.2, max_condition = 8;
+};
+
+std::vector<Plot> make_plots(const MeshResult& m, const Thresholds& t) {
   std::vector<Plot> plots;
   const std::string el = m.element == "hex" ? "hexes" : "quads";
+  const std::vector<HistogramMark> sj_marks = {
+      {t.min_scaled_jacobian, fmt::format("threshold {:g}", t.min_scaled_jacobian)}};
+  const std::vector<HistogramMark> cond_marks = {
+      {t.max_condition, fmt::format("threshold {:g}", t.max_condition)}};
+  // The condition axis reaches past the threshold (values beyond it are in the last bin).
+  const double cond_hi = std::max(10.0, std::ceil(t.max_condition * 1.25));
   for (int k = 1; k < 4; ++k) {
     const ModeResult& o = m.modes[0];
     const ModeResult& r = m.modes[k];
     plots.push_back({m.stem + "-scaled_jacobian-" + r.mode + ".svg",
                      svg_histogram(m.stem + ": scaled Jacobian, original vs " + r.mode,
                                    "scaled Jacobian (" + el + ")", -1, 1, 40,
-                                   {{"original", kColours[0], o.sj}, {r.mode, kColours[k], r.sj}})});
+                                   {{"original", kColours[0], o.sj}, {r.mode, kColours[k], r.sj}},
+                                   560, 300, sj_marks)});
     plots.push_back({m.stem + "-condition-" + r.mode + ".svg",
                      svg_histogram(m.stem + ": condition number, original vs " + r.mode,
-                                   "condition number (" + el + ")", 1, 6, 40,
-                                   {{"original", kColours[0], o.cond}, {r.mode, kColours[k], r.cond}})});
+                                   "condition number (" + el + ")", 1, cond_hi, 36,
+                                   {{"original", kColours[0], o.cond}, {r.mode, kColours[k], r.cond}},
+                                   560, 300, cond_marks)});
   }
   return plots;
 }
 
+// An option's value for the page: null is "none", booleans "yes" / "no", numbers as %g.
+std::string option_text(const nlohmann::json& v) {
+  if (v.is_null()) return "none";
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number_integer()) return std::to_string(v.get<long long>());
+  if (v.is_number()) return fmt::format("{:g}", v.get<double>());
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+std::string options_table(const nlohmann::json& options) {
+  std::string h = "<table class=\"opts\">\n<tr><th class=\"l\">option</th><th class=\"l\">value</th></tr>\n";
+  for (const auto& [key, value] : options.items()) {
+    std::string name = key;
+    for (char& c : name) c = c == '_' ? ' ' : c;
+    h += "<tr><td class=\"l\">" + html_escape(name) + "</td><td class=\"l\">" +
+         html_escape(option_text(value)) + "</td></tr>\n";
+  }
+  return h + "</table>\n";
+}
+
+std::string worst_table(const ModeResult& r) {
+  std::string h = fmt::format(
+      "<table class=\"worst\"><caption>{}: worst {}</caption>\n<tr><th>#</th><th>id</th>"
+      "<th>scaled Jacobian</th><th>condition</th><th class=\"l\">inverted</th></tr>\n",
+      html_escape(r.mode), r.worst.size());
+  for (std::size_t i = 0; i < r.worst.size(); ++i) {
+    const ElementQuality& e = r.worst[i];
+    h += fmt::format("<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n",
+                     e.inverted || e.degenerate ? " class=\"bad\"" : "", i + 1, e.id,
+                     metric_text(e.scaled_jacobian, "{:.4f}"), g3(e.condition),
+                     e.inverted ? "yes" : (e.degenerate ? "degenerate" : "no"));
+  }
+  return h + "</table>\n";
+}
+
+std::string change_table(const MeshResult& m) {
+  const std::string measure = m.modes.size() > 1 ? m.modes[1].measure : "volume";
+  std::string h = fmt::format(
+      "<table>\n<tr><th class=\"l\">mode</th><th>{} change</th><th>largest distance from the "
+      "input surface<br>(share of its diagonal)</th><th>boundary vertices<br>off the surface</th>"
+      "<th class=\"l\">result</th></tr>\n",
+      html_escape(measure));
+  for (std::size_t k = 1; k < m.modes.size(); ++k) {
+    const ModeResult& r = m.modes[k];
+    const double p = 100 * r.measure_change;
+    const std::string change = p == 0 ? "0 %" : (std::abs(p) < 0.01 ? fmt::format("{:+.2g} %", p)
+                                                                      : fmt::format("{:+.4f} %", p));
+    std::string dist = "-", off = "-";
+    if (r.surface.is_object()) {
+      dist = fmt::format("{:.3g}", r.surface.value("max_surface_distance_diagonal", 0.0));
+      off = std::to_string(r.surface.value("boundary_vertices_off_surface", 0L));
+    }
+    h += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n",
+                     html_escape(r.mode), change, dist, off,
+                     html_escape(r.status != "ok" ? r.status : (r.selected.empty() ? "ok" : "selected: " + r.selected)));
+  }
+  return h + "</table>\n";
+}
+
 std::string html_page(const std::vector<MeshResult>& meshes,
-                      const std::vector<std::vector<Plot>>& plots, const nlohmann::json& options) {
+                      const std::vector<std::vector<Plot>>& plots, const nlohmann::json& options,
+                      const Thresholds& t) {
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
       "<title>hexflow compare</title>\n<style>\n"
       "body{font-family:sans-serif;margin:1.5em;color:#222}\n"
-      "table{border-collapse:collapse;font-size:13px}\n"
+      "table{border-collapse:collapse;font-size:13px;margin-bottom:0.6em}\n"
       "td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}\n"
       "td.l,th.l{text-align:left}\ntr.first td{border-top:2px solid #666}\n"
-      ".plots{display:flex;flex-wrap:wrap;gap:8px}\ncode{background:#f3f3f3;padding:1px 3px}\n"
+      "tr.bad td{color:#b2182b;font-weight:bold}\ncaption{font-weight:bold;text-align:left;padding:2px}\n"
+      ".plots,.pictures,.worsts{display:flex;flex-wrap:wrap;gap:8px;align-items:flex-start}\n"
+      "code{background:#f3f3f3;padding:1px 3px}\n"
       "</style></head><body>\n<h1>hexflow compare</h1>\n"
       "<p>Quality of each mesh as read (<b>original</b>), after local optimisation alone "
       "(<b>optimize</b>), after geometric flow alone (<b>flow</b>) and after flow with "
       "optimisation where still needed (<b>combined</b>). Scaled Jacobian: 1 best, &le; 0 "
       "inverted; condition number: 1 best; Oddy: 0 best. Worst values are over all elements.</p>\n";
-  h += "<p>Options: <code>" + html_escape(options.dump()) + "</code></p>\n";
   h += "<table>\n<tr><th class=\"l\">mesh</th><th class=\"l\">mode</th><th>elements</th>"
        "<th>inverted</th><th>degenerate</th><th>scaled Jacobian<br>best, avg, worst</th>"
        "<th>condition<br>best, avg, worst</th><th>Oddy<br>best, avg, worst</th><th>seconds</th>"
@@ -257,12 +378,30 @@ std::string html_page(const std::vector<MeshResult>& meshes,
     }
   h += "</table>\n";
   for (std::size_t i = 0; i < meshes.size(); ++i) {
-    h += "<h2>" + html_escape(meshes[i].stem) + "</h2>\n<p>" + html_escape(meshes[i].input) +
-         ", " + std::to_string(meshes[i].elements) +
-         (meshes[i].element == "hex" ? " hexes" : " quads") + "</p>\n<div class=\"plots\">\n";
+    const MeshResult& m = meshes[i];
+    const char* el = m.element == "hex" ? "hexes" : "quads";
+    h += "<h2>" + html_escape(m.stem) + "</h2>\n<p>" + html_escape(m.input) + ", " +
+         std::to_string(m.elements) + " " + el + "</p>\n";
+    h += fmt::format(
+        "<h3>The boundary</h3>\n<p>Each face coloured by the scaled Jacobian of its {}, shaded "
+        "by its direction; the faces of the {} worst {} outlined and their centres ringed and "
+        "numbered in magenta (rings show through the surface).</p>\n<div class=\"pictures\">\n",
+        m.element == "hex" ? "hex" : "quad", kWorstListed, el);
+    for (const ModeResult& r : m.modes) h += r.picture;
+    h += "</div>\n" + svg_colour_bar() + "\n";
+    h += fmt::format("<h3>The {} worst {} of each mode</h3>\n<p>By scaled Jacobian (ids 0-based, "
+                     "as in ParaView and the .vtu files).</p>\n<div class=\"worsts\">\n",
+                     kWorstListed, el);
+    for (const ModeResult& r : m.modes) h += worst_table(r);
+    h += "</div>\n<h3>Shape kept</h3>\n" + change_table(m);
+    h += fmt::format("<h3>Histograms</h3>\n<p>Dashed lines: the thresholds of a bad element "
+                     "(scaled Jacobian below {:g}, condition number above {:g}), which the "
+                     "optimiser works on.</p>\n<div class=\"plots\">\n",
+                     t.min_scaled_jacobian, t.max_condition);
     for (const Plot& p : plots[i]) h += p.svg;
     h += "</div>\n";
   }
+  h += "<h2>Options</h2>\n" + options_table(options);
   h += "<p>Made by hexflow compare. Meshes: open the .vtu files in ParaView (cell fields "
        "scaled_jacobian, condition, oddy, inverted, degenerate).</p>\n</body></html>\n";
   return h;
@@ -355,8 +494,11 @@ void run(const CompareArgs& a) {
     inputs[i] = ReadResult{};  // free the input
     meshes.push_back(std::move(res));
   }
+  Thresholds thresholds;
+  thresholds.min_scaled_jacobian = base.optimize.min_scaled_jacobian;
+  thresholds.max_condition = base.optimize.max_condition;
   std::vector<std::vector<Plot>> plots;
-  for (const MeshResult& m : meshes) plots.push_back(make_plots(m));
+  for (const MeshResult& m : meshes) plots.push_back(make_plots(m, thresholds));
 
   nlohmann::json j;
   j["command"] = "compare";
@@ -379,7 +521,7 @@ void run(const CompareArgs& a) {
     write_text((d / "table.md").string(), md);
     write_text((d / "table.csv").string(), csv_table(meshes));
     write_text((d / "table.json").string(), j.dump(2) + "\n");
-    write_text((d / "index.html").string(), html_page(meshes, plots, j["options"]));
+    write_text((d / "index.html").string(), html_page(meshes, plots, j["options"], thresholds));
     staged->commit();
   } catch (const IoError& e) {
     throw WorkFailed(in_dir(e.what()));

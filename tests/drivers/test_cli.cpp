@@ -300,3 +300,41 @@ TEST_CASE("improve --progress writes progress lines to stderr (not a terminal) w
   CHECK(nlohmann::json::parse(slurp(d / "stdout.txt"))["mode"] == "optimize");  // stdout stays JSON
   fs::remove_all(d);
 }
+
+TEST_CASE("compare's page: a boundary picture per mode (4), the 10 worst elements of each mode as in table.json, the shape table, threshold lines at 0.2 and 8, the options as a table",
+          "[drivers][html]") {
+  const fs::path d = scratch("compare_html");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "g.vtk") + " --n 4 --seed 4 --perturb 0.45") == 0);
+  const fs::path out = d / "cmp";
+  REQUIRE(hexflow(d, "compare " + q(d / "g.vtk") + " --out " + q(out) + " --quiet" + kFast) == 0);
+  const std::string html = slurp(out / "index.html");
+  const auto t = nlohmann::json::parse(slurp(out / "table.json"));
+  for (const char* mode : {"original", "optimize", "flow", "combined"}) {
+    INFO(mode);
+    CHECK(html.find(std::string("g: ") + mode + "</text>") != std::string::npos);  // picture title
+    const auto& w = t["modes"][mode]["worst_elements"];
+    REQUIRE(w.size() == 10u);
+    // the page's worst table of this mode: "#1" row has the id of table.json's first
+    const std::string caption = std::string("<caption>") + mode + ": worst 10</caption>";
+    const std::size_t at = html.find(caption);
+    REQUIRE(at != std::string::npos);
+    CHECK(html.find("<td>1</td><td>" + std::to_string(w[0]["id"].get<int>()) + "</td>", at) !=
+          std::string::npos);
+    if (std::string(mode) != "original") {
+      CHECK(t["modes"][mode].contains("volume_change"));
+      CHECK(t["modes"][mode].contains("max_surface_distance_diagonal"));
+    }
+  }
+  // the original is tangled: its worst is inverted, marked as such in the table
+  CHECK(t["modes"]["original"]["worst_elements"][0]["inverted"] == true);
+  CHECK(html.find("<tr class=\"bad\">") != std::string::npos);
+  CHECK(html.find("<h3>Shape kept</h3>") != std::string::npos);
+  CHECK(html.find("volume change") != std::string::npos);
+  CHECK(html.find(">threshold 0.2</text>") != std::string::npos);
+  CHECK(html.find(">threshold 8</text>") != std::string::npos);
+  CHECK(html.find("<h2>Options</h2>") != std::string::npos);
+  CHECK(html.find("<tr><td class=\"l\">max seconds</td><td class=\"l\">10</td></tr>") != std::string::npos);
+  CHECK(html.find("&quot;") == std::string::npos);  // no raw JSON
+  CHECK(html.find("http://") == html.find("http://www.w3.org/2000/svg"));  // nothing from the network
+  fs::remove_all(d);
+}
