@@ -55,13 +55,14 @@ foreach(sub IN LISTS HEXFLOW_TEST_DIRS)
 endforeach()
 
 # ctest labels by test name: `ctest -L unit` (about a minute), `-L interop`, `-L slow`.
-#   interop  tests that run meshio (Python), VTK or gmsh (they skip when the tool is missing);
+#   interop  tests that run meshio (Python), VTK, gmsh or headless Chromium (they skip when the
+#            tool is missing);
 #   slow     tests that take more than about 5 s on a quiet machine;
 #   unit     every test that is neither.
 # Each entry is a regular expression matched against the whole test name (Catch's test case
 # name, or the name given to add_test). A test may be both interop and slow.
 set(HEXFLOW_INTEROP_TESTS
-  "meshio" "VTK" "vtk" "gmsh" "Gmsh" "^python_")
+  "meshio" "VTK" "vtk" "gmsh" "Gmsh" "^python_" "[Cc]hromium")
 set(HEXFLOW_SLOW_TESTS
   "^install\\." "between 1 and 2 threads" "^molecule" "within 1e-9 of the diagonal"
   "combined keeps the average" "clean sphere \\(24578" "^stopping rules" "^cub_fru"
