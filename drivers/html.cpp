@@ -91,14 +91,15 @@ std::string svg_histogram(const std::string& title, const std::string& xlabel, d
   svg += fmt::format("<text x=\"12\" y=\"{:.1f}\" text-anchor=\"middle\" transform=\"rotate(-90 12 {:.1f})\">"
                      "elements (log scale)</text>\n",
                      mt + ph / 2, mt + ph / 2);
-  // threshold lines
+  // threshold lines, labelled below the legend's rows
+  const double mark_y = mt + 20 + 15.0 * static_cast<double>(series.size());
   for (const HistogramMark& m : marks) {
     if (!(m.value >= lo && m.value <= hi)) continue;
     const double x = ml + pw * (m.value - lo) / (hi - lo);
     svg += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" "
                        "stroke=\"#9400d3\" stroke-width=\"1.5\" stroke-dasharray=\"5,3\"/>"
                        "<text x=\"{3:.1f}\" y=\"{4:.1f}\" fill=\"#9400d3\">{5}</text>\n",
-                       x, mt, mt + ph, x + 3, mt + 10, html_escape(m.label));
+                       x, mt, mt + ph, x + 3, mark_y, html_escape(m.label));
   }
   // legend
   double lx = ml + pw - 150, ly = mt + 6;
