@@ -197,3 +197,144 @@ TEST_CASE("generate --n 0 is refused with exit 2 and writes 0 files, and the imp
   CHECK(out.find("volume change: ") != std::string::npos);
   fs::remove_all(d);
 }
+
+TEST_CASE("improve lists its worst 5 elements before and after: the ids and values of quality --worst 5 on IN and OUT, in the summary and the report",
+          "[drivers][worst]") {
+  const fs::path d = scratch("worst");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "in.vtk") + " --n 5 --seed 4 --perturb 0.45") == 0);
+  REQUIRE(hexflow(d, "quality " + q(d / "in.vtk") + " --worst 5 --format json") == 0);
+  const auto qin = nlohmann::json::parse(slurp(d / "stdout.txt"))["worst_elements"];
+  REQUIRE(qin.size() == 5u);
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "out.vtk") + " --report " +
+                         q(d / "r.json") + kFast) == 0);
+  const std::string summary = slurp(d / "stdout.txt");
+  REQUIRE(hexflow(d, "quality " + q(d / "out.vtk") + " --worst 5 --format json") == 0);
+  const auto qout = nlohmann::json::parse(slurp(d / "stdout.txt"))["worst_elements"];
+  REQUIRE(qout.size() == 5u);
+  const auto r = nlohmann::json::parse(slurp(d / "r.json"));
+  REQUIRE(r["worst_before"].size() == 5u);
+  REQUIRE(r["worst_after"].size() == 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    CHECK(r["worst_before"][i]["id"] == qin[i]["id"]);
+    CHECK(r["worst_before"][i]["scaled_jacobian"].get<double>() ==
+          Approx(qin[i]["scaled_jacobian"].get<double>()).epsilon(1e-12));
+    CHECK(r["worst_before"][i]["condition"].get<double>() ==
+          Approx(qin[i]["condition"].get<double>()).epsilon(1e-12));
+    CHECK(r["worst_before"][i]["inverted"] == qin[i]["inverted"]);
+    CHECK(r["worst_after"][i]["id"] == qout[i]["id"]);
+    CHECK(r["worst_after"][i]["scaled_jacobian"].get<double>() ==
+          Approx(qout[i]["scaled_jacobian"].get<double>()).epsilon(1e-9));
+  }
+  // the worst before is the summary's worst, and is inverted here; after, none is
+  CHECK(r["worst_before"][0]["scaled_jacobian"].get<double>() ==
+        r["quality_before"]["scaled_jacobian"]["worst"].get<double>());
+  CHECK(r["worst_before"][0]["inverted"] == true);
+  CHECK(r["worst_after"][0]["inverted"] == false);
+  CHECK(summary.find("worst 5 before   id (0-based)") != std::string::npos);
+  CHECK(summary.find("worst 5 after    id (0-based)") != std::string::npos);
+  // each id of the before list is on a line of the summary
+  const std::size_t at = summary.find("worst 5 before");
+  for (const auto& e : r["worst_before"])
+    CHECK(summary.find(" " + std::to_string(e["id"].get<std::size_t>()) + " ", at) != std::string::npos);
+  // --quiet prints nothing
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "out2.vtk") + " --quiet" + kFast) == 0);
+  CHECK(slurp(d / "stdout.txt").empty());
+  fs::remove_all(d);
+}
+
+TEST_CASE("validation errors name the option: 7 bad values, each refused with exit 2 naming its --option, no struct or field name, 0 files written",
+          "[drivers][messages]") {
+  const fs::path d = scratch("option_names");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "g.vtk") + " --n 3") == 0);
+  const std::string in = q(d / "g.vtk") + " " + q(d / "o.vtk");
+  const std::pair<const char*, const char*> cases[] = {
+      {"--max-seconds -1", "--max-seconds must be > 0, got -1"},
+      {"--tangent-steps=-3", "--tangent-steps must be >= 0, got -3"},
+      {"--feature-angle 200", "--feature-angle must be in (0, 180] degrees, got 200"},
+      {"--min-scaled-jacobian 2", "--min-scaled-jacobian must be in [-1, 1], got 2"},
+      {"--max-condition 0.5", "--max-condition must be >= 1, got 0.5"},
+      {"--final-pass-steps=-1", "--final-pass-steps must be >= 0, got -1"},
+  };
+  for (const auto& [args, message] : cases) {
+    INFO(args);
+    CHECK(hexflow(d, "improve " + in + " " + args) == 2);
+    const std::string err = slurp(d / "stderr.txt");
+    CHECK(err == std::string("hexflow: ") + message + "\n");
+    CHECK(err.find("Options") == std::string::npos);
+    CHECK_FALSE(fs::exists(d / "o.vtk"));
+  }
+  CHECK(hexflow(d, "generate molecule " + q(d / "m.vtk") + " --spacing 0") == 2);
+  CHECK(slurp(d / "stderr.txt") == "hexflow: --spacing must be > 0, got 0\n");
+  CHECK_FALSE(fs::exists(d / "m.vtk"));
+  fs::remove_all(d);
+}
+
+TEST_CASE("improve --progress writes progress lines to stderr (not a terminal) with the summary's stage names, the optimiser's rounds and what is left, and the same OUT bytes",
+          "[drivers][progress]") {
+  const fs::path d = scratch("progress");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "in.vtk") + " --n 6 --seed 4 --perturb 0.45") == 0);
+  // without --progress and stderr a file: no progress at all
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "plain.vtk") + kFast) == 0);
+  CHECK(slurp(d / "stderr.txt").find("progress:") == std::string::npos);
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "shown.vtk") + " --progress" + kFast) == 0);
+  const std::string err = slurp(d / "stderr.txt");
+  CHECK(slurp(d / "plain.vtk") == slurp(d / "shown.vtk"));
+  // one line per stage, named as in the summary's "stage flow / optimize / smart"
+  for (const char* stage : {"progress: flow  ", "progress: optimize  ", "progress: smart  "}) {
+    INFO(stage);
+    CHECK(err.find(stage) != std::string::npos);
+  }
+  // the optimiser's last state: its round and the bad elements left, no ETA for rounds
+  const std::size_t at = err.find("progress: optimize  round ");
+  REQUIRE(at != std::string::npos);
+  const std::string line = err.substr(at, err.find('\n', at) - at);
+  CHECK(line.find(" inverted, ") != std::string::npos);
+  CHECK(line.find(" bad left") != std::string::npos);
+  CHECK(line.find("ETA") == std::string::npos);
+  // --mode optimize alone: the same bytes with and without progress, the untangling's counts
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "o1.vtk") + " --mode optimize" + kFast) == 0);
+  REQUIRE(hexflow(d, "improve " + q(d / "in.vtk") + " " + q(d / "o2.vtk") + " --mode optimize --progress --json" +
+                         kFast) == 0);
+  CHECK(slurp(d / "o1.vtk") == slurp(d / "o2.vtk"));
+  CHECK(slurp(d / "stderr.txt").find(" inverted, ") != std::string::npos);
+  CHECK(nlohmann::json::parse(slurp(d / "stdout.txt"))["mode"] == "optimize");  // stdout stays JSON
+  fs::remove_all(d);
+}
+
+TEST_CASE("compare's page: a boundary picture per mode (4), the 10 worst elements of each mode as in table.json, the shape table, threshold lines at 0.2 and 8, the options as a table",
+          "[drivers][html]") {
+  const fs::path d = scratch("compare_html");
+  REQUIRE(hexflow(d, "generate grid " + q(d / "g.vtk") + " --n 4 --seed 4 --perturb 0.45") == 0);
+  const fs::path out = d / "cmp";
+  REQUIRE(hexflow(d, "compare " + q(d / "g.vtk") + " --out " + q(out) + " --quiet" + kFast) == 0);
+  const std::string html = slurp(out / "index.html");
+  const auto t = nlohmann::json::parse(slurp(out / "table.json"));
+  for (const char* mode : {"original", "optimize", "flow", "combined"}) {
+    INFO(mode);
+    CHECK(html.find(std::string("g: ") + mode + "</text>") != std::string::npos);  // picture title
+    const auto& w = t["modes"][mode]["worst_elements"];
+    REQUIRE(w.size() == 10u);
+    // the page's worst table of this mode: "#1" row has the id of table.json's first
+    const std::string caption = std::string("<caption>") + mode + ": worst 10</caption>";
+    const std::size_t at = html.find(caption);
+    REQUIRE(at != std::string::npos);
+    CHECK(html.find("<td>1</td><td>" + std::to_string(w[0]["id"].get<int>()) + "</td>", at) !=
+          std::string::npos);
+    if (std::string(mode) != "original") {
+      CHECK(t["modes"][mode].contains("volume_change"));
+      CHECK(t["modes"][mode].contains("max_surface_distance_diagonal"));
+    }
+  }
+  // the original is tangled: its worst is inverted, marked as such in the table
+  CHECK(t["modes"]["original"]["worst_elements"][0]["inverted"] == true);
+  CHECK(html.find("<tr class=\"bad\">") != std::string::npos);
+  CHECK(html.find("<h3>Shape kept</h3>") != std::string::npos);
+  CHECK(html.find("volume change") != std::string::npos);
+  CHECK(html.find(">threshold 0.2</text>") != std::string::npos);
+  CHECK(html.find(">threshold 8</text>") != std::string::npos);
+  CHECK(html.find("<h2>Options</h2>") != std::string::npos);
+  CHECK(html.find("<tr><td class=\"l\">max seconds</td><td class=\"l\">10</td></tr>") != std::string::npos);
+  CHECK(html.find("&quot;") == std::string::npos);  // no raw JSON
+  CHECK(html.find("http://") == html.find("http://www.w3.org/2000/svg"));  // nothing from the network
+  fs::remove_all(d);
+}
