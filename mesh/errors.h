@@ -23,6 +23,10 @@ class ParseError : public Error {
     ParseError e(file, -1, what, offset);
     return e;
   }
+  // Formats read through a library (Exodus II): no line or byte to give, "FILE: what".
+  static ParseError in_file(const std::string& file, const std::string& what) {
+    return ParseError(file, what, WholeFile{});
+  }
   const std::string& file() const { return file_; }
   long line() const { return line_; }
   std::int64_t byte_offset() const { return offset_; }
@@ -31,6 +35,9 @@ class ParseError : public Error {
   ParseError(const std::string& file, long, const std::string& what, std::int64_t offset)
       : Error(file + ": byte " + std::to_string(offset) + ": " + what),
         file_(file), line_(-1), offset_(offset) {}
+  struct WholeFile {};
+  ParseError(const std::string& file, const std::string& what, WholeFile)
+      : Error(file + ": " + what), file_(file) {}
   std::string file_;
   long line_ = -1;
   std::int64_t offset_ = -1;

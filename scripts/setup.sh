@@ -12,6 +12,8 @@ PACKAGES=(g++ cmake make pkg-config
   libeigen3-dev libceres-dev libopenmesh-dev catch2 libcli11-dev nlohmann-json3-dev libfmt-dev
   # real readers that the interoperability tests check our files against
   python3 python3-meshio python3-vtk9 gmsh
+  # Exodus II (mesh/io/exodus.cpp) and meshio's Exodus reader (netCDF4)
+  libexodusii-dev libnetcdf-dev python3-netcdf4
   # the Python module hexflow (python/) and its tests
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
   # the libFuzzer harnesses of the readers (scripts/fuzz.sh): clang, its fuzzer and sanitizer

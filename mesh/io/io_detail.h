@@ -93,11 +93,14 @@ RawMesh read_gmsh(const std::string& path, std::string_view data);
 RawMesh read_medit(const std::string& path, std::string_view data);
 RawMesh read_abaqus(const std::string& path, std::string_view data);  // .inp
 RawMesh read_gmsh_binary(const std::string& path, std::string_view data);  // 4.1 binary .msh
+// Exodus II through its library, which opens `path` itself; `data` (the file's bytes) is used for
+// the signature check and to bound the counts.
+RawMesh read_exodus(const std::string& path, std::string_view data);
 // .obj .off .ply by the extension of `path` (own parsers: exact doubles).
 RawMesh read_surface(const std::string& path, std::string_view data);
 
-// The reader of `format` ("vtk-legacy", "vtu", "gmsh", "medit", "abaqus", "obj", "off",
-// "ply") on `data`.
+// The reader of `format` ("vtk-legacy", "vtu", "gmsh", "medit", "abaqus", "exodus", "obj",
+// "off", "ply") on `data` (for "exodus", `path` must be the file holding `data`).
 // An empty file is a ParseError; so is an allocation that fails inside the reader (std::bad_alloc
 // becomes "out of memory reading <count>", naming the file and the last count checked).
 RawMesh read_raw(const std::string& format, const std::string& path, std::string_view data);
@@ -139,6 +142,7 @@ void write_gmsh(const std::string& path, const MeshView& m, const WriteFlags& f)
 void write_medit(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_abaqus(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_gmsh_binary(const std::string& path, const MeshView& m, const WriteFlags& f);  // 4.1
+void write_exodus(const std::string& path, const MeshView& m, const WriteFlags& f);
 void write_surface(const std::string& path, const MeshView& m, const WriteFlags& f);
 
 // Text scanner over a whole file: whitespace-separated tokens, with the line of the last token

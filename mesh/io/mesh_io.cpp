@@ -18,6 +18,7 @@ std::string format_of(const std::string& ext) {
   if (ext == ".msh") return "gmsh";
   if (ext == ".mesh") return "medit";
   if (ext == ".inp") return "abaqus";
+  if (ext == ".e" || ext == ".exo" || ext == ".ex2") return "exodus";
   if (ext == ".obj") return "obj";
   if (ext == ".off") return "off";
   if (ext == ".ply") return "ply";
@@ -130,6 +131,7 @@ RawMesh read_raw(const std::string& format, const std::string& path, std::string
     if (format == "gmsh") return read_gmsh(path, data);
     if (format == "medit") return read_medit(path, data);
     if (format == "abaqus") return read_abaqus(path, data);
+    if (format == "exodus") return read_exodus(path, data);
     if (format == "obj" || format == "off" || format == "ply") return read_surface(path, data);
   } catch (const std::bad_alloc&) {
     const std::string count = last_checked_count();
@@ -147,12 +149,14 @@ bool is_supported_extension(const std::string& path) {
 
 bool extension_holds_hexes(const std::string& path) {
   const std::string e = io::extension_of(path);
-  return e == ".vtk" || e == ".vtu" || e == ".msh" || e == ".mesh" || e == ".inp";
+  return e == ".vtk" || e == ".vtu" || e == ".msh" || e == ".mesh" || e == ".inp" || e == ".e" ||
+         e == ".exo" || e == ".ex2";
 }
 
 bool extension_holds_other_cells(const std::string& path) {
   const std::string e = io::extension_of(path);
-  return e == ".vtk" || e == ".vtu" || e == ".inp" || e == ".mesh";
+  return e == ".vtk" || e == ".vtu" || e == ".inp" || e == ".mesh" || e == ".e" || e == ".exo" ||
+         e == ".ex2";
 }
 
 ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
@@ -160,7 +164,7 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
   const std::string format = format_of(ext);
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
-                  "' (known: .vtk .vtu .msh .mesh .inp .obj .off .ply)");
+                  "' (known: .vtk .vtu .msh .mesh .inp .e .exo .ex2 .obj .off .ply)");
   RawMesh raw = io::read_raw(format, path, io::read_whole_file(path));
 
   ReadResult r;
@@ -240,7 +244,7 @@ void write_view(const std::string& path, const io::MeshView& view, const WriteOp
   const std::string format = format_of(ext);
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
-                  "' (known: .vtk .vtu .msh .mesh .inp .obj .off .ply)");
+                  "' (known: .vtk .vtu .msh .mesh .inp .e .exo .ex2 .obj .off .ply)");
   if (o.gmsh_version != "2.2" && o.gmsh_version != "4.1")
     throw OptionsError("gmsh_version must be \"2.2\" or \"4.1\", not \"" + o.gmsh_version + "\"");
   if (format == "gmsh" && o.binary && o.gmsh_version != "4.1")
@@ -259,6 +263,7 @@ void write_view(const std::string& path, const io::MeshView& view, const WriteOp
   else if (format == "gmsh") io::write_gmsh(path, view, f);
   else if (format == "medit") io::write_medit(path, view, f);
   else if (format == "abaqus") io::write_abaqus(path, view, f);
+  else if (format == "exodus") io::write_exodus(path, view, f);
   else {
     if (view.hex())
       throw MeshError(path + ": " + format + " holds only surfaces; cannot write a hex mesh there");
@@ -277,7 +282,7 @@ void write_mesh(const std::string& path, const HexMesh& mesh, const WriteOptions
   if (!extension_holds_other_cells(path) && !format.empty())
     throw MeshError(path + ": cannot write the " + std::to_string(mesh.num_other_cells()) +
                     " non-hex cells (" + mesh.other_cells().describe() + ") to " + format +
-                    "; write .vtk, .vtu, .inp or .mesh, or drop them (--drop-other-cells)");
+                    "; write .vtk, .vtu, .inp, .mesh or .exo, or drop them (--drop-other-cells)");
   for (const auto& [name, values] : *v.cell_fields)
     if (values.size() != mesh.num_hexes())
       throw MeshError(path + ": cannot write: cell field '" + name + "' has " + std::to_string(values.size()) +

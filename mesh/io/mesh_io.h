@@ -8,6 +8,9 @@
 //   .mesh MEDIT (Vertices, Quadrilaterals, Hexahedra; vertex refs -> point field "medit:ref",
 //         element refs -> cell field "medit:ref")
 //   .inp  ABAQUS (*NODE, *ELEMENT, *ELSET, *NSET; sets -> 0/1 fields "elset:NAME", "nset:NAME")
+//   .e .exo .ex2 Exodus II through its C library (element blocks -> cell field "exodus:block_id",
+//         node sets and side sets -> fields "exodus:nodeset:ID[:NAME]", "exodus:sideset:ID[:NAME]",
+//         variables of the last time step -> fields; see exodus.cpp)
 //   .obj .off .ply quad surfaces (parsed here, not with OpenMesh's readers, which keep only
 //         float precision; PLY ASCII or binary, any endianness)
 // ASCII output writes the shortest decimal form that reads back to the same double, so every
@@ -47,7 +50,7 @@ struct ReadResult {
   QuadMesh quad;  // when kind == quad
   std::vector<std::string> warnings;  // reader warnings (dropped cells...) then validation ones
   ValidationReport validation;
-  std::string format;  // "vtk-legacy", "vtu", "gmsh", "medit", "obj", "off", "ply"
+  std::string format;  // "vtk-legacy", "vtu", "gmsh", "medit", "abaqus", "exodus", "obj", "off", "ply"
 };
 
 ReadResult read_mesh(const std::string& path, const ReadOptions& options = {});
@@ -69,7 +72,7 @@ void write_mesh(const std::string& path, const QuadMesh& mesh, const WriteOption
 // only quad surfaces.
 bool is_supported_extension(const std::string& path);
 bool extension_holds_hexes(const std::string& path);
-// True if the format writes a hex mesh's other cells (.vtk .vtu .inp .mesh).
+// True if the format writes a hex mesh's other cells (.vtk .vtu .inp .mesh .e .exo .ex2).
 bool extension_holds_other_cells(const std::string& path);
 
 }  // namespace hexflow

@@ -1,0 +1,698 @@
+// Exodus II reader and writer (.e .exo .ex2), through the Exodus II C library (libexoIIv2c, on
+// netCDF). What is read and how it is kept:
+//   coordinates       points (a 2D file has z = 0)
+//   element blocks    cells, block by block in the file's order (element i of the file is cell
+//                     i - 1). HEX/HEX8 (8 nodes) are hexes; QUAD4/SHELL4 (4 nodes) quads (a file
+//                     without hexes is a quad surface); TETRA4, TETRA10, PYRAMID5, WEDGE6, TRI3/
+//                     TRISHELL3, BAR2/BEAM2/TRUSS2 other cells (Exodus and VTK number these
+//                     nodes alike); anything else (HEX20, NSIDED...) is dropped with a warning.
+//                     The block id of each cell -> cell field "exodus:block_id"; a named block
+//                     -> cell field "exodus:block_name:NAME" (1 on its cells, else 0).
+//   node sets         point field "exodus:nodeset:ID" or "exodus:nodeset:ID:NAME" (1 on members)
+//   side sets         cell field "exodus:sideset:ID" or "exodus:sideset:ID:NAME": on each cell
+//                     the sum of 2^(side - 1) over its sides in the set (0: not in the set)
+//   variables         the last time step's nodal and element variables -> point and cell fields
+//                     of the same names (a block without an element variable has 0 there)
+// Distribution factors, attributes, id maps, QA and info records are not kept.
+// Writing emits these back: blocks by "exodus:block_id" (one block per cell type without it; a
+// block id found on cells of two types is split, the second type getting a new id), cells
+// grouped by block in order of first appearance (side sets refer to the written order), node
+// sets also from ABAQUS "nset:NAME" fields, every other point or cell field as a nodal or
+// element variable at one time step (time 0). Ids are 1-based in the file, 0-based inside.
+// Reading bounds every count by the file's size before anything is sized by it; errors of the
+// library become a ParseError naming the file and what was being read. The library prints
+// nothing (ex_opts(0)); writing goes to the temporary file of write_atomically_to_path.
+#include <exodusII.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "mesh/io/atomic_file.h"
+#include "mesh/io/io_detail.h"
+
+namespace hexflow::io {
+
+namespace {
+
+// The library keeps its options and last error in globals: one call at a time.
+std::mutex& exodus_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::string library_error() {
+  const char* msg = nullptr;
+  const char* func = nullptr;
+  int code = 0;
+  ex_get_err(&msg, &func, &code);
+  std::string s;
+  if (msg && *msg) s = msg;
+  if (s.size() > 200) s.resize(200);
+  for (char& c : s)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+// An open file, closed on every way out.
+struct ExoFile {
+  int id = -1;
+  ~ExoFile() {
+    if (id >= 0) ex_close(id);
+  }
+};
+
+std::string upper(const char* s) {
+  std::string o(s);
+  for (char& c : o) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  while (!o.empty() && o.back() == ' ') o.pop_back();
+  return o;
+}
+
+bool starts(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
+
+// VTK type of an Exodus element type with `nodes` nodes: 12 hex, 9 quad, others; 0 unknown.
+int vtk_type_of(const std::string& t, std::int64_t nodes) {
+  if (starts(t, "HEX")) return nodes == 8 ? 12 : 0;
+  if (starts(t, "TET")) return nodes == 4 ? 10 : nodes == 10 ? 24 : 0;
+  if (starts(t, "PYR")) return nodes == 5 ? 14 : 0;
+  if (starts(t, "WED")) return nodes == 6 ? 13 : 0;
+  if (starts(t, "QUA") || starts(t, "SHE")) return nodes == 4 ? 9 : 0;
+  if (starts(t, "TRI")) return nodes == 3 ? 5 : 0;  // TRI, TRIANGLE, TRISHELL
+  if (starts(t, "BAR") || starts(t, "BEA") || starts(t, "TRU")) return nodes == 2 ? 3 : 0;
+  return 0;
+}
+
+// Exodus element type written for a VTK type (names that meshio's reader also knows); nullptr
+// when Exodus has none here.
+const char* exodus_type_of(int vtk) {
+  switch (vtk) {
+    case 12: return "HEX8";
+    case 9: return "SHELL4";
+    case 10: return "TETRA";
+    case 24: return "TETRA10";
+    case 14: return "PYRAMID";
+    case 13: return "WEDGE";
+    case 5: return "TRIANGLE";
+    case 3: return "BAR2";
+    default: return nullptr;
+  }
+}
+
+class Reader {
+ public:
+  Reader(const std::string& path, std::uint64_t file_size) : path_(path), size_(file_size) {}
+
+  [[noreturn]] void fail(const std::string& what) const { throw ParseError::in_file(path_, what); }
+  // A library call's status: < 0 is an error (> 0 a warning, accepted).
+  void check(int status, const std::string& what) const {
+    if (status < 0) {
+      const std::string e = library_error();
+      fail("Exodus II: cannot read " + what + (e.empty() ? "" : " (" + e + ")"));
+    }
+  }
+  void bound(std::int64_t count, std::uint64_t min_bytes, const char* what) const {
+    if (count < 0) fail(std::string("negative ") + what + " " + std::to_string(count));
+    if (!count_fits(static_cast<std::uint64_t>(count), min_bytes, size_))
+      fail(count_too_large(what, static_cast<std::uint64_t>(count), min_bytes, size_));
+    check_count(path_, -1, count, min_bytes, size_, what);
+  }
+
+  RawMesh read() {
+    float version = 0;
+    int cpu_ws = 8, io_ws = 0;
+    ExoFile f;
+    f.id = ex_open(path_.c_str(), EX_READ, &cpu_ws, &io_ws, &version);
+    if (f.id < 0) {
+      const std::string e = library_error();
+      fail("not an Exodus II file the library can open" + (e.empty() ? "" : " (" + e + ")"));
+    }
+    id_ = f.id;
+    check(ex_set_int64_status(id_, EX_ALL_INT64_API), "the integer size");
+    // Names: the file's own length, bounded.
+    const std::int64_t db_name = ex_inquire_int(id_, EX_INQ_DB_MAX_ALLOWED_NAME_LENGTH);
+    if (db_name < 0 || db_name > 4096) fail("name length " + std::to_string(db_name) + " out of range");
+    name_len_ = static_cast<int>(std::max<std::int64_t>(db_name, 32));
+    ex_set_max_name_length(id_, name_len_);
+
+    char title[MAX_LINE_LENGTH + 1] = {};
+    std::int64_t dim = 0, nn = 0, ne = 0, nblk = 0, nns = 0, nss = 0;
+    check(ex_get_init(id_, title, &dim, &nn, &ne, &nblk, &nns, &nss), "the header (ex_get_init)");
+    if (dim < 1 || dim > 3) fail("dimension " + std::to_string(dim) + " (1, 2 or 3 expected)");
+    bound(nn, 4 * static_cast<std::uint64_t>(dim), "node count");
+    bound(ne, 4, "element count");
+    bound(nblk, 4, "element block count");
+    bound(nns, 4, "node set count");
+    bound(nss, 4, "side set count");
+    nn_ = nn;
+
+    RawMesh m;
+    read_coordinates(m, dim);
+    read_blocks(m, nblk, ne);
+    read_node_sets(m, nns);
+    read_side_sets(m, nss);
+    read_variables(m);
+    return m;
+  }
+
+ private:
+  // Names of `n` objects of `type` (empty strings where none).
+  std::vector<std::string> names(ex_entity_type type, std::int64_t n) {
+    std::vector<std::string> out(static_cast<std::size_t>(n));
+    if (n == 0) return out;
+    bound(n, 4, "name count");
+    std::vector<std::vector<char>> buf(static_cast<std::size_t>(n),
+                                       std::vector<char>(static_cast<std::size_t>(name_len_) + 2, '\0'));
+    std::vector<char*> ptr(static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < ptr.size(); ++i) ptr[i] = buf[i].data();
+    if (ex_get_names(id_, type, ptr.data()) < 0) return out;  // names are optional
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      buf[i].back() = '\0';
+      out[i] = buf[i].data();
+      while (!out[i].empty() && out[i].back() == ' ') out[i].pop_back();
+    }
+    return out;
+  }
+
+  std::vector<std::int64_t> ids(ex_entity_type type, std::int64_t n, const char* what) {
+    std::vector<std::int64_t> v(static_cast<std::size_t>(n));
+    if (n > 0) check(ex_get_ids(id_, type, v.data()), what);
+    return v;
+  }
+
+  void read_coordinates(RawMesh& m, std::int64_t dim) {
+    const auto n = static_cast<std::size_t>(nn_);
+    std::vector<double> x(n, 0.0), y(n, 0.0), z(n, 0.0);
+    if (n > 0)
+      check(ex_get_coord(id_, x.data(), dim >= 2 ? y.data() : nullptr, dim >= 3 ? z.data() : nullptr),
+            "the coordinates");
+    m.points.resize(n);
+    for (std::size_t i = 0; i < n; ++i) m.points[i] = Vec3(x[i], y[i], z[i]);
+  }
+
+  void read_blocks(RawMesh& m, std::int64_t nblk, std::int64_t ne) {
+    const std::vector<std::int64_t> bid = ids(EX_ELEM_BLOCK, nblk, "the element block ids");
+    const std::vector<std::string> bname = names(EX_ELEM_BLOCK, nblk);
+    std::vector<double> block_of;
+    std::map<std::string, std::vector<std::pair<std::size_t, std::size_t>>> named;  // name -> ranges
+    std::map<std::string, std::size_t> dropped;
+    std::uint64_t total_conn = 0;
+    std::vector<std::int64_t> conn;
+    for (std::size_t b = 0; b < bid.size(); ++b) {
+      char type[MAX_STR_LENGTH + 1] = {};
+      std::int64_t count = 0, npe = 0, edges = 0, faces = 0, attrs = 0;
+      const std::string what = "element block " + std::to_string(bid[b]);
+      check(ex_get_block(id_, EX_ELEM_BLOCK, bid[b], type, &count, &npe, &edges, &faces, &attrs), what);
+      type[MAX_STR_LENGTH] = '\0';
+      bound(count, 4, "element count of a block");
+      if (static_cast<std::uint64_t>(count) > static_cast<std::uint64_t>(ne) - std::min<std::uint64_t>(m.num_cells(), static_cast<std::uint64_t>(ne)))
+        fail(what + ": " + std::to_string(count) + " elements, more than the file's " + std::to_string(ne) +
+             " in all blocks");
+      const std::string t = upper(type);
+      const int vtk = vtk_type_of(t, npe);
+      const std::size_t first = m.num_cells();
+      if (vtk == 0 || npe <= 0) {
+        if (count > 0) dropped[t.empty() ? std::string("untyped") : t] += static_cast<std::size_t>(count);
+        for (std::int64_t e = 0; e < count; ++e) m.add_other(t.empty() ? std::string("untyped") : t);
+      } else if (count > 0) {
+        bound(count, 4 * static_cast<std::uint64_t>(npe), "connectivity size of a block");
+        total_conn += static_cast<std::uint64_t>(count) * static_cast<std::uint64_t>(npe);
+        if (!count_fits(total_conn, 4, size_)) fail(count_too_large("connectivity size", total_conn, 4, size_));
+        conn.assign(static_cast<std::size_t>(count * npe), 0);
+        check(ex_get_conn(id_, EX_ELEM_BLOCK, bid[b], conn.data(), nullptr, nullptr), what + " connectivity");
+        for (std::int64_t e = 0; e < count; ++e) {
+          std::int64_t* v = conn.data() + e * npe;
+          for (std::int64_t k = 0; k < npe; ++k) {
+            if (v[k] < 1 || v[k] > nn_)
+              fail(what + ", element " + std::to_string(first + static_cast<std::size_t>(e) + 1) + ": node " +
+                   std::to_string(v[k]) + " out of range 1.." + std::to_string(nn_));
+            --v[k];
+          }
+          if (vtk == 12) {
+            Hex h;
+            for (int k = 0; k < 8; ++k) h[static_cast<std::size_t>(k)] = static_cast<int>(v[k]);
+            m.add_hex(h);
+          } else if (vtk == 9) {
+            Quad q;
+            for (int k = 0; k < 4; ++k) q[static_cast<std::size_t>(k)] = static_cast<int>(v[k]);
+            m.add_quad(q);
+          } else {
+            m.add_other(vtk_cell_type_name(vtk), vtk, v, static_cast<std::size_t>(npe));
+          }
+        }
+      }
+      block_of.resize(m.num_cells(), static_cast<double>(bid[b]));
+      if (!bname[b].empty()) named[bname[b]].emplace_back(first, m.num_cells());
+    }
+    if (!dropped.empty()) {
+      std::string parts;
+      for (const auto& [name, n] : dropped) parts += (parts.empty() ? "" : ", ") + std::to_string(n) + " " + name;
+      m.warnings.push_back(path_ + ": element blocks of types not kept: " + parts);
+    }
+    m.cell_fields["exodus:block_id"] = std::move(block_of);
+    for (const auto& [name, ranges] : named) {
+      std::vector<double>& v = m.cell_fields["exodus:block_name:" + name];
+      v.assign(m.num_cells(), 0.0);
+      for (const auto& [a, e] : ranges) std::fill(v.begin() + static_cast<std::ptrdiff_t>(a), v.begin() + static_cast<std::ptrdiff_t>(e), 1.0);
+    }
+  }
+
+  static std::string set_field(const char* kind, std::int64_t id, const std::string& name) {
+    return std::string("exodus:") + kind + ":" + std::to_string(id) + (name.empty() ? "" : ":" + name);
+  }
+
+  void read_node_sets(RawMesh& m, std::int64_t n) {
+    const std::vector<std::int64_t> sid = ids(EX_NODE_SET, n, "the node set ids");
+    const std::vector<std::string> sname = names(EX_NODE_SET, n);
+    std::vector<std::int64_t> nodes;
+    for (std::size_t s = 0; s < sid.size(); ++s) {
+      const std::string what = "node set " + std::to_string(sid[s]);
+      std::int64_t count = 0, df = 0;
+      check(ex_get_set_param(id_, EX_NODE_SET, sid[s], &count, &df), what);
+      bound(count, 4, "node set size");
+      nodes.assign(static_cast<std::size_t>(count), 0);
+      if (count > 0) check(ex_get_set(id_, EX_NODE_SET, sid[s], nodes.data(), nullptr), what);
+      std::vector<double>& v = m.point_fields[set_field("nodeset", sid[s], sname[s])];
+      v.assign(m.points.size(), 0.0);
+      for (std::int64_t i : nodes) {
+        if (i < 1 || i > nn_)
+          fail(what + ": node " + std::to_string(i) + " out of range 1.." + std::to_string(nn_));
+        v[static_cast<std::size_t>(i - 1)] = 1.0;
+      }
+    }
+  }
+
+  void read_side_sets(RawMesh& m, std::int64_t n) {
+    const std::vector<std::int64_t> sid = ids(EX_SIDE_SET, n, "the side set ids");
+    const std::vector<std::string> sname = names(EX_SIDE_SET, n);
+    const auto nc = static_cast<std::int64_t>(m.num_cells());
+    std::vector<std::int64_t> elems, sides;
+    for (std::size_t s = 0; s < sid.size(); ++s) {
+      const std::string what = "side set " + std::to_string(sid[s]);
+      std::int64_t count = 0, df = 0;
+      check(ex_get_set_param(id_, EX_SIDE_SET, sid[s], &count, &df), what);
+      bound(count, 8, "side set size");
+      elems.assign(static_cast<std::size_t>(count), 0);
+      sides.assign(static_cast<std::size_t>(count), 0);
+      if (count > 0) check(ex_get_set(id_, EX_SIDE_SET, sid[s], elems.data(), sides.data()), what);
+      std::vector<double>& v = m.cell_fields[set_field("sideset", sid[s], sname[s])];
+      v.assign(m.num_cells(), 0.0);
+      for (std::size_t i = 0; i < elems.size(); ++i) {
+        if (elems[i] < 1 || elems[i] > nc)
+          fail(what + ": element " + std::to_string(elems[i]) + " out of range 1.." + std::to_string(nc));
+        if (sides[i] < 1 || sides[i] > 30)
+          fail(what + ", element " + std::to_string(elems[i]) + ": side " + std::to_string(sides[i]) +
+               " out of range 1..30");
+        double& bits = v[static_cast<std::size_t>(elems[i] - 1)];
+        const double bit = std::ldexp(1.0, static_cast<int>(sides[i] - 1));
+        if (std::fmod(std::floor(bits / bit), 2.0) == 0.0) bits += bit;
+      }
+    }
+  }
+
+  void read_variables(RawMesh& m) {
+    const std::int64_t steps = ex_inquire_int(id_, EX_INQ_TIME);
+    if (steps <= 0) return;
+    if (steps > static_cast<std::int64_t>(size_)) fail("time step count " + std::to_string(steps) + " too large");
+    const int step = static_cast<int>(std::min<std::int64_t>(steps, 2147483647));
+    const auto var_names = [&](ex_entity_type type, int& n) {
+      n = 0;
+      check(ex_get_variable_param(id_, type, &n), "the variable count");
+      bound(n, 4, "variable count");
+      std::vector<std::vector<char>> buf(static_cast<std::size_t>(n),
+                                         std::vector<char>(static_cast<std::size_t>(name_len_) + 2, '\0'));
+      std::vector<char*> ptr(static_cast<std::size_t>(n));
+      for (std::size_t i = 0; i < ptr.size(); ++i) ptr[i] = buf[i].data();
+      std::vector<std::string> out;
+      if (n > 0) check(ex_get_variable_names(id_, type, n, ptr.data()), "the variable names");
+      for (int i = 0; i < n; ++i) {
+        buf[static_cast<std::size_t>(i)].back() = '\0';
+        std::string s = buf[static_cast<std::size_t>(i)].data();
+        while (!s.empty() && s.back() == ' ') s.pop_back();
+        out.push_back(s.empty() ? "var" + std::to_string(i + 1) : s);
+      }
+      return out;
+    };
+    int nvar = 0;
+    const std::vector<std::string> nodal = var_names(EX_NODAL, nvar);
+    if (nvar > 0) bound(static_cast<std::int64_t>(nvar) * nn_, 4, "nodal variable values");
+    for (int i = 0; i < nvar; ++i) {
+      std::vector<double> v(static_cast<std::size_t>(nn_), 0.0);
+      if (nn_ > 0) check(ex_get_var(id_, step, EX_NODAL, i + 1, 1, nn_, v.data()), "nodal variable '" + nodal[static_cast<std::size_t>(i)] + "'");
+      m.point_fields[nodal[static_cast<std::size_t>(i)]] = std::move(v);
+    }
+    int evar = 0;
+    const std::vector<std::string> elem = var_names(EX_ELEM_BLOCK, evar);
+    if (evar == 0) return;
+    const auto nc = static_cast<std::int64_t>(m.num_cells());
+    bound(static_cast<std::int64_t>(evar) * std::max<std::int64_t>(nc, 1), 4, "element variable values");
+    const std::int64_t nblk = ex_inquire_int(id_, EX_INQ_ELEM_BLK);
+    bound(nblk, 4, "element block count");
+    const std::vector<std::int64_t> bid = ids(EX_ELEM_BLOCK, nblk, "the element block ids");
+    bound(static_cast<std::int64_t>(evar) * std::max<std::int64_t>(nblk, 1), 4, "truth table size");
+    std::vector<int> truth(static_cast<std::size_t>(evar) * bid.size(), 1);
+    if (!bid.empty() && ex_get_truth_table(id_, EX_ELEM_BLOCK, static_cast<int>(bid.size()), evar, truth.data()) < 0)
+      std::fill(truth.begin(), truth.end(), 1);
+    std::vector<std::vector<double>*> fields;
+    for (const std::string& name : elem) {
+      std::vector<double>& v = m.cell_fields[name];
+      v.assign(m.num_cells(), 0.0);
+      fields.push_back(&v);
+    }
+    std::size_t first = 0;
+    for (std::size_t b = 0; b < bid.size(); ++b) {
+      char type[MAX_STR_LENGTH + 1] = {};
+      std::int64_t count = 0, npe = 0, edges = 0, faces = 0, attrs = 0;
+      check(ex_get_block(id_, EX_ELEM_BLOCK, bid[b], type, &count, &npe, &edges, &faces, &attrs), "an element block");
+      if (count < 0 || static_cast<std::uint64_t>(count) > m.num_cells() - first) fail("element block sizes changed while reading");
+      for (int i = 0; i < evar && count > 0; ++i)
+        if (truth[b * static_cast<std::size_t>(evar) + static_cast<std::size_t>(i)])
+          check(ex_get_var(id_, step, EX_ELEM_BLOCK, i + 1, bid[b], count, fields[static_cast<std::size_t>(i)]->data() + first),
+                "element variable '" + elem[static_cast<std::size_t>(i)] + "'");
+      first += static_cast<std::size_t>(count);
+    }
+  }
+
+  std::string path_;
+  std::uint64_t size_;
+  int id_ = -1;
+  int name_len_ = 32;
+  std::int64_t nn_ = 0;
+};
+
+// ---- writing ------------------------------------------------------------------------------------
+
+// "exodus:KIND:ID[:NAME]" -> id and name; false when the field is not of this kind.
+bool parse_set_field(const std::string& field, const char* kind, std::int64_t& id, std::string& name) {
+  const std::string prefix = std::string("exodus:") + kind + ":";
+  if (field.rfind(prefix, 0) != 0) return false;
+  const std::string rest = field.substr(prefix.size());
+  const std::size_t colon = rest.find(':');
+  const std::string num = rest.substr(0, colon);
+  if (!parse_int(num, id) || id < 1 || id > 2147483647) return false;
+  name = colon == std::string::npos ? "" : rest.substr(colon + 1);
+  return true;
+}
+
+class Writer {
+ public:
+  Writer(const std::string& path, const MeshView& m, const WriteFlags& f) : path_(path), m_(m), f_(f) {}
+
+  void check(int status, const std::string& what) const {
+    if (status < 0) {
+      const std::string e = library_error();
+      throw IoError(path_ + ": Exodus II: cannot write " + what + (e.empty() ? "" : " (" + e + ")"));
+    }
+  }
+
+  void write() {
+    plan_blocks();
+    write_atomically_to_path(path_, [&](const std::string& tmp) { write_file(tmp); });
+  }
+
+ private:
+  int type_of(std::size_t c) const { return m_.mixed ? m_.mixed->types[c] : (m_.hex() ? 12 : 9); }
+  int size_of(std::size_t c) const {
+    return m_.mixed ? m_.mixed->offsets[c + 1] - m_.mixed->offsets[c] : m_.nodes_per_cell;
+  }
+  int node(std::size_t c, int k) const {
+    return m_.mixed ? m_.mixed->conn[static_cast<std::size_t>(m_.mixed->offsets[c] + k)] : m_.cell(c, k);
+  }
+  const std::vector<double>* cell_field(const std::string& name) const {
+    if (!f_.write_fields) return nullptr;
+    const auto it = m_.cell_fields->find(name);
+    return it == m_.cell_fields->end() ? nullptr : &it->second;
+  }
+
+  struct Block {
+    std::int64_t id;
+    int vtk;
+    std::string name;
+    std::vector<std::size_t> cells;  // cell indices of the view, in order
+  };
+
+  // Blocks of the cells, in order of first appearance; the output order of the cells.
+  void plan_blocks() {
+    const std::size_t nc = m_.ncells;
+    for (std::size_t c = 0; c < nc; ++c)
+      if (!exodus_type_of(type_of(c)))
+        throw MeshError(path_ + ": cannot write cell " + std::to_string(c) + " of VTK type " +
+                        std::to_string(type_of(c)) + " to Exodus II");
+    const std::vector<double>* ids = cell_field("exodus:block_id");
+    std::int64_t max_id = 0;
+    if (ids)
+      for (std::size_t c = 0; c < nc; ++c) {
+        std::int64_t id = 0;
+        if (!double_to_index((*ids)[c], 1, 2147483647, id))
+          throw MeshError(path_ + ": cannot write: cell " + std::to_string(c) + " has block id " +
+                          number_text((*ids)[c]) + " in 'exodus:block_id' (a positive integer expected)");
+        max_id = std::max(max_id, id);
+      }
+    std::map<std::pair<std::int64_t, int>, std::size_t> index;  // (id in field, type) -> block
+    std::set<std::int64_t> used;
+    for (std::size_t c = 0; c < nc; ++c) {
+      const std::int64_t fid = ids ? static_cast<std::int64_t>((*ids)[c]) : 0;
+      const auto key = std::make_pair(fid, type_of(c));
+      auto it = index.find(key);
+      if (it == index.end()) {
+        std::int64_t id = fid;
+        if (id == 0 || used.count(id)) id = ++max_id;  // no field, or the id's type is taken
+        used.insert(id);
+        it = index.emplace(key, blocks_.size()).first;
+        blocks_.push_back(Block{id, type_of(c), "", {}});
+      }
+      blocks_[it->second].cells.push_back(c);
+    }
+    // Names: "exodus:block_name:NAME" set on a block's first cell.
+    if (f_.write_fields)
+      for (const auto& [field, values] : *m_.cell_fields)
+        if (field.rfind("exodus:block_name:", 0) == 0 && field.size() > 18)
+          for (Block& b : blocks_)
+            if (b.name.empty() && values[b.cells.front()] != 0) b.name = field.substr(18);
+    new_index_.assign(nc, 0);
+    std::size_t k = 0;
+    for (const Block& b : blocks_)
+      for (std::size_t c : b.cells) new_index_[c] = k++;
+  }
+
+  void put_names(ex_entity_type type, const std::vector<std::string>& names, const char* what) {
+    bool any = false;
+    for (const std::string& s : names) any |= !s.empty();
+    if (!any) return;
+    std::vector<std::string> copy = names;
+    std::vector<char*> ptr;
+    for (std::string& s : copy) {
+      if (s.size() > 80) s.resize(80);
+      ptr.push_back(&s[0]);
+    }
+    check(ex_put_names(id_, type, ptr.data()), what);
+  }
+
+  void write_file(const std::string& tmp) {
+    const std::size_t np = m_.points->size();
+    // Node sets and side sets from the fields.
+    struct NodeSet {
+      std::int64_t id;
+      std::string name;
+      std::vector<int> nodes;
+    };
+    struct SideSet {
+      std::int64_t id;
+      std::string name;
+      std::vector<int> elems, sides;
+    };
+    std::vector<NodeSet> nsets;
+    std::vector<SideSet> ssets;
+    std::vector<std::pair<std::string, const std::vector<double>*>> nodal, elemental;
+    std::set<std::int64_t> nset_ids;
+    std::vector<std::pair<std::string, const std::vector<double>*>> abaqus_nsets;
+    if (f_.write_fields) {
+      for (const auto& [field, values] : *m_.point_fields) {
+        std::int64_t id = 0;
+        std::string name;
+        if (parse_set_field(field, "nodeset", id, name)) {
+          if (nset_ids.count(id)) continue;
+          nset_ids.insert(id);
+          NodeSet s{id, name, {}};
+          for (std::size_t i = 0; i < np; ++i)
+            if (values[i] != 0) s.nodes.push_back(static_cast<int>(i + 1));
+          nsets.push_back(std::move(s));
+        } else if (field.rfind("nset:", 0) == 0 && field.size() > 5) {
+          abaqus_nsets.emplace_back(field.substr(5), &values);
+        } else if (field.rfind("exodus:", 0) != 0) {
+          nodal.emplace_back(field, &values);
+        }
+      }
+      std::int64_t next = nset_ids.empty() ? 1 : *nset_ids.rbegin() + 1;
+      for (const auto& [name, values] : abaqus_nsets) {
+        NodeSet s{next++, name, {}};
+        for (std::size_t i = 0; i < np; ++i)
+          if ((*values)[i] != 0) s.nodes.push_back(static_cast<int>(i + 1));
+        nsets.push_back(std::move(s));
+      }
+      std::set<std::int64_t> sset_ids;
+      for (const auto& [field, values] : *m_.cell_fields) {
+        std::int64_t id = 0;
+        std::string name;
+        if (parse_set_field(field, "sideset", id, name)) {
+          if (sset_ids.count(id)) continue;
+          sset_ids.insert(id);
+          SideSet s{id, name, {}, {}};
+          std::vector<std::pair<std::size_t, std::size_t>> entries;  // (new element, old cell)
+          for (std::size_t c = 0; c < m_.ncells; ++c)
+            if (values[c] != 0) entries.emplace_back(new_index_[c], c);
+          std::sort(entries.begin(), entries.end());
+          for (const auto& [e, c] : entries) {
+            std::int64_t bits = 0;
+            if (!double_to_index(values[c], 1, (std::int64_t{1} << 30) - 1, bits))
+              throw MeshError(path_ + ": cannot write: cell " + std::to_string(c) + " has " + number_text(values[c]) +
+                              " in '" + field + "' (a sum of 2^(side-1) expected)");
+            for (int side = 1; side <= 30; ++side)
+              if (bits & (std::int64_t{1} << (side - 1))) {
+                s.elems.push_back(static_cast<int>(e + 1));
+                s.sides.push_back(side);
+              }
+          }
+          ssets.push_back(std::move(s));
+        } else if (field.rfind("exodus:", 0) != 0) {
+          elemental.emplace_back(field, &values);
+        }
+      }
+    }
+
+    if (np > 2147483647 || m_.ncells > 2147483647) throw MeshError(path_ + ": too large for Exodus II (32-bit ids)");
+    int cpu_ws = 8, io_ws = 8;
+    ExoFile f;
+    f.id = ex_create(tmp.c_str(), EX_CLOBBER, &cpu_ws, &io_ws);
+    if (f.id < 0) {
+      const std::string e = library_error();
+      throw IoError(path_ + ": Exodus II: cannot create the file" + (e.empty() ? "" : " (" + e + ")"));
+    }
+    id_ = f.id;
+    ex_set_max_name_length(id_, 80);
+    check(ex_put_init(id_, "HexFlow mesh", 3, static_cast<std::int64_t>(np), static_cast<std::int64_t>(m_.ncells),
+                      static_cast<std::int64_t>(blocks_.size()), static_cast<std::int64_t>(nsets.size()),
+                      static_cast<std::int64_t>(ssets.size())),
+          "the header");
+    {
+      std::vector<double> x(np), y(np), z(np);
+      for (std::size_t i = 0; i < np; ++i) {
+        x[i] = (*m_.points)[i].x();
+        y[i] = (*m_.points)[i].y();
+        z[i] = (*m_.points)[i].z();
+      }
+      check(ex_put_coord(id_, x.data(), y.data(), z.data()), "the coordinates");
+      char xn[] = "x", yn[] = "y", zn[] = "z";
+      char* cn[] = {xn, yn, zn};
+      check(ex_put_coord_names(id_, cn), "the coordinate names");
+    }
+    std::vector<int> conn;
+    std::vector<std::string> names;
+    for (const Block& b : blocks_) {
+      const int npe = vtk_cell_type_nodes(b.vtk);
+      check(ex_put_block(id_, EX_ELEM_BLOCK, b.id, exodus_type_of(b.vtk), static_cast<std::int64_t>(b.cells.size()),
+                         npe, 0, 0, 0),
+            "element block " + std::to_string(b.id));
+      conn.clear();
+      for (std::size_t c : b.cells) {
+        if (size_of(c) != npe)
+          throw MeshError(path_ + ": cannot write cell " + std::to_string(c) + ": " + std::to_string(size_of(c)) +
+                          " vertices for a " + exodus_type_of(b.vtk));
+        for (int k = 0; k < npe; ++k) conn.push_back(node(c, k) + 1);
+      }
+      check(ex_put_conn(id_, EX_ELEM_BLOCK, b.id, conn.data(), nullptr, nullptr),
+            "the connectivity of element block " + std::to_string(b.id));
+      names.push_back(b.name);
+    }
+    put_names(EX_ELEM_BLOCK, names, "the element block names");
+    names.clear();
+    for (const NodeSet& s : nsets) {
+      check(ex_put_set_param(id_, EX_NODE_SET, s.id, static_cast<std::int64_t>(s.nodes.size()), 0),
+            "node set " + std::to_string(s.id));
+      if (!s.nodes.empty())
+        check(ex_put_set(id_, EX_NODE_SET, s.id, s.nodes.data(), nullptr), "node set " + std::to_string(s.id));
+      names.push_back(s.name);
+    }
+    put_names(EX_NODE_SET, names, "the node set names");
+    names.clear();
+    for (const SideSet& s : ssets) {
+      check(ex_put_set_param(id_, EX_SIDE_SET, s.id, static_cast<std::int64_t>(s.elems.size()), 0),
+            "side set " + std::to_string(s.id));
+      if (!s.elems.empty())
+        check(ex_put_set(id_, EX_SIDE_SET, s.id, s.elems.data(), s.sides.data()), "side set " + std::to_string(s.id));
+      names.push_back(s.name);
+    }
+    put_names(EX_SIDE_SET, names, "the side set names");
+    if (!nodal.empty() || !elemental.empty()) write_variables(nodal, elemental);
+    check(ex_close(id_), "the file (closing)");
+    f.id = -1;
+  }
+
+  void write_variables(const std::vector<std::pair<std::string, const std::vector<double>*>>& nodal,
+                       const std::vector<std::pair<std::string, const std::vector<double>*>>& elemental) {
+    const auto put_names = [&](ex_entity_type type, const auto& vars) {
+      std::vector<std::string> copy;
+      for (const auto& v : vars) copy.push_back(v.first.substr(0, 80));
+      std::vector<char*> ptr;
+      for (std::string& s : copy) ptr.push_back(&s[0]);
+      check(ex_put_variable_param(id_, type, static_cast<int>(vars.size())), "the variable count");
+      check(ex_put_variable_names(id_, type, static_cast<int>(vars.size()), ptr.data()), "the variable names");
+    };
+    if (!nodal.empty()) put_names(EX_NODAL, nodal);
+    if (!elemental.empty()) {
+      put_names(EX_ELEM_BLOCK, elemental);
+      std::vector<int> truth(blocks_.size() * elemental.size(), 1);
+      check(ex_put_truth_table(id_, EX_ELEM_BLOCK, static_cast<int>(blocks_.size()), static_cast<int>(elemental.size()),
+                               truth.data()),
+            "the element variable table");
+    }
+    const double time = 0.0;
+    check(ex_put_time(id_, 1, &time), "the time step");
+    for (std::size_t i = 0; i < nodal.size(); ++i)
+      check(ex_put_var(id_, 1, EX_NODAL, static_cast<int>(i + 1), 1, static_cast<std::int64_t>(nodal[i].second->size()),
+                       nodal[i].second->data()),
+            "nodal variable '" + nodal[i].first + "'");
+    std::vector<double> vals;
+    for (std::size_t i = 0; i < elemental.size(); ++i)
+      for (const Block& b : blocks_) {
+        vals.clear();
+        for (std::size_t c : b.cells) vals.push_back((*elemental[i].second)[c]);
+        check(ex_put_var(id_, 1, EX_ELEM_BLOCK, static_cast<int>(i + 1), b.id, static_cast<std::int64_t>(vals.size()),
+                         vals.data()),
+              "element variable '" + elemental[i].first + "'");
+      }
+  }
+
+  std::string path_;
+  const MeshView& m_;
+  const WriteFlags& f_;
+  std::vector<Block> blocks_;
+  std::vector<std::size_t> new_index_;  // view cell -> element index in the file (0-based)
+  int id_ = -1;
+};
+
+}  // namespace
+
+RawMesh read_exodus(const std::string& path, std::string_view data) {
+  // netCDF classic (CDF 1, 2, 5) or netCDF-4 (HDF5): anything else is refused before the library
+  // sees it.
+  const bool classic = data.size() >= 4 && data.substr(0, 3) == "CDF" &&
+                       (data[3] == '\x01' || data[3] == '\x02' || data[3] == '\x05');
+  const bool hdf5 = data.size() >= 8 && data.substr(0, 8) == std::string_view("\x89HDF\r\n\x1a\n", 8);
+  if (!classic && !hdf5) throw ParseError::in_file(path, "not an Exodus II file (no netCDF or HDF5 signature)");
+  std::lock_guard<std::mutex> lock(exodus_mutex());
+  ex_opts(0);  // no messages on stderr, never exit
+  return Reader(path, data.size()).read();
+}
+
+void write_exodus(const std::string& path, const MeshView& m, const WriteFlags& f) {
+  std::lock_guard<std::mutex> lock(exodus_mutex());
+  ex_opts(0);
+  Writer(path, m, f).write();
+}
+
+}  // namespace hexflow::io
