@@ -23,7 +23,7 @@ struct ConvertArgs {
 void setup(CLI::App& root) {
   auto args = std::make_shared<ConvertArgs>();
   CLI::App* cmd = root.add_subcommand(
-      "convert", "Convert a mesh between .vtk .vtu .msh .mesh (hex or quad) and .obj .off .ply (quad surfaces)");
+      "convert", "Convert a mesh between .vtk .vtu .msh .mesh .inp .exo (hex or quad) and .obj .off .ply (quad surfaces)");
   cmd->add_option("IN", args->in, "Input mesh")->required();
   cmd->add_option("OUT", args->out, "Output mesh; the format follows the extension")->required();
   cmd->add_flag("--binary", args->binary, "Binary output (.vtk big-endian, .vtu base64, .ply, .msh 4.1)");
@@ -40,9 +40,9 @@ void setup(CLI::App& root) {
                 "Drop the non-hex cells of a hex mesh (tetra, pyramid, wedge, ...) instead of writing them");
   cmd->callback([args] {
     if (!is_supported_extension(args->out))
-      throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .obj .off .ply)");
+      throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .inp .exo .obj .off .ply)");
     if (!is_supported_extension(args->in))
-      throw UsageError(args->in + ": unknown input format (use .vtk .vtu .msh .mesh .obj .off .ply)");
+      throw UsageError(args->in + ": unknown input format (use .vtk .vtu .msh .mesh .inp .exo .obj .off .ply)");
     check_outputs({args->in}, {{"OUT", args->out}});
     ReadOptions ro;
     ro.validation.fix_orientation = args->fix_orientation;
@@ -50,11 +50,11 @@ void setup(CLI::App& root) {
     const ReadResult r = read_mesh(args->in, ro);
     if (r.kind == MeshKind::hex && !extension_holds_hexes(args->out))
       throw UsageError(args->out + ": " + args->out.substr(args->out.find_last_of('.')) +
-                       " holds quad surfaces only; cannot write a hex mesh there (use .vtk .vtu .msh .mesh)");
+                       " holds quad surfaces only; cannot write a hex mesh there (use .vtk .vtu .msh .mesh .inp .exo)");
     if (r.kind == MeshKind::hex && r.hex.num_other_cells() > 0 && !extension_holds_other_cells(args->out))
       throw UsageError(args->out + ": this format cannot hold the input's " +
                        std::to_string(r.hex.num_other_cells()) + " non-hex cells (" +
-                       r.hex.other_cells().describe() + "; use .vtk .vtu .inp .mesh, or --drop-other-cells)");
+                       r.hex.other_cells().describe() + "; use .vtk .vtu .inp .mesh .exo, or --drop-other-cells)");
     for (const auto& w : r.warnings) std::cerr << "hexflow: warning: " << w << "\n";
     WriteOptions wo;
     wo.binary = args->binary;

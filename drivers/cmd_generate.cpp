@@ -56,7 +56,7 @@ void run(const GenerateArgs& a) {
   if (!is_supported_extension(a.output)) throw UsageError("unsupported output extension: " + a.output);
   const bool quad_kind = a.kind == "sphere";
   if (!quad_kind && !extension_holds_hexes(a.output))
-    throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh)");
+    throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh, .inp, .exo)");
   if (quad_kind && !a.surface.empty()) throw UsageError("--surface applies to hex meshes only");
   if (!a.surface.empty() && !is_supported_extension(a.surface))
     throw UsageError("unsupported surface extension: " + a.surface);

@@ -103,10 +103,10 @@ void run(const ImproveArgs& a) {
   if (!a.quiet)
     for (const std::string& w : in.warnings) std::cerr << "hexflow: warning: " << w << "\n";
   if (in.kind == MeshKind::hex && !extension_holds_hexes(a.output))
-    throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh)");
+    throw UsageError(a.output + ": this format cannot hold hexahedra (use .vtk, .vtu, .msh, .mesh, .inp, .exo)");
   if (in.kind == MeshKind::hex && in.hex.num_other_cells() > 0 && !extension_holds_other_cells(a.output))
     throw UsageError(a.output + ": this format cannot hold the input's " + std::to_string(in.hex.num_other_cells()) +
-                     " non-hex cells (use .vtk, .vtu, .inp, .mesh, or --drop-other-cells)");
+                     " non-hex cells (use .vtk, .vtu, .inp, .mesh, .exo, or --drop-other-cells)");
 
   const QuadMesh input_surface = in.kind == MeshKind::hex ? in.hex.boundary_surface() : in.quad;
 
