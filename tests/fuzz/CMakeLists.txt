@@ -8,8 +8,9 @@ set(HEXFLOW_FUZZ_SANITIZERS address,undefined)
 target_compile_options(hexflow_mesh PRIVATE -fsanitize=fuzzer-no-link,${HEXFLOW_FUZZ_SANITIZERS}
   -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 target_link_options(hexflow_mesh INTERFACE -fsanitize=${HEXFLOW_FUZZ_SANITIZERS})
-# name:format:extension
-foreach(spec vtk:vtk-legacy:vtk vtu:vtu:vtu gmsh:gmsh:msh medit:medit:mesh off:off:off ply:ply:ply obj:obj:obj inp:abaqus:inp)
+# name:format:extension (exodus: the library opens a path, so the harness writes a file)
+foreach(spec vtk:vtk-legacy:vtk vtu:vtu:vtu gmsh:gmsh:msh medit:medit:mesh off:off:off ply:ply:ply obj:obj:obj inp:abaqus:inp
+    exodus:exodus:exo)
   string(REPLACE ":" ";" parts ${spec})
   list(GET parts 0 name)
   list(GET parts 1 format)
@@ -21,6 +22,9 @@ foreach(spec vtk:vtk-legacy:vtk vtu:vtu:vtu gmsh:gmsh:msh medit:medit:mesh off:o
     -fno-sanitize-recover=undefined -g)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,${HEXFLOW_FUZZ_SANITIZERS})
   target_link_libraries(fuzz_${name} PRIVATE HexFlow::mesh)
+  if(name STREQUAL "exodus")
+    target_compile_definitions(fuzz_${name} PRIVATE HEXFLOW_FUZZ_NEEDS_FILE=1)
+  endif()
   list(APPEND HEXFLOW_FUZZ_TARGETS fuzz_${name})
 endforeach()
 add_custom_target(fuzzers DEPENDS ${HEXFLOW_FUZZ_TARGETS})

@@ -1,18 +1,40 @@
 // libFuzzer harness of one mesh reader: the input bytes are read as a file of the format given at
-// compile time (HEXFLOW_FUZZ_FORMAT, HEXFLOW_FUZZ_FILE). A typed hexflow::Error is the expected
+// compile time (HEXFLOW_FUZZ_FORMAT, HEXFLOW_FUZZ_FILE). Formats read by a library that opens a
+// path itself (HEXFLOW_FUZZ_NEEDS_FILE: Exodus II) get the bytes in a temporary file of that
+// name, written before every run. A typed hexflow::Error is the expected
 // outcome of bad input; anything else (a crash, a sanitizer report, another exception, an
 // allocation beyond -rss_limit_mb or -malloc_limit_mb) is a finding.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
+#ifdef HEXFLOW_FUZZ_NEEDS_FILE
+#include <cstdio>
+#include <unistd.h>
+#endif
 
 #include "mesh/errors.h"
 #include "mesh/io/io_detail.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
+  std::string file = HEXFLOW_FUZZ_FILE;
+#ifdef HEXFLOW_FUZZ_NEEDS_FILE
+  // One file per process (libFuzzer's -jobs / -fork run several), in /dev/shm when it exists.
+  static const std::string tmp = [] {
+    const char* dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+    return std::string(dir) + "/hexflow_fuzz_" + std::to_string(getpid()) + "_" + HEXFLOW_FUZZ_FILE;
+  }();
+  {
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) __builtin_trap();
+    if (size && std::fwrite(data, 1, size, f) != size) __builtin_trap();
+    std::fclose(f);
+  }
+  file = tmp;
+#endif
   try {
-    hexflow::io::RawMesh m = hexflow::io::read_raw(HEXFLOW_FUZZ_FORMAT, HEXFLOW_FUZZ_FILE, bytes);
+    hexflow::io::RawMesh m = hexflow::io::read_raw(HEXFLOW_FUZZ_FORMAT, file, bytes);
     // What a reader returns must be usable: every cell's vertices are valid point indices.
     const auto np = static_cast<long long>(m.points.size());
     for (const auto& h : m.hexes)

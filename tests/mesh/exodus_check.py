@@ -1,0 +1,88 @@
+"""Helper of the Exodus II interoperability test (tests/mesh/test_io_exodus.cpp); run with
+/usr/bin/python3.
+
+  exodus_check.py FILE...
+      reads each Exodus II FILE twice, with meshio (its netCDF4-based reader) and with VTK's
+      vtkExodusIIReader, and writes FILE.meshio.txt and FILE.vtk.txt:
+        "npoints ncells nnodesets"
+        one point per line (float.hex of x y z)
+        one cell per line: "VTK-type n v1 .. vn" (0-based vertex ids), in the file's block order
+        one node set per line: "size v1 .. vn" (sorted 0-based ids)
+"""
+import sys
+
+import numpy as np
+
+MESHIO_TO_VTK = {"hexahedron": 12, "tetra": 10, "tetra4": 10, "tetra10": 24, "pyramid": 14,
+                 "wedge": 13, "quad": 9, "triangle": 5, "line": 3}
+
+
+def write_dump(out, points, cells, node_sets):
+    with open(out, "w") as f:
+        f.write("%d %d %d\n" % (len(points), len(cells), len(node_sets)))
+        for p in points:
+            f.write(" ".join(float(x).hex() for x in p) + "\n")
+        for t, c in cells:
+            f.write("%d %d %s\n" % (t, len(c), " ".join(str(int(v)) for v in c)))
+        for s in node_sets:
+            f.write("%d %s\n" % (len(s), " ".join(str(int(v)) for v in sorted(s))))
+
+
+def with_meshio(path):
+    import meshio
+    m = meshio.read(path, file_format="exodus")
+    pts = np.asarray(m.points, dtype=np.float64)
+    if pts.shape[1] == 2:
+        pts = np.hstack([pts, np.zeros((pts.shape[0], 1))])
+    cells = []
+    for block in m.cells:
+        t = MESHIO_TO_VTK[block.type]
+        cells += [(t, c) for c in block.data]
+    sets = [np.asarray(v) for v in m.point_sets.values()]
+    write_dump(path + ".meshio.txt", pts, cells, sets)
+
+
+def with_vtk(path):
+    from vtkmodules.vtkIOExodus import vtkExodusIIReader
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    r = vtkExodusIIReader()
+    r.SetFileName(path)
+    r.SetSqueezePoints(False)  # every block holds all the file's nodes, in file order
+    r.UpdateInformation()
+    for i in range(r.GetNumberOfObjects(vtkExodusIIReader.ELEM_BLOCK)):
+        r.SetObjectStatus(vtkExodusIIReader.ELEM_BLOCK, i, 1)
+    for i in range(r.GetNumberOfObjects(vtkExodusIIReader.NODE_SET)):
+        r.SetObjectStatus(vtkExodusIIReader.NODE_SET, i, 1)
+    r.Update()
+    out = r.GetOutput()
+    points = None
+    cells = []
+    node_sets = []
+    # Element blocks, then node sets (each a multiblock of the reader's output, in file order).
+    for kind, dest in ((vtkExodusIIReader.ELEM_BLOCK, "cells"), (vtkExodusIIReader.NODE_SET, "sets")):
+        group = out.GetBlock({vtkExodusIIReader.ELEM_BLOCK: 0, vtkExodusIIReader.NODE_SET: 7}[kind])
+        if group is None:
+            continue
+        for b in range(group.GetNumberOfBlocks()):
+            ug = group.GetBlock(b)
+            if ug is None:
+                continue
+            if dest == "cells":
+                p = vtk_to_numpy(ug.GetPoints().GetData()).astype(np.float64)
+                if points is None:
+                    points = p
+                elif not np.array_equal(points, p):
+                    raise SystemExit("%s: blocks hold different points" % path)
+                for c in range(ug.GetNumberOfCells()):
+                    ids = ug.GetCell(c).GetPointIds()
+                    cells.append((ug.GetCellType(c), [ids.GetId(k) for k in range(ids.GetNumberOfIds())]))
+            else:
+                # A node set is one vertex cell per node (points not squeezed: global ids).
+                node_sets.append([ug.GetCell(c).GetPointId(0) for c in range(ug.GetNumberOfCells())])
+    write_dump(path + ".vtk.txt", points if points is not None else np.zeros((0, 3)), cells, node_sets)
+
+
+if __name__ == "__main__":
+    for f in sys.argv[1:]:
+        with_meshio(f)
+        with_vtk(f)
