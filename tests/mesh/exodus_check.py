@@ -8,6 +8,8 @@
         one point per line (float.hex of x y z)
         one cell per line: "VTK-type n v1 .. vn" (0-based vertex ids), in the file's block order
         one node set per line: "size v1 .. vn" (sorted 0-based ids)
+        "S nsidesets", then for each side set its face count and one face per line: "n v1 .. vn"
+        (the face's vertex ids, sorted; VTK only: meshio reads no side sets)
 """
 import sys
 
@@ -17,7 +19,7 @@ MESHIO_TO_VTK = {"hexahedron": 12, "tetra": 10, "tetra4": 10, "tetra10": 24, "py
                  "wedge": 13, "quad": 9, "triangle": 5, "line": 3}
 
 
-def write_dump(out, points, cells, node_sets):
+def write_dump(out, points, cells, node_sets, side_sets=()):
     with open(out, "w") as f:
         f.write("%d %d %d\n" % (len(points), len(cells), len(node_sets)))
         for p in points:
@@ -26,6 +28,11 @@ def write_dump(out, points, cells, node_sets):
             f.write("%d %d %s\n" % (t, len(c), " ".join(str(int(v)) for v in c)))
         for s in node_sets:
             f.write("%d %s\n" % (len(s), " ".join(str(int(v)) for v in sorted(s))))
+        f.write("S %d\n" % len(side_sets))
+        for faces in side_sets:
+            f.write("%d\n" % len(faces))
+            for face in faces:
+                f.write("%d %s\n" % (len(face), " ".join(str(int(v)) for v in sorted(face))))
 
 
 def with_meshio(path):
@@ -53,14 +60,18 @@ def with_vtk(path):
         r.SetObjectStatus(vtkExodusIIReader.ELEM_BLOCK, i, 1)
     for i in range(r.GetNumberOfObjects(vtkExodusIIReader.NODE_SET)):
         r.SetObjectStatus(vtkExodusIIReader.NODE_SET, i, 1)
+    for i in range(r.GetNumberOfObjects(vtkExodusIIReader.SIDE_SET)):
+        r.SetObjectStatus(vtkExodusIIReader.SIDE_SET, i, 1)
     r.Update()
     out = r.GetOutput()
     points = None
     cells = []
     node_sets = []
-    # Element blocks, then node sets (each a multiblock of the reader's output, in file order).
-    for kind, dest in ((vtkExodusIIReader.ELEM_BLOCK, "cells"), (vtkExodusIIReader.NODE_SET, "sets")):
-        group = out.GetBlock({vtkExodusIIReader.ELEM_BLOCK: 0, vtkExodusIIReader.NODE_SET: 7}[kind])
+    side_sets = []
+    # Element blocks, side sets, node sets: blocks 0, 4 and 7 of the reader's output, each a
+    # multiblock of the file's objects in file order.
+    for index, dest in ((0, "cells"), (4, "sides"), (7, "sets")):
+        group = out.GetBlock(index)
         if group is None:
             continue
         for b in range(group.GetNumberOfBlocks()):
@@ -76,10 +87,17 @@ def with_vtk(path):
                 for c in range(ug.GetNumberOfCells()):
                     ids = ug.GetCell(c).GetPointIds()
                     cells.append((ug.GetCellType(c), [ids.GetId(k) for k in range(ids.GetNumberOfIds())]))
+            elif dest == "sides":
+                faces = []
+                for c in range(ug.GetNumberOfCells()):
+                    ids = ug.GetCell(c).GetPointIds()
+                    faces.append([ids.GetId(k) for k in range(ids.GetNumberOfIds())])
+                side_sets.append(faces)
             else:
                 # A node set is one vertex cell per node (points not squeezed: global ids).
                 node_sets.append([ug.GetCell(c).GetPointId(0) for c in range(ug.GetNumberOfCells())])
-    write_dump(path + ".vtk.txt", points if points is not None else np.zeros((0, 3)), cells, node_sets)
+    write_dump(path + ".vtk.txt", points if points is not None else np.zeros((0, 3)), cells, node_sets,
+               side_sets)
 
 
 if __name__ == "__main__":

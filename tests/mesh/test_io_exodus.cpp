@@ -49,6 +49,9 @@ std::size_t count_nonzero(const std::vector<double>& v) {
   return n;
 }
 
+// Exodus II hex sides 1..6 (as 0-based corners of our hex, same node order): -y +x +y -x -z +z.
+const int kExodusHexSides[6][4] = {{0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {0, 4, 7, 3}, {0, 3, 2, 1}, {4, 5, 6, 7}};
+
 // Every cell of a hex mesh in its output order: (VTK type, vertices).
 std::vector<std::pair<int, std::vector<int>>> all_cells(const HexMesh& m) {
   std::vector<std::pair<int, std::vector<int>>> out;
@@ -270,6 +273,43 @@ TEST_CASE("meshio and VTK's vtkExodusIIReader read our Exodus II files with iden
         CHECK(sets[0] == expected);
       } else {
         CHECK(ns == 0);
+      }
+      // Side sets (VTK only): the faces that Exodus's side numbers name, as VTK builds them.
+      std::string tag;
+      std::size_t nss = 0;
+      in >> tag >> nss;
+      REQUIRE(tag == "S");
+      std::vector<std::vector<int>> faces;
+      for (std::size_t s = 0; s < nss; ++s) {
+        std::size_t nf = 0;
+        in >> nf;
+        for (std::size_t k = 0; k < nf; ++k) {
+          std::size_t n = 0;
+          in >> n;
+          std::vector<int> face(n);
+          for (int& v : face) in >> v;
+          faces.push_back(face);
+        }
+      }
+      std::vector<std::vector<int>> expected_faces;
+      for (const auto& [name, v] : ours.cell_fields())
+        if (name.rfind("exodus:sideset:", 0) == 0)
+          for (std::size_t c = 0; c < v.size(); ++c)
+            for (int side = 0; side < 6; ++side)
+              if (static_cast<long>(v[c]) & (1L << side)) {
+                std::vector<int> face;
+                for (int k : kExodusHexSides[side]) face.push_back(ours.hex(static_cast<int>(c))[static_cast<std::size_t>(k)]);
+                std::sort(face.begin(), face.end());
+                expected_faces.push_back(face);
+              }
+      if (std::string(reader) == "vtk") {
+        std::sort(faces.begin(), faces.end());
+        std::sort(expected_faces.begin(), expected_faces.end());
+        CHECK(faces.size() == expected_faces.size());
+        CHECK(faces == expected_faces);
+        if (f.find("grid") != std::string::npos) CHECK(faces.size() == 18);  // 12 top + 6 at x = 0
+      } else {
+        CHECK(nss == 0);
       }
     }
   }
