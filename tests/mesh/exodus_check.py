@@ -10,6 +10,10 @@
         one node set per line: "size v1 .. vn" (sorted 0-based ids)
         "S nsidesets", then for each side set its face count and one face per line: "n v1 .. vn"
         (the face's vertex ids, sorted; VTK only: meshio reads no side sets)
+  exodus_check.py --meshio-write IN OUT
+      reads IN with meshio and writes OUT with meshio's Exodus II writer (netCDF4), without the
+      fields (meshio 7 writes a point field of shape (n, 1) as a 3-dimensional nodal variable that
+      neither the Exodus library nor vtkExodusIIReader reads back), then dumps OUT as above.
 """
 import sys
 
@@ -101,6 +105,13 @@ def with_vtk(path):
 
 
 if __name__ == "__main__":
+    if sys.argv[1] == "--meshio-write":
+        import meshio
+        m = meshio.read(sys.argv[2])
+        m.point_data = {}
+        m.cell_data = {}
+        meshio.write(sys.argv[3], m, file_format="exodus")
+        del sys.argv[1:3]
     for f in sys.argv[1:]:
         with_meshio(f)
         with_vtk(f)

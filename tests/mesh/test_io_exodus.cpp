@@ -16,6 +16,11 @@ using hexflow::test::TempDir;
 
 namespace {
 
+std::string here() {
+  const std::string f = __FILE__;
+  return f.substr(0, f.find_last_of('/'));
+}
+
 // A 4x3x2 grid (awkward doubles) with two blocks (ids 1 "left" and 7), a named node set (the
 // vertices with z < 0.5), a side set of the top faces (side 6 of Exodus's hex) and of the
 // x = 0 faces (side 4), a point field and a cell field.
@@ -110,7 +115,7 @@ TEST_CASE("Exodus II round trip of a hex grid is exact: points, hexes, 2 blocks,
   }
 }
 
-TEST_CASE("Exodus II: a mesh without blocks gets one block per cell type; interleaved blocks are grouped",
+TEST_CASE("Exodus II: a mesh without blocks gets one block per cell type, interleaved blocks are grouped",
           "[io][exodus]") {
   TempDir tmp;
   HexMesh a = hexflow::test::grid_hex(3, 2, 1);
@@ -182,7 +187,7 @@ TEST_CASE("Exodus II round trip of a quad surface (SHELL4 block) is exact", "[io
   CHECK(r.quad.quads() == a.quads());
 }
 
-TEST_CASE("Exodus II: bad files are ParseErrors naming the file; writing leaves no temporary", "[io][exodus]") {
+TEST_CASE("Exodus II: bad files are ParseErrors naming the file, writing leaves no temporary", "[io][exodus]") {
   TempDir tmp;
   const std::string text = tmp.file("text.exo");
   hexflow::test::write_text(text, "this is not a netCDF file\n");
@@ -221,9 +226,7 @@ TEST_CASE("meshio and VTK's vtkExodusIIReader read our Exodus II files with iden
     args += " '" + f + "'";
   }
   const std::string log = tmp.file("log.txt");
-  const int rc = hexflow::test::run("/usr/bin/python3 " + std::string(__FILE__).substr(0, std::string(__FILE__).find_last_of('/')) +
-                                        "/exodus_check.py" + args,
-                                    log);
+  const int rc = hexflow::test::run("/usr/bin/python3 " + here() + "/exodus_check.py" + args, log);
   INFO("helper output: " << hexflow::test::read_text(log));
   REQUIRE(rc == 0);
   for (const auto& [f, m] : meshes) {
@@ -313,4 +316,51 @@ TEST_CASE("meshio and VTK's vtkExodusIIReader read our Exodus II files with iden
       }
     }
   }
+}
+
+TEST_CASE("HexFlow reads the Exodus II file meshio writes (netCDF-4) of the mixed mesh: same points and 940 cells",
+          "[io][exodus][interop]") {
+  TempDir tmp;
+  const std::string out = tmp.file("by_meshio.exo");
+  const std::string log = tmp.file("log.txt");
+  const int rc = hexflow::test::run("/usr/bin/python3 " + here() + "/exodus_check.py --meshio-write '" +
+                                        data_file("mixed-hex-pyr-tet.vtk") + "' '" + out + "'",
+                                    log);
+  INFO("helper output: " << hexflow::test::read_text(log));
+  REQUIRE(rc == 0);
+  const HexMesh a = read_hex_mesh(data_file("mixed-hex-pyr-tet.vtk"));
+  const HexMesh b = read_hex_mesh(out);
+  CHECK(differing_points(a.points(), b.points()) == 0);
+  CHECK(b.num_hexes() == 305);
+  CHECK(b.num_other_cells() == 635);
+  auto ca = all_cells(a), cb = all_cells(b);
+  std::sort(ca.begin(), ca.end());
+  std::sort(cb.begin(), cb.end());
+  CHECK(ca == cb);
+}
+
+TEST_CASE("hexflow convert, quality and improve take and write Exodus II, a bad .exo exits 2 naming it",
+          "[io][exodus][cli]") {
+  TempDir tmp;
+  const std::string exe = HEXFLOW_EXE;
+  const std::string exo = tmp.file("mixed.exo"), out = tmp.file("improved.e"), err = tmp.file("err.txt");
+  const auto run = [&](const std::string& args) {
+    return hexflow::test::run(exe + " " + args + " >'" + tmp.file("out.txt") + "' 2>'" + err + "' </dev/null");
+  };
+  REQUIRE(run("convert '" + data_file("mixed-hex-pyr-tet.vtk") + "' '" + exo + "'") == 0);
+  REQUIRE(run("quality '" + exo + "'") == 0);
+  CHECK(hexflow::test::read_text(tmp.file("out.txt")).find("305") != std::string::npos);
+  REQUIRE(run("improve '" + exo + "' '" + out + "'") == 0);
+  const HexMesh in = read_hex_mesh(exo), res = read_hex_mesh(out);
+  CHECK(res.num_hexes() == 305);
+  CHECK(res.num_other_cells() == 635);
+  CHECK(res.other_cells().connectivity == in.other_cells().connectivity);
+  CHECK(res.cell_fields().at("exodus:block_id") == in.cell_fields().at("exodus:block_id"));
+  CHECK(res.point_fields().at("fixed") == in.point_fields().at("fixed"));
+  const std::string bad = tmp.file("bad.exo");
+  hexflow::test::write_text(bad, "CDF\x01 but nothing else");
+  CHECK(run("info '" + bad + "'") == 2);
+  const std::string e = hexflow::test::read_text(err);
+  CHECK(e.find(bad) != std::string::npos);
+  CHECK(std::count(e.begin(), e.end(), '\n') == 1);
 }
