@@ -675,6 +675,101 @@ class Writer {
   int id_ = -1;
 };
 
+// ---- the netCDF classic header, checked before the library reads it -----------------------------
+// netCDF-C sizes its header structures from the lengths in the header (a name of 973 MB in a 3 kB
+// file is allocated as such), so every length and count of a classic header (CDF-1, CDF-2 and
+// CDF-5; the layout of the netCDF "classic format specification") is bounded here by the bytes
+// left in the file; a header that does not parse is refused with its byte offset.
+class NetcdfHeader {
+ public:
+  NetcdfHeader(const std::string& path, std::string_view d) : path_(path), d_(d) {}
+
+  void check() {
+    version_ = static_cast<unsigned char>(d_[3]);
+    p_ = 4;
+    wide_ = version_ == 5;
+    wide_ ? u64("the record count") : u32("the record count");
+    list(0x0A, "dimension", [&] {
+      name("a dimension name");
+      count("a dimension length");
+    });
+    attributes("global attribute");
+    list(0x0B, "variable", [&] {
+      name("a variable name");
+      const std::uint64_t ndims = count("a variable's dimension count");
+      need(ndims, wide_ ? 8 : 4, "a variable's dimension ids");
+      p_ += static_cast<std::size_t>(ndims) * (wide_ ? 8 : 4);
+      attributes("variable attribute");
+      type_size(u32("a variable type"));
+      wide_ ? u64("a variable size") : u32("a variable size");
+      version_ == 1 ? u32("a variable offset") : u64("a variable offset");
+    });
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ParseError::at_byte(path_, static_cast<std::int64_t>(p_), "netCDF header: " + what);
+  }
+  std::uint64_t left() const { return p_ < d_.size() ? d_.size() - p_ : 0; }
+  void need(std::uint64_t count, std::uint64_t bytes, const char* what) const {
+    if (!count_fits(count, bytes, left())) fail(count_too_large(what, count, bytes, left()));
+  }
+  std::uint64_t be(int n, const char* what) {
+    need(1, static_cast<std::uint64_t>(n), what);
+    std::uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v = (v << 8) | static_cast<unsigned char>(d_[p_ + static_cast<std::size_t>(i)]);
+    p_ += static_cast<std::size_t>(n);
+    return v;
+  }
+  std::uint64_t u32(const char* what) { return be(4, what); }
+  std::uint64_t u64(const char* what) { return be(8, what); }
+  std::uint64_t count(const char* what) { return wide_ ? u64(what) : u32(what); }
+  // Bytes of one value of a netCDF type.
+  std::uint64_t type_size(std::uint64_t t) const {
+    switch (t) {
+      case 1: case 2: case 7: return 1;   // byte, char, ubyte
+      case 3: case 8: return 2;           // short, ushort
+      case 4: case 5: case 9: return 4;   // int, float, uint
+      case 6: case 10: case 11: return 8; // double, int64, uint64
+      default: fail("unknown type " + std::to_string(t));
+    }
+  }
+  static std::uint64_t padded(std::uint64_t n) { return (n + 3) / 4 * 4; }
+  void skip(std::uint64_t count, std::uint64_t bytes, const char* what) {
+    need(count, bytes, what);
+    const std::uint64_t n = padded(count * bytes);
+    if (n > left()) fail(std::string(what) + " runs past the end of the file");
+    p_ += static_cast<std::size_t>(n);
+  }
+  void name(const char* what) {
+    const std::uint64_t n = count(what);
+    if (n == 0 || n > 4096) fail(std::string(what) + " of " + std::to_string(n) + " bytes");
+    skip(n, 1, what);
+  }
+  template <class Item>
+  void list(std::uint64_t tag, const char* what, Item item) {
+    const std::uint64_t t = u32("a list tag");
+    const std::uint64_t n = count("a list length");
+    if (t == 0 && n == 0) return;  // ABSENT
+    if (t != tag) fail("expected the " + std::string(what) + " list (tag " + std::to_string(tag) + "), found tag " + std::to_string(t));
+    need(n, 8, what);  // every item takes at least 8 bytes
+    for (std::uint64_t i = 0; i < n; ++i) item();
+  }
+  void attributes(const char* what) {
+    list(0x0C, what, [&] {
+      name("an attribute name");
+      const std::uint64_t size = type_size(u32("an attribute type"));
+      skip(count("an attribute length"), size, "an attribute's values");
+    });
+  }
+
+  const std::string& path_;
+  std::string_view d_;
+  std::size_t p_ = 0;
+  int version_ = 1;
+  bool wide_ = false;
+};
+
 }  // namespace
 
 RawMesh read_exodus(const std::string& path, std::string_view data) {
@@ -684,6 +779,7 @@ RawMesh read_exodus(const std::string& path, std::string_view data) {
                        (data[3] == '\x01' || data[3] == '\x02' || data[3] == '\x05');
   const bool hdf5 = data.size() >= 8 && data.substr(0, 8) == std::string_view("\x89HDF\r\n\x1a\n", 8);
   if (!classic && !hdf5) throw ParseError::in_file(path, "not an Exodus II file (no netCDF or HDF5 signature)");
+  if (classic) NetcdfHeader(path, data).check();
   std::lock_guard<std::mutex> lock(exodus_mutex());
   ex_opts(0);  // no messages on stderr, never exit
   return Reader(path, data.size()).read();
