@@ -22,6 +22,7 @@
 // Reading bounds every count by the file's size before anything is sized by it; errors of the
 // library become a ParseError naming the file and what was being read. The library prints
 // nothing (ex_opts(0)); writing goes to the temporary file of write_atomically_to_path.
+#include <dlfcn.h>
 #include <exodusII.h>
 
 #include <algorithm>
@@ -770,6 +771,29 @@ class NetcdfHeader {
   bool wide_ = false;
 };
 
+// The Exodus library prints "Attempting to open the netcdf-4 file ... with a netcdf library that
+// does not support netcdf-4" to stderr whatever ex_opts says when netCDF cannot open a file with
+// the HDF5 signature. So netCDF opens the file first, through the netCDF library that the Exodus
+// library loaded (looked up at run time: linking a second netCDF would load two); a file it cannot
+// open is refused here with netCDF's reason.
+void netcdf_can_open(const std::string& path) {
+  using OpenFn = int (*)(const char*, int, int*);
+  using CloseFn = int (*)(int);
+  using ErrorFn = const char* (*)(int);
+  static const auto open = reinterpret_cast<OpenFn>(dlsym(RTLD_DEFAULT, "nc_open"));
+  static const auto close = reinterpret_cast<CloseFn>(dlsym(RTLD_DEFAULT, "nc_close"));
+  static const auto error = reinterpret_cast<ErrorFn>(dlsym(RTLD_DEFAULT, "nc_strerror"));
+  if (!open || !close) return;
+  int id = -1;
+  const int status = open(path.c_str(), 0 /* NC_NOWRITE */, &id);
+  if (status != 0) {
+    std::string why = error ? error(status) : "error " + std::to_string(status);
+    if (why.size() > 200) why.resize(200);
+    throw ParseError::in_file(path, "not an Exodus II file the library can open (netCDF: " + why + ")");
+  }
+  close(id);
+}
+
 }  // namespace
 
 RawMesh read_exodus(const std::string& path, std::string_view data) {
@@ -782,6 +806,7 @@ RawMesh read_exodus(const std::string& path, std::string_view data) {
   if (classic) NetcdfHeader(path, data).check();
   std::lock_guard<std::mutex> lock(exodus_mutex());
   ex_opts(0);  // no messages on stderr, never exit
+  netcdf_can_open(path);
   return Reader(path, data.size()).read();
 }
 

@@ -363,4 +363,11 @@ TEST_CASE("hexflow convert, quality and improve take and write Exodus II, a bad 
   const std::string e = hexflow::test::read_text(err);
   CHECK(e.find(bad) != std::string::npos);
   CHECK(std::count(e.begin(), e.end(), '\n') == 1);
+  // A damaged netCDF-4 (HDF5) file: one line too (the Exodus library would print three).
+  const std::string h5 = tmp.file("bad_hdf5.exo");
+  hexflow::test::write_text(h5, std::string("\x89HDF\r\n\x1a\n", 8) + std::string(200, 'x'));
+  CHECK(run("info '" + h5 + "'") == 2);
+  const std::string e5 = hexflow::test::read_text(err);
+  CHECK(e5.find(h5) != std::string::npos);
+  CHECK(std::count(e5.begin(), e5.end(), '\n') == 1);
 }
