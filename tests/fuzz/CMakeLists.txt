@@ -23,7 +23,8 @@ foreach(spec vtk:vtk-legacy:vtk vtu:vtu:vtu gmsh:gmsh:msh medit:medit:mesh off:o
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,${HEXFLOW_FUZZ_SANITIZERS})
   target_link_libraries(fuzz_${name} PRIVATE HexFlow::mesh)
   if(name STREQUAL "exodus")
-    target_compile_definitions(fuzz_${name} PRIVATE HEXFLOW_FUZZ_NEEDS_FILE=1)
+    # netCDF-4 (HDF5) inputs are skipped: see fuzz_reader.cpp.
+    target_compile_definitions(fuzz_${name} PRIVATE HEXFLOW_FUZZ_NEEDS_FILE=1 HEXFLOW_FUZZ_SKIP_HDF5=1)
   endif()
   list(APPEND HEXFLOW_FUZZ_TARGETS fuzz_${name})
 endforeach()
