@@ -19,9 +19,14 @@
 // grouped by block in order of first appearance (side sets refer to the written order), node
 // sets also from ABAQUS "nset:NAME" fields, every other point or cell field as a nodal or
 // element variable at one time step (time 0). Ids are 1-based in the file, 0-based inside.
-// Reading bounds every count by the file's size before anything is sized by it; errors of the
-// library become a ParseError naming the file and what was being read. The library prints
-// nothing (ex_opts(0)); writing goes to the temporary file of write_atomically_to_path.
+// Reading bounds every count by the file's size before anything is sized by it (a classic netCDF
+// header is checked before netCDF reads it; netCDF opens the file before the Exodus library);
+// errors of the libraries become a ParseError naming the file and what was being read. The
+// library prints nothing (ex_opts(0)); writing goes to the temporary file of
+// write_atomically_to_path and is netCDF classic (64-bit offset, as the library writes by
+// default). netCDF-4 files (HDF5 inside; meshio writes them) are read too, but their bytes are
+// parsed by HDF5, which is not robust against damaged files (libFuzzer crashed Debian's 1.10.8
+// in seconds, see tests/fuzz/fuzz_reader.cpp): only the classic path is fuzzed.
 #include <dlfcn.h>
 #include <exodusII.h>
 
