@@ -721,7 +721,7 @@ class NetcdfHeader {
     if (!count_fits(count, bytes, left())) fail(count_too_large(what, count, bytes, left()));
   }
   std::uint64_t be(int n, const char* what) {
-    need(1, static_cast<std::uint64_t>(n), what);
+    if (left() < static_cast<std::uint64_t>(n)) fail(std::string("the file ends inside ") + what);
     std::uint64_t v = 0;
     for (int i = 0; i < n; ++i) v = (v << 8) | static_cast<unsigned char>(d_[p_ + static_cast<std::size_t>(i)]);
     p_ += static_cast<std::size_t>(n);

@@ -207,7 +207,15 @@ TEST_CASE("Exodus II: bad files are ParseErrors naming the file, writing leaves 
   hexflow::test::write_text(dam, damaged);
   CHECK_THROWS_AS(read_mesh(dam), ParseError);
 
-  // A netCDF file that is not Exodus (no num_nodes, no blocks).
+  // A valid netCDF file that is not Exodus (no dimensions, attributes or variables), and the same
+  // header cut short.
+  const std::string plain = tmp.file("plain_netcdf.exo");
+  hexflow::test::write_text(plain, std::string("CDF\x01", 4) + std::string(28, '\0'));
+  CHECK_THROWS_AS(read_mesh(plain), ParseError);
+  CHECK_THROWS_WITH(read_mesh(plain), Catch::Contains(plain) && Catch::Contains("not an Exodus II file"));
+  const std::string short_header = tmp.file("short_header.exo");
+  hexflow::test::write_text(short_header, std::string("CDF\x01", 4) + std::string(10, '\0'));
+  CHECK_THROWS_WITH(read_mesh(short_header), Catch::Contains("netCDF header: the file ends inside"));
   std::size_t files = 0;
   for (const auto& e : std::filesystem::directory_iterator(tmp.path))
     files += e.path().filename().string()[0] == '.';
