@@ -14,8 +14,9 @@
 //   variables         the last time step's nodal and element variables -> point and cell fields
 //                     of the same names (a block without an element variable has 0 there)
 // Distribution factors, attributes, id maps, QA and info records are not kept.
-// Writing emits these back: blocks by "exodus:block_id" (one block per cell type without it; a
-// block id found on cells of two types is split, the second type getting a new id), cells
+// Writing emits these back: blocks by "exodus:block_id" (one block per cell type without it or
+// where it is not a positive integer; a block id found on cells of two types is split, the second
+// type getting a new id), cells
 // grouped by block in order of first appearance (side sets refer to the written order), node
 // sets also from ABAQUS "nset:NAME" fields, every other point or cell field as a nodal or
 // element variable at one time step (time 0). Ids are 1-based in the file, 0-based inside.
@@ -448,20 +449,20 @@ class Writer {
       if (!exodus_type_of(type_of(c)))
         throw MeshError(path_ + ": cannot write cell " + std::to_string(c) + " of VTK type " +
                         std::to_string(type_of(c)) + " to Exodus II");
+    // A value that is not a positive integer (meshio writes block id 0) counts as no id.
     const std::vector<double>* ids = cell_field("exodus:block_id");
+    std::vector<std::int64_t> given(nc, 0);
     std::int64_t max_id = 0;
     if (ids)
       for (std::size_t c = 0; c < nc; ++c) {
         std::int64_t id = 0;
-        if (!double_to_index((*ids)[c], 1, 2147483647, id))
-          throw MeshError(path_ + ": cannot write: cell " + std::to_string(c) + " has block id " +
-                          number_text((*ids)[c]) + " in 'exodus:block_id' (a positive integer expected)");
-        max_id = std::max(max_id, id);
+        if (double_to_index((*ids)[c], 1, 2147483647, id)) given[c] = id;
+        max_id = std::max(max_id, given[c]);
       }
     std::map<std::pair<std::int64_t, int>, std::size_t> index;  // (id in field, type) -> block
     std::set<std::int64_t> used;
     for (std::size_t c = 0; c < nc; ++c) {
-      const std::int64_t fid = ids ? static_cast<std::int64_t>((*ids)[c]) : 0;
+      const std::int64_t fid = given[c];
       const auto key = std::make_pair(fid, type_of(c));
       auto it = index.find(key);
       if (it == index.end()) {

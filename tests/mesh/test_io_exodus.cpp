@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <map>
+#include <set>
 
 #include "io_test_util.h"
 #include "mesh/io/mesh_io.h"
@@ -345,6 +346,13 @@ TEST_CASE("HexFlow reads the Exodus II file meshio writes (netCDF-4) of the mixe
   std::sort(ca.begin(), ca.end());
   std::sort(cb.begin(), cb.end());
   CHECK(ca == cb);
+  // meshio's block ids are 0 (not valid Exodus ids): written back with new ids 1, 2, 3.
+  write_mesh(tmp.file("again.exo"), b);
+  const HexMesh c = read_hex_mesh(tmp.file("again.exo"));
+  CHECK(all_cells(c) == all_cells(b));
+  std::set<double> blocks(c.cell_fields().at("exodus:block_id").begin(), c.cell_fields().at("exodus:block_id").end());
+  for (double v : c.other_cells().fields.at("exodus:block_id")) blocks.insert(v);
+  CHECK(blocks == std::set<double>{1, 2, 3});
 }
 
 TEST_CASE("hexflow convert, quality and improve take and write Exodus II, a bad .exo exits 2 naming it",
