@@ -155,6 +155,8 @@ class Reader {
     bound(nblk, 4, "element block count");
     bound(nns, 4, "node set count");
     bound(nss, 4, "side set count");
+    if (nn > 2147483647 || ne > 2147483647)
+      fail(std::to_string(nn) + " nodes and " + std::to_string(ne) + " elements: more than 2^31 - 1 (32-bit vertex ids)");
     nn_ = nn;
 
     RawMesh m;
