@@ -30,6 +30,7 @@
 // in seconds, see tests/fuzz/fuzz_reader.cpp): only the classic path is fuzzed.
 #include <dlfcn.h>
 #include <exodusII.h>
+#include <netcdf.h>
 
 #include <algorithm>
 #include <cmath>
@@ -110,9 +111,18 @@ const char* exodus_type_of(int vtk) {
   }
 }
 
+// What check_netcdf (below) found before the Exodus library opens the file.
+struct NetcdfCheck {
+  std::size_t title = 0;                  // length of the "title" attribute
+  std::set<std::string> skipped_values;  // "vals_..." variables of the wrong shape
+  std::size_t name_length = 0;            // the longest name dimension of a names variable
+};
+
 class Reader {
  public:
-  Reader(const std::string& path, std::uint64_t file_size) : path_(path), size_(file_size) {}
+  Reader(const std::string& path, std::uint64_t file_size, const NetcdfCheck& checked)
+      : path_(path), size_(file_size), title_(checked.title), skipped_(checked.skipped_values),
+        names_(checked.name_length) {}
 
   [[noreturn]] void fail(const std::string& what) const { throw ParseError::in_file(path_, what); }
   // A library call's status: < 0 is an error (> 0 a warning, accepted).
@@ -143,12 +153,14 @@ class Reader {
     // Names: the file's own length, bounded.
     const std::int64_t db_name = ex_inquire_int(id_, EX_INQ_DB_MAX_ALLOWED_NAME_LENGTH);
     if (db_name < 0 || db_name > 4096) fail("name length " + std::to_string(db_name) + " out of range");
-    name_len_ = static_cast<int>(std::max<std::int64_t>(db_name, 32));
+    name_len_ = static_cast<int>(std::max<std::int64_t>({db_name, 32, static_cast<std::int64_t>(names_)}));
     ex_set_max_name_length(id_, name_len_);
 
-    char title[MAX_LINE_LENGTH + 1] = {};
+    // The title is copied whole: a buffer of its length (bounded by the file, being in it).
+    if (title_ > size_) fail("title longer than the file");
+    std::vector<char> title(std::max<std::size_t>(title_, MAX_LINE_LENGTH) + 2, '\0');
     std::int64_t dim = 0, nn = 0, ne = 0, nblk = 0, nns = 0, nss = 0;
-    check(ex_get_init(id_, title, &dim, &nn, &ne, &nblk, &nns, &nss), "the header (ex_get_init)");
+    check(ex_get_init(id_, title.data(), &dim, &nn, &ne, &nblk, &nns, &nss), "the header (ex_get_init)");
     if (dim < 1 || dim > 3) fail("dimension " + std::to_string(dim) + " (1, 2 or 3 expected)");
     bound(nn, 4 * static_cast<std::uint64_t>(dim), "node count");
     bound(ne, 4, "element count");
@@ -350,6 +362,11 @@ class Reader {
     const std::vector<std::string> nodal = var_names(EX_NODAL, nvar);
     if (nvar > 0) bound(static_cast<std::int64_t>(nvar) * nn_, 4, "nodal variable values");
     for (int i = 0; i < nvar; ++i) {
+      if (skipped_.count("vals_nod_var") || skipped_.count("vals_nod_var" + std::to_string(i + 1))) {
+        m.warnings.push_back(path_ + ": skipped nodal variable '" + nodal[static_cast<std::size_t>(i)] +
+                             "' (its values do not have the shape (time_step, num_nodes))");
+        continue;
+      }
       std::vector<double> v(static_cast<std::size_t>(nn_), 0.0);
       if (nn_ > 0) check(ex_get_var(id_, step, EX_NODAL, i + 1, 1, nn_, v.data()), "nodal variable '" + nodal[static_cast<std::size_t>(i)] + "'");
       m.point_fields[nodal[static_cast<std::size_t>(i)]] = std::move(v);
@@ -379,7 +396,10 @@ class Reader {
       check(ex_get_block(id_, EX_ELEM_BLOCK, bid[b], type, &count, &npe, &edges, &faces, &attrs), "an element block");
       if (count < 0 || static_cast<std::uint64_t>(count) > m.num_cells() - first) fail("element block sizes changed while reading");
       for (int i = 0; i < evar && count > 0; ++i)
-        if (truth[b * static_cast<std::size_t>(evar) + static_cast<std::size_t>(i)])
+        if (skipped_.count("vals_elem_var" + std::to_string(i + 1) + "eb" + std::to_string(b + 1)))
+          m.warnings.push_back(path_ + ": skipped element variable '" + elem[static_cast<std::size_t>(i)] +
+                               "' on block " + std::to_string(bid[b]) + " (values of the wrong shape)");
+        else if (truth[b * static_cast<std::size_t>(evar) + static_cast<std::size_t>(i)])
           check(ex_get_var(id_, step, EX_ELEM_BLOCK, i + 1, bid[b], count, fields[static_cast<std::size_t>(i)]->data() + first),
                 "element variable '" + elem[static_cast<std::size_t>(i)] + "'");
       first += static_cast<std::size_t>(count);
@@ -388,6 +408,9 @@ class Reader {
 
   std::string path_;
   std::uint64_t size_;
+  std::size_t title_;
+  std::set<std::string> skipped_;  // variables of values with the wrong shape
+  std::size_t names_;              // the longest name dimension in the file
   int id_ = -1;
   int name_len_ = 32;
   std::int64_t nn_ = 0;
@@ -779,27 +802,157 @@ class NetcdfHeader {
   bool wide_ = false;
 };
 
-// The Exodus library prints "Attempting to open the netcdf-4 file ... with a netcdf library that
-// does not support netcdf-4" to stderr whatever ex_opts says when netCDF cannot open a file with
-// the HDF5 signature. So netCDF opens the file first, through the netCDF library that the Exodus
-// library loaded (looked up at run time: linking a second netCDF would load two); a file it cannot
-// open is refused here with netCDF's reason.
-void netcdf_can_open(const std::string& path) {
-  using OpenFn = int (*)(const char*, int, int*);
-  using CloseFn = int (*)(int);
-  using ErrorFn = const char* (*)(int);
-  static const auto open = reinterpret_cast<OpenFn>(dlsym(RTLD_DEFAULT, "nc_open"));
-  static const auto close = reinterpret_cast<CloseFn>(dlsym(RTLD_DEFAULT, "nc_close"));
-  static const auto error = reinterpret_cast<ErrorFn>(dlsym(RTLD_DEFAULT, "nc_strerror"));
-  if (!open || !close) return;
-  int id = -1;
-  const int status = open(path.c_str(), 0 /* NC_NOWRITE */, &id);
-  if (status != 0) {
-    std::string why = error ? error(status) : "error " + std::to_string(status);
-    if (why.size() > 200) why.resize(200);
-    throw ParseError::in_file(path, "not an Exodus II file the library can open (netCDF: " + why + ")");
+// The netCDF functions, looked up at run time in the netCDF that the Exodus library loaded
+// (linking a second netCDF would load two); null when not found.
+struct Netcdf {
+  decltype(&nc_open) open = nullptr;
+  decltype(&nc_close) close = nullptr;
+  decltype(&nc_strerror) strerror = nullptr;
+  decltype(&nc_inq_nvars) nvars = nullptr;
+  decltype(&nc_inq_varname) varname = nullptr;
+  decltype(&nc_inq_varndims) varndims = nullptr;
+  decltype(&nc_inq_vardimid) vardimid = nullptr;
+  decltype(&nc_inq_dim) dim = nullptr;
+  decltype(&nc_inq_attlen) attlen = nullptr;
+  bool ok() const { return open && close && strerror && nvars && varname && varndims && vardimid && dim && attlen; }
+  static const Netcdf& get() {
+    static const Netcdf n = [] {
+      Netcdf f;
+      const auto sym = [](const char* name) { return dlsym(RTLD_DEFAULT, name); };
+      f.open = reinterpret_cast<decltype(&nc_open)>(sym("nc_open"));
+      f.close = reinterpret_cast<decltype(&nc_close)>(sym("nc_close"));
+      f.strerror = reinterpret_cast<decltype(&nc_strerror)>(sym("nc_strerror"));
+      f.nvars = reinterpret_cast<decltype(&nc_inq_nvars)>(sym("nc_inq_nvars"));
+      f.varname = reinterpret_cast<decltype(&nc_inq_varname)>(sym("nc_inq_varname"));
+      f.varndims = reinterpret_cast<decltype(&nc_inq_varndims)>(sym("nc_inq_varndims"));
+      f.vardimid = reinterpret_cast<decltype(&nc_inq_vardimid)>(sym("nc_inq_vardimid"));
+      f.dim = reinterpret_cast<decltype(&nc_inq_dim)>(sym("nc_inq_dim"));
+      f.attlen = reinterpret_cast<decltype(&nc_inq_attlen)>(sym("nc_inq_attlen"));
+      return f;
+    }();
+    return n;
   }
-  close(id);
+};
+
+// Digits after `prefix` at the start of `name` ("connect12" -> "12"); "" when none.
+std::string suffix_number(const std::string& name, const char* prefix, std::size_t end = std::string::npos) {
+  const std::size_t n = std::strlen(prefix);
+  if (name.compare(0, n, prefix) != 0) return "";
+  const std::string rest = name.substr(n, end == std::string::npos ? std::string::npos : end - n);
+  if (rest.empty() || rest.size() > 10 || rest.find_first_not_of("0123456789") != std::string::npos) return "";
+  return rest;
+}
+
+// The dimensions that Exodus gives a variable it reads into our buffers, by the variable's name;
+// empty for the variables we do not read.
+std::vector<std::string> exodus_dims(const std::string& v) {
+  using V = std::vector<std::string>;
+  if (v == "coordx" || v == "coordy" || v == "coordz") return V{"num_nodes"};
+  if (v == "coord") return V{"num_dim", "num_nodes"};
+  if (v == "coor_names") return V{"num_dim", "len_name"};
+  if (v == "eb_names") return V{"num_el_blk", "len_name"};
+  if (v == "ns_names") return V{"num_node_sets", "len_name"};
+  if (v == "ss_names") return V{"num_side_sets", "len_name"};
+  if (v == "eb_status") return V{"num_el_blk"};
+  if (v == "ns_status") return V{"num_node_sets"};
+  if (v == "ss_status") return V{"num_side_sets"};
+  if (v == "name_nod_var") return V{"num_nod_var", "len_name"};
+  if (v == "name_elem_var") return V{"num_elem_var", "len_name"};
+  if (v == "elem_var_tab") return V{"num_el_blk", "num_elem_var"};
+  if (v == "time_whole") return V{"time_step"};
+  if (v == "vals_nod_var") return V{"time_step", "num_nod_var", "num_nodes"};
+  if (!suffix_number(v, "eb_prop").empty()) return V{"num_el_blk"};
+  if (!suffix_number(v, "ns_prop").empty()) return V{"num_node_sets"};
+  if (!suffix_number(v, "ss_prop").empty()) return V{"num_side_sets"};
+  std::string k;
+  if (!(k = suffix_number(v, "connect")).empty()) return V{"num_el_in_blk" + k, "num_nod_per_el" + k};
+  if (!(k = suffix_number(v, "node_ns")).empty()) return V{"num_nod_ns" + k};
+  if (!(k = suffix_number(v, "elem_ss")).empty()) return V{"num_side_ss" + k};
+  if (!(k = suffix_number(v, "side_ss")).empty()) return V{"num_side_ss" + k};
+  if (!suffix_number(v, "vals_nod_var").empty()) return V{"time_step", "num_nodes"};
+  const std::size_t eb = v.find("eb", 13);
+  if (eb != std::string::npos && !suffix_number(v, "vals_elem_var", eb).empty()) {
+    k = suffix_number(v.substr(eb), "eb");
+    if (!k.empty()) return V{"time_step", "num_el_in_blk" + k};
+  }
+  return V{};
+}
+
+// netCDF opens the file before the Exodus library does, and every variable and attribute that
+// the library reads into a buffer sized from another count must have the shape that Exodus gives
+// it: the library reads a whole variable (ids, truth table) or attribute (version, word size)
+// without checking, so an "eb_prop1" longer than "num_el_blk" or a "version" of 100 floats would
+// write past our buffers (libFuzzer found the first). Also the Exodus library prints
+// "Attempting to open the netcdf-4 file ... with a netcdf library that does not support
+// netcdf-4" to stderr whatever ex_opts says when netCDF cannot open a file with the HDF5
+// signature; netCDF's reason is given here instead. A variable's values of a time step with the
+// wrong shape (meshio writes point fields as (time_step, num_nodes, 1)) are skipped with a warning
+// instead; any other variable of the wrong shape is a ParseError.
+NetcdfCheck check_netcdf(const std::string& path) {
+  const Netcdf& nc = Netcdf::get();
+  if (!nc.ok()) throw IoError(path + ": the netCDF library the Exodus library uses was not found");
+  int id = -1;
+  const auto fail = [&](const std::string& what) {
+    if (id >= 0) nc.close(id);
+    throw ParseError::in_file(path, what);
+  };
+  const int status = nc.open(path.c_str(), NC_NOWRITE, &id);
+  if (status != NC_NOERR) {
+    std::string why = nc.strerror(status);
+    if (why.size() > 200) why.resize(200);
+    id = -1;
+    fail("not an Exodus II file the library can open (netCDF: " + why + ")");
+  }
+  for (const char* att : {"version", "api_version", "api version", "floating_point_word_size",
+                          "floating point word size", "file_size", "maximum_name_length", "int64_status"}) {
+    std::size_t len = 0;
+    if (nc.attlen(id, NC_GLOBAL, att, &len) == NC_NOERR && len != 1)
+      fail(std::string("Exodus attribute '") + att + "' has " + std::to_string(len) + " values (1 expected)");
+  }
+  NetcdfCheck result;
+  if (nc.attlen(id, NC_GLOBAL, "title", &result.title) != NC_NOERR) result.title = 0;
+  int nvars = 0;
+  if (nc.nvars(id, &nvars) != NC_NOERR) fail("cannot list the netCDF variables");
+  char name[NC_MAX_NAME + 1];
+  for (int v = 0; v < nvars; ++v) {
+    int ndims = 0;
+    if (nc.varname(id, v, name) != NC_NOERR || nc.varndims(id, v, &ndims) != NC_NOERR || ndims < 0 ||
+        ndims > NC_MAX_VAR_DIMS)
+      fail("cannot read netCDF variable " + std::to_string(v));
+    name[NC_MAX_NAME] = '\0';
+    const std::vector<std::string> want = exodus_dims(name);
+    if (want.empty()) continue;
+    std::vector<int> dims(static_cast<std::size_t>(ndims) + 1);
+    if (nc.vardimid(id, v, dims.data()) != NC_NOERR) fail(std::string("cannot read the dimensions of '") + name + "'");
+    std::vector<std::string> have;
+    for (int d = 0; d < ndims; ++d) {
+      char dname[NC_MAX_NAME + 1] = {};
+      std::size_t len = 0;
+      if (nc.dim(id, dims[static_cast<std::size_t>(d)], dname, &len) != NC_NOERR)
+        fail(std::string("cannot read a dimension of '") + name + "'");
+      dname[NC_MAX_NAME] = '\0';
+      have.emplace_back(dname);
+      // Names are "len_name" long (older files: "len_string"); the buffers are made that long.
+      if (d == 1 && want.size() == 2 && want[1] == "len_name" && (have[1] == "len_name" || have[1] == "len_string")) {
+        if (len > 4096) fail(std::string("names of '") + name + "' are " + std::to_string(len) + " long");
+        result.name_length = std::max(result.name_length, len);
+        have[1] = "len_name";
+      }
+    }
+    if (have != want && std::string(name).rfind("vals_", 0) == 0) {
+      result.skipped_values.insert(name);
+    } else if (have != want) {
+      const auto list = [](const std::vector<std::string>& l) {
+        std::string r;
+        for (const std::string& x : l) r += (r.empty() ? "" : ", ") + x.substr(0, 40);
+        return "(" + r + ")";
+      };
+      fail(std::string("variable '") + std::string(name).substr(0, 40) + "' has the dimensions " + list(have) +
+           ", Exodus II gives it " + list(want));
+    }
+  }
+  nc.close(id);
+  return result;
 }
 
 }  // namespace
@@ -814,8 +967,8 @@ RawMesh read_exodus(const std::string& path, std::string_view data) {
   if (classic) NetcdfHeader(path, data).check();
   std::lock_guard<std::mutex> lock(exodus_mutex());
   ex_opts(0);  // no messages on stderr, never exit
-  netcdf_can_open(path);
-  return Reader(path, data.size()).read();
+  const NetcdfCheck checked = check_netcdf(path);
+  return Reader(path, data.size(), checked).read();
 }
 
 void write_exodus(const std::string& path, const MeshView& m, const WriteFlags& f) {
