@@ -920,6 +920,12 @@ NetcdfCheck check_netcdf(const std::string& path) {
         ndims > NC_MAX_VAR_DIMS)
       fail("cannot read netCDF variable " + std::to_string(v));
     name[NC_MAX_NAME] = '\0';
+    // ex_get_block copies a block's element type into a buffer of MAX_STR_LENGTH + 1.
+    std::size_t type_len = 0;
+    if (!suffix_number(name, "connect").empty() && nc.attlen(id, v, "elem_type", &type_len) == NC_NOERR &&
+        type_len > MAX_STR_LENGTH)
+      fail(std::string("the element type of '") + name + "' is " + std::to_string(type_len) + " characters long (at most " +
+           std::to_string(MAX_STR_LENGTH) + ")");
     const std::vector<std::string> want = exodus_dims(name);
     if (want.empty()) continue;
     std::vector<int> dims(static_cast<std::size_t>(ndims) + 1);
