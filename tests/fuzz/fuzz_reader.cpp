@@ -15,6 +15,7 @@
 #include <string_view>
 #ifdef HEXFLOW_FUZZ_NEEDS_FILE
 #include <cstdio>
+#include <cstdlib>
 #include <unistd.h>
 #endif
 
@@ -28,11 +29,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (bytes.substr(0, 4) == "\x89HDF") return -1;  // -1: not added to the corpus
 #endif
 #ifdef HEXFLOW_FUZZ_NEEDS_FILE
-  // One file per process (libFuzzer's -jobs / -fork run several), in /dev/shm when it exists.
-  static const std::string tmp = [] {
+  // One file per process (libFuzzer's -jobs / -fork run several), in /dev/shm when it exists,
+  // removed when the process exits normally.
+  static std::string tmp;
+  if (tmp.empty()) {
     const char* dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
-    return std::string(dir) + "/hexflow_fuzz_" + std::to_string(getpid()) + "_" + HEXFLOW_FUZZ_FILE;
-  }();
+    tmp = std::string(dir) + "/hexflow_fuzz_" + std::to_string(getpid()) + "_" + HEXFLOW_FUZZ_FILE;
+    std::atexit([] { std::remove(tmp.c_str()); });
+  }
   {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) __builtin_trap();
