@@ -14,6 +14,8 @@ PACKAGES=(g++ cmake make pkg-config
   python3 python3-meshio python3-vtk9 gmsh
   # headless Chromium renders the HTML report of `compare` in its screenshot test
   chromium
+  # Exodus II (mesh/io/exodus.cpp) and meshio's Exodus reader (netCDF4)
+  libexodusii-dev libnetcdf-dev python3-netcdf4
   # the Python module hexflow (python/) and its tests
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
   # the libFuzzer harnesses of the readers (scripts/fuzz.sh): clang, its fuzzer and sanitizer
