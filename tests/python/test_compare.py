@@ -27,6 +27,10 @@ def test_compare_rows_equal_the_cli_meshes_and_table_json(data, tmp_path):
         assert np.array_equal(row.cells["scaled_jacobian"], cli.cell_fields["scaled_jacobian"])
         want = dict(table["modes"][row.mode])
         got = row.to_dict()
+        # table.json's rows also list the worst elements and the boundary's distance to the
+        # surface (for the HTML page); the rows of hexflow.compare() do not carry them.
+        for key in ("worst_elements", "max_surface_distance_diagonal", "boundary_vertices_off_surface"):
+            want.pop(key, None)
         for d in (want, got):
             d.pop("seconds")
             d.pop("mesh", None)
