@@ -4,7 +4,8 @@
 # threads) to check that the output bytes are the same.
 # Usage: bench/real_meshes.sh HEXFLOW OUTDIR [MESH...] (extra improve options in $IMPROVE_OPTS)
 # Default meshes: data/pave2.e.vtk data/cub_fru.vtk data/bunny.vtk data/molecule.vtk and, when
-# present, ../shared/data/hexopt/{CAD4,mount2,bunny}.vtk. The gmsh meshes of bench/geo/*.geo are
+# present, ../shared/data/hexopt/{CAD4,mount2,bunny}.vtk. A mesh X.vtk with an X.obj beside it is
+# improved with --surface X.obj (HexOpt's workflow: the hex mesh and its CAD's triangulated surface). The gmsh meshes of bench/geo/*.geo are
 # made with: gmsh X.geo -3 -setnumber Mesh.SubdivisionAlgorithm 2 -setnumber Mesh.RecombineAll 1 -o X.msh
 set -eu
 exe=$1; out=$2; shift 2
@@ -13,7 +14,7 @@ mkdir -p "$out"
 if [ $# -eq 0 ]; then
   set -- "$here/data/pave2.e.vtk" "$here/data/cub_fru.vtk" "$here/data/bunny.vtk" "$here/data/molecule.vtk"
   for m in CAD4 mount2 bunny; do
-    f="$here/../../shared/data/hexopt/$m.vtk"
+    f="$here/../shared/data/hexopt/$m.vtk"
     [ -f "$f" ] && set -- "$@" "$f"
   done
 fi
@@ -22,8 +23,10 @@ printf '| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | -
 for f in "$@"; do
   b=$(basename "$f"); b=${b%.*}
   r="$out/$b.json"
-  OMP_NUM_THREADS=2 "$exe" improve "$f" "$out/$b.2.vtk" --quiet --allow-inverted ${IMPROVE_OPTS:-} --report "$r" || true
-  OMP_NUM_THREADS=1 "$exe" improve "$f" "$out/$b.1.vtk" --quiet --allow-inverted ${IMPROVE_OPTS:-} --report "$out/$b.1.json" || true
+  surf=""
+  [ -f "${f%.*}.obj" ] && surf="--surface ${f%.*}.obj"
+  OMP_NUM_THREADS=2 "$exe" improve "$f" "$out/$b.2.vtk" --quiet --allow-inverted $surf ${IMPROVE_OPTS:-} --report "$r" || true
+  OMP_NUM_THREADS=1 "$exe" improve "$f" "$out/$b.1.vtk" --quiet --allow-inverted $surf ${IMPROVE_OPTS:-} --report "$out/$b.1.json" || true
   same=no; cmp -s "$out/$b.1.vtk" "$out/$b.2.vtk" && same=yes
   python3 - "$r" "$b" "$same" <<'PY'
 import json, sys

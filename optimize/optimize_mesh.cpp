@@ -603,6 +603,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
 // numbers down again without lowering any patch's worst scaled Jacobian, and its max-min stage
 // goes on from there without raising the worst condition number any more. Rounds add up; max_rounds and max_seconds hold for each pass and for the
 // whole run respectively. The second pass finds the same unfixable elements again (listed once).
+// No second pass while broken elements are left.
 void run_passes(const ElementMeshView& view, std::vector<Vec3>& points, const Csr& vertex_elements,
                 const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
   // With a time budget the second pass may not get to run: then the condition numbers may not
@@ -614,6 +615,13 @@ void run_passes(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       report.data.value("max_min_stop", std::string()) == "target" ||
       report.data.value("max_min_stop", std::string()) == "optimal")
     return;
+  // Not while broken elements are left: the second pass would repeat every untangling attempt
+  // that failed in the first (on the bunny, 45 inverted of which 17 stay, it doubled a run of
+  // minutes).
+  const int n = view.nodes;
+  const long ne = static_cast<long>(view.element_vertices->size() / n);
+  for (long e = 0; e < ne; ++e)
+    if (judge_element(view, points, static_cast<int>(e)).broken) return;
   const int rounds = report.rounds;
   std::vector<UnfixableElement> unfixable = report.unfixable;
   run_rounds(view, points, vertex_elements, options, report, t0, 1.0);
