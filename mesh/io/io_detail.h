@@ -91,6 +91,10 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data);
 RawMesh read_vtu(const std::string& path, std::string_view data);
 RawMesh read_gmsh(const std::string& path, std::string_view data);
 RawMesh read_medit(const std::string& path, std::string_view data);
+// MFEM mesh v1.0 (also .mesh): hexes or quads, element attributes as "mfem:attribute".
+RawMesh read_mfem(const std::string& path, std::string_view data);
+// True when the first non-blank line starts with "MFEM " (a .mesh file of MFEM, not MEDIT).
+bool looks_like_mfem(std::string_view data);
 RawMesh read_abaqus(const std::string& path, std::string_view data);  // .inp
 RawMesh read_gmsh_binary(const std::string& path, std::string_view data);  // 4.1 binary .msh
 // Exodus II through its library, which opens `path` itself; `data` (the file's bytes) is used for
@@ -99,8 +103,8 @@ RawMesh read_exodus(const std::string& path, std::string_view data);
 // .obj .off .ply by the extension of `path` (own parsers: exact doubles).
 RawMesh read_surface(const std::string& path, std::string_view data);
 
-// The reader of `format` ("vtk-legacy", "vtu", "gmsh", "medit", "abaqus", "exodus", "obj",
-// "off", "ply") on `data` (for "exodus", `path` must be the file holding `data`).
+// The reader of `format` ("vtk-legacy", "vtu", "gmsh", "medit", "mfem", "abaqus", "exodus", "obj",
+// "off", "ply"; "medit" on a file that looks_like_mfem() is read as "mfem") on `data` (for "exodus", `path` must be the file holding `data`).
 // An empty file is a ParseError; so is an allocation that fails inside the reader (std::bad_alloc
 // becomes "out of memory reading <count>", naming the file and the last count checked).
 RawMesh read_raw(const std::string& format, const std::string& path, std::string_view data);

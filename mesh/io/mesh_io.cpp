@@ -129,7 +129,8 @@ RawMesh read_raw(const std::string& format, const std::string& path, std::string
     if (format == "vtk-legacy") return read_vtk_legacy(path, data);
     if (format == "vtu") return read_vtu(path, data);
     if (format == "gmsh") return read_gmsh(path, data);
-    if (format == "medit") return read_medit(path, data);
+    if (format == "medit") return looks_like_mfem(data) ? read_mfem(path, data) : read_medit(path, data);
+    if (format == "mfem") return read_mfem(path, data);
     if (format == "abaqus") return read_abaqus(path, data);
     if (format == "exodus") return read_exodus(path, data);
     if (format == "obj" || format == "off" || format == "ply") return read_surface(path, data);
@@ -165,10 +166,12 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
                   "' (known: .vtk .vtu .msh .mesh .inp .e .exo .ex2 .obj .off .ply)");
-  RawMesh raw = io::read_raw(format, path, io::read_whole_file(path));
+  const std::string data = io::read_whole_file(path);
+  RawMesh raw = io::read_raw(format, path, data);
 
   ReadResult r;
-  r.format = format;
+  // .mesh is MEDIT's extension and MFEM's: the first line tells them apart.
+  r.format = format == "medit" && io::looks_like_mfem(data) ? "mfem" : format;
   r.warnings = raw.warnings;
   for (const auto& [name, values] : raw.cell_fields)
     if (values.size() != raw.num_cells())
