@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-60}
-FORMATS=${HEXFLOW_FUZZ_FORMATS:-"vtk vtu gmsh medit off ply obj inp exodus"}
+FORMATS=${HEXFLOW_FUZZ_FORMATS:-"vtk vtu gmsh medit mfem off ply obj inp exodus"}
 JOBS=${HEXFLOW_JOBS:-$(nproc)}
 B=build-fuzz
 

@@ -9,7 +9,7 @@ target_compile_options(hexflow_mesh PRIVATE -fsanitize=fuzzer-no-link,${HEXFLOW_
   -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 target_link_options(hexflow_mesh INTERFACE -fsanitize=${HEXFLOW_FUZZ_SANITIZERS})
 # name:format:extension (exodus: the library opens a path, so the harness writes a file)
-foreach(spec vtk:vtk-legacy:vtk vtu:vtu:vtu gmsh:gmsh:msh medit:medit:mesh off:off:off ply:ply:ply obj:obj:obj inp:abaqus:inp
+foreach(spec vtk:vtk-legacy:vtk vtu:vtu:vtu gmsh:gmsh:msh medit:medit:mesh mfem:mfem:mesh off:off:off ply:ply:ply obj:obj:obj inp:abaqus:inp
     exodus:exodus:exo)
   string(REPLACE ":" ";" parts ${spec})
   list(GET parts 0 name)
