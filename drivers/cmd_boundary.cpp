@@ -23,11 +23,11 @@ void setup(CLI::App& root) {
       "boundary", "Write a hex mesh's boundary as a quad surface, with the original vertex ids as "
                   "the point field hex_vertex_id and the owning hexes as the cell field hex_id");
   cmd->add_option("IN", args->in, "Hex mesh (.vtk .vtu .msh .mesh)")->required();
-  cmd->add_option("OUT", args->out, "Quad surface (.vtk .vtu .msh .mesh .obj .off .ply)")->required();
-  cmd->add_flag("--binary", args->binary, "Binary output (.vtk big-endian, .vtu base64, .ply)");
+  cmd->add_option("OUT", args->out, "Quad surface (.vtk .vtu .msh .mesh .obj .off .ply .stl)")->required();
+  cmd->add_flag("--binary", args->binary, "Binary output (.vtk big-endian, .vtu base64, .ply, .stl)");
   cmd->callback([args] {
     if (!is_supported_extension(args->out))
-      throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .obj .off .ply)");
+      throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .obj .off .ply .stl)");
     if (!is_supported_extension(args->in))
       throw UsageError(args->in + ": unknown input format (use .vtk .vtu .msh .mesh)");
     {

@@ -40,7 +40,7 @@ void setup(CLI::App& root) {
                 "Drop the non-hex cells of a hex mesh (tetra, pyramid, wedge, ...) instead of writing them");
   cmd->callback([args] {
     if (!is_supported_extension(args->out))
-      throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .inp .exo .obj .off .ply)");
+      throw UsageError(args->out + ": unknown output format (use .vtk .vtu .msh .mesh .inp .exo .obj .off .ply .stl)");
     if (!is_supported_extension(args->in))
       throw UsageError(args->in + ": unknown input format (use .vtk .vtu .msh .mesh .inp .exo .obj .off .ply)");
     check_outputs({args->in}, {{"OUT", args->out}});

@@ -28,4 +28,9 @@ export UBSAN_OPTIONS="exitcode=87:halt_on_error=1:print_stacktrace=1"
 # Not here: the slow label (the same code paths as faster tests, minutes under ASan), the
 # install tests (packaging), the memory and time limits of the bad-input replay (ASan's own
 # memory and speed; the readers are fuzzed under ASan by scripts/fuzz.sh instead).
-ctest --test-dir build-asan --output-on-failure -j2 -LE slow -E '^install\.|< 2 s CPU, < 200 MB' "$@"
+# Nor the tests of Ceres' GradientChecker: its ProbeResults hold Eigen matrices allocated inside
+# Debian's libceres (built without ASan, where Eigen relies on malloc's 16-byte alignment) and
+# freed in the test (built with ASan, where Eigen 3.4 switches to its own aligned allocator when
+# __SANITIZE_ADDRESS__ is defined): ASan reports the mismatch as a heap-buffer-overflow in
+# handmade_aligned_free. The energies they check run under ASan in every optimiser test.
+ctest --test-dir build-asan --output-on-failure -j2 -LE slow -E '^install\.|< 2 s CPU, < 200 MB|GradientChecker' "$@"

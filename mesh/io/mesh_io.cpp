@@ -22,6 +22,7 @@ std::string format_of(const std::string& ext) {
   if (ext == ".obj") return "obj";
   if (ext == ".off") return "off";
   if (ext == ".ply") return "ply";
+  if (ext == ".stl") return "stl";
   return "";
 }
 
@@ -134,6 +135,9 @@ RawMesh read_raw(const std::string& format, const std::string& path, std::string
     if (format == "abaqus") return read_abaqus(path, data);
     if (format == "exodus") return read_exodus(path, data);
     if (format == "obj" || format == "off" || format == "ply") return read_surface(path, data);
+    if (format == "stl")
+      throw IoError(path + ": .stl holds triangles, not quads or hexes; it is read only as a "
+                           "target surface (--surface) and written as a quad surface's triangles");
   } catch (const std::bad_alloc&) {
     const std::string count = last_checked_count();
     throw ParseError(path, -1, "out of memory reading " + (count.empty() ? std::string("the file") : count) +
@@ -165,7 +169,7 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
   const std::string format = format_of(ext);
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
-                  "' (known: .vtk .vtu .msh .mesh .inp .e .exo .ex2 .obj .off .ply)");
+                  "' (known: .vtk .vtu .msh .mesh .inp .e .exo .ex2 .obj .off .ply .stl)");
   const std::string data = io::read_whole_file(path);
   RawMesh raw = io::read_raw(format, path, data);
 
@@ -247,7 +251,7 @@ void write_view(const std::string& path, const io::MeshView& view, const WriteOp
   const std::string format = format_of(ext);
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
-                  "' (known: .vtk .vtu .msh .mesh .inp .e .exo .ex2 .obj .off .ply)");
+                  "' (known: .vtk .vtu .msh .mesh .inp .e .exo .ex2 .obj .off .ply .stl)");
   if (o.gmsh_version != "2.2" && o.gmsh_version != "4.1")
     throw OptionsError("gmsh_version must be \"2.2\" or \"4.1\", not \"" + o.gmsh_version + "\"");
   if (format == "gmsh" && o.binary && o.gmsh_version != "4.1")

@@ -1,7 +1,11 @@
-// .obj .off .ply quad surfaces. Parsed and written here rather than through OpenMesh's readers,
+// .obj .off .ply quad surfaces (and .stl, written only: two triangles per quad). Parsed and written here rather than through OpenMesh's readers,
 // which store coordinates as float (a round trip would lose digits) and cannot name the line of
 // an error. OpenMesh is still the halfedge structure behind QuadMesh checks (openmesh_adapter).
+#include <Eigen/Geometry>
+
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "mesh/io/atomic_file.h"
@@ -296,7 +300,74 @@ void write_surface(const std::string& path, const MeshView& m, const WriteFlags&
       out.push_back('\n');
     }
   };
-  if (ext == ".obj") {
+  if (ext == ".stl") {
+    // Two triangles per quad, split along its shorter diagonal (0-2 on a tie), with the facet
+    // normal of each triangle; ASCII, or binary (80-byte header, uint32 count, then per
+    // triangle 12 float32 and a uint16 0; little-endian).
+    const std::vector<Vec3>& P = *m.points;
+    std::vector<std::array<int, 3>> tris;
+    tris.reserve(2 * nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+      const int a = m.cell(c, 0), b = m.cell(c, 1), cc = m.cell(c, 2), d = m.cell(c, 3);
+      if ((P[a] - P[cc]).squaredNorm() <= (P[b] - P[d]).squaredNorm()) {
+        tris.push_back({a, b, cc});
+        tris.push_back({a, cc, d});
+      } else {
+        tris.push_back({a, b, d});
+        tris.push_back({b, cc, d});
+      }
+    }
+    auto normal = [&](const std::array<int, 3>& t) {
+      const Vec3 n = (P[t[1]] - P[t[0]]).cross(P[t[2]] - P[t[0]]);
+      const double len = n.norm();
+      return len > 0 ? Vec3(n / len) : Vec3(Vec3::Zero());
+    };
+    if (f.binary) {
+      std::string header = "HexFlow quad surface, two triangles per quad";
+      header.resize(80, ' ');
+      out += header;
+      auto put_u32 = [&](std::uint32_t v) {
+        for (int k = 0; k < 4; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
+      };
+      auto put_f32 = [&](double v) {
+        const float x = static_cast<float>(v);
+        std::uint32_t u;
+        std::memcpy(&u, &x, 4);
+        put_u32(u);
+      };
+      if (tris.size() > 0xffffffffu) throw MeshError(path + ": too many triangles for binary STL");
+      put_u32(static_cast<std::uint32_t>(tris.size()));
+      for (const auto& t : tris) {
+        const Vec3 n = normal(t);
+        for (int k = 0; k < 3; ++k) put_f32(n[k]);
+        for (int v : t)
+          for (int k = 0; k < 3; ++k) put_f32(P[v][k]);
+        out.push_back(0);
+        out.push_back(0);
+      }
+    } else {
+      out += "solid hexflow\n";
+      for (const auto& t : tris) {
+        const Vec3 n = normal(t);
+        out += "  facet normal ";
+        for (int k = 0; k < 3; ++k) {
+          if (k) out.push_back(' ');
+          append_double(out, n[k]);
+        }
+        out += "\n    outer loop\n";
+        for (int v : t) {
+          out += "      vertex ";
+          for (int k = 0; k < 3; ++k) {
+            if (k) out.push_back(' ');
+            append_double(out, P[v][k]);
+          }
+          out.push_back('\n');
+        }
+        out += "    endloop\n  endfacet\n";
+      }
+      out += "endsolid hexflow\n";
+    }
+  } else if (ext == ".obj") {
     out += "# HexFlow quad surface: " + std::to_string(np) + " vertices, " + std::to_string(nc) + " quads\n";
     vertex_lines("v ");
     face_lines("f", 1);

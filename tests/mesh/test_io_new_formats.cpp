@@ -1,9 +1,13 @@
-// ABAQUS .inp and binary Gmsh 4.1: sets, GENERATE ranges, byte order, and counts that the file
+// ABAQUS .inp, binary Gmsh 4.1 and STL output: sets, GENERATE ranges, byte order, and counts that the file
 // cannot hold (refused before anything is sized from them).
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
+
+#include <filesystem>
 
 #include "io_test_util.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/io/triangle_surface.h"
 
 using namespace hexflow;
 using hexflow::test::differing_points;
@@ -102,4 +106,33 @@ TEST_CASE("binary Gmsh with a node count larger than the file is refused before 
   } catch (const ParseError& e) {
     CHECK(std::string(e.what()).find("more than the file can hold") != std::string::npos);
   }
+}
+
+TEST_CASE("STL output of a quad surface: 2 triangles per quad, ASCII and binary (84 + 50 bytes per triangle), the same 48 triangles read back, area kept within 1e-6; reading .stl as a mesh is refused",
+          "[io][stl]") {
+  TempDir t;
+  const HexMesh m = read_hex_mesh(std::string(HEXFLOW_DATA_DIR) + "/cube_hex_2.vtk");
+  const QuadMesh s = m.boundary_surface();
+  REQUIRE(s.num_quads() == 24);
+  double quad_area = 0;
+  for (std::size_t q = 0; q < s.num_quads(); ++q) {
+    const Quad& Q = s.quad(static_cast<int>(q));
+    const Vec3 &a = s.point(Q[0]), &b = s.point(Q[1]), &c = s.point(Q[2]), &d = s.point(Q[3]);
+    quad_area += 0.5 * (c - a).cross(d - b).norm();  // planar quads: exact
+  }
+  for (bool binary : {false, true}) {
+    INFO((binary ? "binary" : "ASCII"));
+    const std::string path = t.file(binary ? "b.stl" : "a.stl");
+    WriteOptions o;
+    o.binary = binary;
+    write_mesh(path, s, o);
+    if (binary) CHECK(std::filesystem::file_size(path) == 84u + 50u * 48u);
+    const TargetSurface r = read_triangle_surface(path);
+    REQUIRE(r.triangles.size() == 48);
+    double area = 0;
+    for (const auto& tri : r.triangles)
+      area += 0.5 * (r.points[tri[1]] - r.points[tri[0]]).cross(r.points[tri[2]] - r.points[tri[0]]).norm();
+    CHECK(area == Approx(quad_area).epsilon(1e-6));
+  }
+  CHECK_THROWS_AS(read_mesh(t.file("a.stl")), IoError);
 }
