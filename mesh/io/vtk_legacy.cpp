@@ -480,17 +480,35 @@ void put_f64(std::string& out, bool binary, double v, char sep) {
 // Integer fields: "int" (32 bits) in 4.2; "vtktypeint64" in 5.1, the one explicit-width integer
 // type that both VTK's reader (no vtktypeint32 for attributes in VTK 9.1) and meshio (which takes
 // a plain "int" in a 5.1 file as 64 bits) read alike.
+// One field is written as SCALARS (the active scalar: `scaled_jacobian` when there is one, else
+// the first by name) and the others as the arrays of one FIELD block: VTK's reader with its
+// default settings reads only the first SCALARS block of a section, but every FIELD array.
+void put_values(std::string& out, const std::vector<double>& values, bool ints, bool binary, bool v51) {
+  for (double v : values) {
+    if (ints && v51) put_i64(out, binary, static_cast<std::int64_t>(v), '\n');
+    else if (ints) put_i32(out, binary, static_cast<std::int64_t>(v), '\n');
+    else put_f64(out, binary, v, '\n');
+  }
+  if (binary) out.push_back('\n');
+}
+
 void put_fields(std::string& out, const Fields& fields, bool binary, bool v51) {
-  for (const auto& [name, values] : fields) {
-    const bool ints = all_integers(values);
-    out += "SCALARS " + token_name(name) + (ints ? (v51 ? " vtktypeint64 1\n" : " int 1\n") : " double 1\n");
+  if (fields.empty()) return;
+  const auto active = fields.count("scaled_jacobian") ? fields.find("scaled_jacobian") : fields.begin();
+  auto type_of = [&](bool ints) { return ints ? (v51 ? "vtktypeint64" : "int") : "double"; };
+  {
+    const bool ints = all_integers(active->second);
+    out += "SCALARS " + token_name(active->first) + " " + type_of(ints) + " 1\n";
     out += "LOOKUP_TABLE default\n";
-    for (double v : values) {
-      if (ints && v51) put_i64(out, binary, static_cast<std::int64_t>(v), '\n');
-      else if (ints) put_i32(out, binary, static_cast<std::int64_t>(v), '\n');
-      else put_f64(out, binary, v, '\n');
-    }
-    if (binary) out.push_back('\n');
+    put_values(out, active->second, ints, binary, v51);
+  }
+  if (fields.size() == 1) return;
+  out += "FIELD FieldData " + std::to_string(fields.size() - 1) + "\n";
+  for (auto it = fields.begin(); it != fields.end(); ++it) {
+    if (it == active) continue;
+    const bool ints = all_integers(it->second);
+    out += token_name(it->first) + " 1 " + std::to_string(it->second.size()) + " " + type_of(ints) + "\n";
+    put_values(out, it->second, ints, binary, v51);
   }
 }
 

@@ -592,7 +592,9 @@ void write_vtu(const std::string& path, const MeshView& m, const WriteFlags& f) 
     out += "      </PointData>\n";
   }
   if (f.write_fields && !m.cell_fields->empty()) {
-    out += "      <CellData>\n";
+    // scaled_jacobian, when there is one, is the active scalar (what ParaView colours by).
+    out += m.cell_fields->count("scaled_jacobian") ? "      <CellData Scalars=\"scaled_jacobian\">\n"
+                                                   : "      <CellData>\n";
     put_fields(out, *m.cell_fields, bin);
     out += "      </CellData>\n";
   }

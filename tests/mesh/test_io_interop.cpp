@@ -2,7 +2,10 @@
 // what HexFlow writes with identical points and cells; HexFlow reads what meshio writes; Gmsh
 // (/usr/bin/gmsh) opens HexFlow's .msh files. A missing tool makes these tests fail.
 #include <catch2/catch.hpp>
+
 #include <cstdlib>
+#include <map>
+#include <sstream>
 
 #include "io_test_util.h"
 #include "mesh/io/mesh_io.h"
@@ -235,6 +238,52 @@ TEST_CASE("gmsh opens HexFlow's .msh 2.2, 4.1 and binary 4.1 files without an er
       const ReadResult r = read_mesh(back);
       CHECK((kind ? r.quad.num_quads() : r.hex.num_hexes()) == (kind ? q.num_quads() : m.num_hexes()));
     }
+  }
+}
+
+TEST_CASE("VTK 9 with its default reader settings sees all 5 cell fields of .vtk (4.2 ASCII, 5.1 binary) and .vtu, exactly, with scaled_jacobian the active scalar",
+          "[io][interop]") {
+  TempDir tmp;
+  HexMesh m = hexflow::test::grid_hex(3, 2, 2);
+  const std::size_t n = m.num_hexes();
+  std::vector<double> sj(n), cond(n), oddy(n), inv(n, 0.0), deg(n, 0.0);
+  for (std::size_t e = 0; e < n; ++e) {
+    sj[e] = 1.0 / (3.0 + static_cast<double>(e));  // not exact in decimal
+    cond[e] = 1.0 + 0.1 * static_cast<double>(e);
+    oddy[e] = 0.7 * static_cast<double>(e);
+  }
+  inv[1] = 1;
+  m.cell_fields() = {{"scaled_jacobian", sj}, {"condition", cond}, {"oddy", oddy}, {"inverted", inv},
+                     {"degenerate", deg}};
+  std::string files;
+  const std::vector<std::pair<std::string, WriteOptions>> outs = [] {
+    WriteOptions a, b, c;
+    b.binary = true;
+    b.vtk_legacy_51 = true;
+    c.binary = true;
+    return std::vector<std::pair<std::string, WriteOptions>>{{"a42.vtk", a}, {"b51.vtk", b}, {"c.vtu", c}};
+  }();
+  for (const auto& [name, o] : outs) {
+    write_mesh(tmp.file(name), m, o);
+    files += " '" + tmp.file(name) + "'";
+  }
+  run_helper("fields" + files, tmp.file("vtkf.log"), "vtk_check.py");
+  for (const auto& [name, o] : outs) {
+    INFO(name);
+    std::istringstream in(hexflow::test::read_text(tmp.file(name) + ".fields.txt"));
+    std::string active;
+    std::getline(in, active);
+    CHECK(active == "scaled_jacobian");
+    std::map<std::string, std::vector<double>> got;
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string field, v;
+      ls >> field;
+      while (ls >> v) got[field].push_back(std::strtod(v.c_str(), nullptr));
+    }
+    REQUIRE(got.size() == 5);
+    for (const auto& [field, values] : m.cell_fields()) CHECK(got[field] == values);
   }
 }
 

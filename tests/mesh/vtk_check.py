@@ -6,6 +6,9 @@ reports an error. Run with /usr/bin/python3.
   vtk_check.py read FILE...
   vtk_check.py write SRC OUTDIR   (VTK writes SRC again as vtu appended/zlib (its default),
                                    vtu base64, vtu ascii, legacy 5.1 binary, legacy 4.2 ascii)
+  vtk_check.py fields FILE...     (with the reader's default settings: writes FILE.fields.txt,
+                                   the active cell scalar's name on the first line, then one line
+                                   per cell array "name v0 v1 ..." with values as float.hex)
 """
 import sys
 
@@ -74,9 +77,23 @@ def write(src, outdir):
         dump(o)
 
 
+def fields(path):
+    cd = read(path).GetCellData()
+    active = cd.GetScalars()
+    lines = [active.GetName() if active is not None else "-"]
+    for i in range(cd.GetNumberOfArrays()):
+        a = cd.GetArray(i)
+        lines.append(a.GetName() + " " + " ".join(float(v).hex() for v in vtk_to_numpy(a).ravel()))
+    with open(path + ".fields.txt", "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "read":
         for f in sys.argv[2:]:
             dump(f)
+    elif sys.argv[1] == "fields":
+        for f in sys.argv[2:]:
+            fields(f)
     else:
         write(sys.argv[2], sys.argv[3])
