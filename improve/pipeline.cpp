@@ -1,5 +1,7 @@
 #include "improve/pipeline.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <map>
 #include <cmath>
@@ -167,14 +169,40 @@ struct Candidate {
 // stages: hex meshes only (a quad surface is its own surface).
 std::unique_ptr<SurfaceDomain> make_domain(const HexMesh& m, const PipelineOptions& o) {
   // Pinned: the options' flags, else the point field fixed_field; and every vertex of a cell
-  // that is not a hex (tets, pyramids, wedges kept with the mesh are never distorted).
+  // that is not a hex (tets, pyramids, wedges kept with the mesh are never distorted), but for
+  // a quad that is a face of a hex (gmsh and Exodus files carry their boundary faces as quad
+  // cells): it moves with its hex's face, and pinning it would fix the whole boundary.
   SurfaceDomainOptions d = o.surface_domain;
   if (d.pinned.empty() && !o.fixed_field.empty()) d.pinned = pinned_from_field(m, o.fixed_field);
   if (m.num_other_cells() > 0) {
-    const std::vector<char> other = m.other_cell_vertex_mask();
+    const OtherCells& oc = m.other_cells();
+    std::vector<std::array<int, 4>> faces;  // sorted vertex ids of every hex face
+    auto sorted_face = [](const int* q) {
+      std::array<int, 4> f{q[0], q[1], q[2], q[3]};
+      std::sort(f.begin(), f.end());
+      return f;
+    };
+    for (std::size_t c = 0; c < oc.size(); ++c)
+      if (oc.types[c] == 9 /* VTK_QUAD */ && oc.cell_size(c) == 4) {
+        faces.reserve(6 * m.num_hexes());
+        for (std::size_t h = 0; h < m.num_hexes(); ++h)
+          for (int k = 0; k < 6; ++k) {
+            int q[4];
+            for (int i = 0; i < 4; ++i) q[i] = m.hex(static_cast<int>(h))[kHexFaces[k][i]];
+            faces.push_back(sorted_face(q));
+          }
+        std::sort(faces.begin(), faces.end());
+        break;
+      }
     if (d.pinned.empty()) d.pinned.assign(m.num_vertices(), 0);
-    for (std::size_t v = 0; v < other.size() && v < d.pinned.size(); ++v)
-      if (other[v]) d.pinned[v] = 1;
+    for (std::size_t c = 0; c < oc.size(); ++c) {
+      const int* cell = oc.cell(c);
+      if (oc.types[c] == 9 /* VTK_QUAD */ && oc.cell_size(c) == 4 &&
+          std::binary_search(faces.begin(), faces.end(), sorted_face(cell)))
+        continue;
+      for (int k = 0; k < oc.cell_size(c); ++k)
+        if (cell[k] >= 0 && static_cast<std::size_t>(cell[k]) < d.pinned.size()) d.pinned[cell[k]] = 1;
+    }
   }
   return std::make_unique<SurfaceDomain>(m, d);
 }

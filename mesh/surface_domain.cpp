@@ -74,14 +74,13 @@ Chains make_chains(const std::vector<Vec3>& P, const std::vector<Edge>& E,
   return c;
 }
 
-// Local size at each surface vertex: its longest surface edge.
-std::vector<double> local_size(const QuadMesh& s) {
+// Local size at each surface vertex: its longest surface edge (shortest: its shortest one).
+std::vector<double> local_size(const QuadMesh& s, bool shortest = false) {
   const QuadTopology& t = s.topology();
-  std::vector<double> r(s.num_vertices(), 0);
+  std::vector<double> r(s.num_vertices(), shortest ? std::numeric_limits<double>::infinity() : 0);
   for (const auto& e : t.edges) {
     const double l = (s.point(e[0]) - s.point(e[1])).norm();
-    r[e[0]] = std::max(r[e[0]], l);
-    r[e[1]] = std::max(r[e[1]], l);
+    for (int k = 0; k < 2; ++k) r[e[k]] = shortest ? std::min(r[e[k]], l) : std::max(r[e[k]], l);
   }
   return r;
 }
@@ -153,8 +152,11 @@ TriangleFeatures detect_triangle_features(const TargetSurface& s,
   const Chains kept = make_chains(P, E, keep, cos_corner);
   TriangleFeatures f;
   f.curves = kept.verts;
+  std::vector<int> degree(P.size(), 0);
+  for (std::size_t e = 0; e < E.size(); ++e)
+    if (keep[e]) ++degree[E[e].a], ++degree[E[e].b];
   for (std::size_t v = 0; v < P.size(); ++v)
-    if (kept.node[v]) f.corners.push_back(static_cast<int>(v));
+    if (kept.node[v]) (degree[v] == 1 ? f.ends : f.corners).push_back(static_cast<int>(v));
   return f;
 }
 
@@ -189,20 +191,37 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
   FeatureOptions fo;
   fo.angle_deg = options.feature_angle;
   fo.corner_angle_deg = options.corner_angle;
-  if (options.target) {
-    // With a target the target decides what is a feature: the boundary's creases are found by
-    // the plain dihedral rule (no filter, no minimum size) and then kept only where they match
-    // the target's features (below), so noise on the mesh makes no feature, while a real crease
-    // along thin elements (which the noise filter of detect_features blurs) is kept.
-    fo.smoothing_passes = 0;
-    fo.min_feature_edges = 1;
-  }
+  // With a target as without one, the boundary's creases are those of detect_features (its
+  // noise filter included), kept below only where they match the target's features: the
+  // plain dihedral rule took the folds of a tangled boundary for creases (the bunny's 47
+  // corners became 159, each fixed, and 14 elements stayed inverted instead of 2).
   features_ = detect_features(surface_, fo);
   const int ns = static_cast<int>(surface_.num_vertices());
+  // The end of a curve that fades out (a corner of detect_features with one feature edge, not
+  // a non-manifold vertex) slides along its curve in the optimiser instead of being fixed
+  // (docs/METHOD.md §10): no other curve pins it there, and on an organic or tangled boundary
+  // most "corners" are such ends (HexOpt's bunny: 30 of 47), each one holding its elements.
+  // With a target, the target decides: such an end that lies at a corner of the target (where
+  // the noise filter dropped one of the mesh's creases) is matched to it and fixed there.
+  std::vector<int> end_curve(ns, -1);
+  {
+    const QuadTopology& st = surface_.topology();
+    std::vector<int> count(ns, 0), last(ns, -1);
+    for (std::size_t e = 0; e < st.edges.size(); ++e)
+      if (features_.edge_is_feature[e] && features_.edge_curve[e] >= 0)
+        for (int k = 0; k < 2; ++k) ++count[st.edges[e][k]], last[st.edges[e][k]] = static_cast<int>(e);
+    std::vector<char> nonmanifold(ns, 0);
+    for (int v : st.nonmanifold_vertices) nonmanifold[v] = 1;
+    for (int i = 0; i < ns; ++i)
+      if (features_.vertex_kind[i] == kCorner && count[i] == 1 && !nonmanifold[i])
+        end_curve[i] = features_.edge_curve[last[i]];
+  }
 
   if (!options.target) {
     // The boundary is its own reference; a pinned vertex is a corner of the projector.
     Features pf = features_;
+    for (int i = 0; i < ns; ++i)
+      if (end_curve[i] >= 0) pf.vertex_kind[i] = kCurve, pf.vertex_curve[i] = end_curve[i];
     for (int i = 0; i < ns; ++i)
       if (pinned_[surface_to_mesh_[i]]) pf.vertex_kind[i] = kCorner;
     projector_ = std::make_unique<SurfaceProjector>(surface_, pf);
@@ -218,7 +237,7 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
     ref.curves = tf.curves;
     reference_corners_ = tf.corners.size();
     reference_curves_ = tf.curves.size();
-    const std::vector<double> r = local_size(surface_);
+    const std::vector<double> r = local_size(surface_), r_short = local_size(surface_, true);
     // Nearest target curve of a point (segments in a hierarchy).
     std::vector<std::array<Vec3, 2>> seg;
     std::vector<int> seg_curve;
@@ -266,16 +285,35 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
     }
     // Curves: a mesh curve whose vertices mostly lie near target curves is a feature of the
     // target; each of its vertices goes onto its nearest target curve (a mesh curve may run
-    // across several target curves where the target splits it at a corner).
+    // across several target curves where the target splits it at a corner). Near: within a
+    // tenth of the vertex's shortest edge (the boundary lies on the target; within its longest
+    // edge, vertices half-way up a wall one element high, 0.5 from its edges, were put onto
+    // them).
     std::vector<int> near_curve(ns, -1), curve_size(features_.num_curves, 0),
         curve_near(features_.num_curves, 0);
     for (int i = 0; i < ns; ++i) {
       const int c = features_.vertex_curve[i];
       if (features_.vertex_kind[i] != kCurve || c < 0) continue;
       ++curve_size[c];
-      near_curve[i] = nearest_curve(surface_.point(i), r[i]);
+      near_curve[i] = nearest_curve(surface_.point(i), 0.1 * r_short[i]);
       curve_near[c] += near_curve[i] >= 0;
     }
+    // ... or a vertex whose neighbour along its mesh curve lies near the same target curve (a
+    // mesh curve may run on past where the target's ends: on HexOpt's mount2 a curve along a
+    // 45-degree chamfer went on along creases the target does not have, lost its majority, and
+    // its vertices became face vertices, which could not leave the chamfer's edge).
+    const QuadTopology& st = surface_.topology();
+    std::vector<std::vector<int>> curve_nbrs(ns);
+    for (std::size_t e = 0; e < st.edges.size(); ++e)
+      if (features_.edge_curve[e] >= 0) {
+        curve_nbrs[st.edges[e][0]].push_back(st.edges[e][1]);
+        curve_nbrs[st.edges[e][1]].push_back(st.edges[e][0]);
+      }
+    auto neighbour_near = [&](int i) {
+      for (int j : curve_nbrs[i])
+        if (near_curve[j] == near_curve[i]) return true;
+      return false;
+    };
     for (int i = 0; i < ns; ++i) {
       auto& t = vt[i];
       t.position = surface_.point(i);
@@ -283,11 +321,12 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
         t.kind = kCorner;
         t.position = ref.points[tf.corners[corner_of[i]]];
       } else if (near_curve[i] >= 0 &&
-                 2 * curve_near[features_.vertex_curve[i]] >= curve_size[features_.vertex_curve[i]]) {
+                 (2 * curve_near[features_.vertex_curve[i]] >= curve_size[features_.vertex_curve[i]] ||
+                  neighbour_near(i))) {
         t.kind = kCurve;
         t.curve = near_curve[i];
       } else if (features_.vertex_kind[i] == kCorner) {
-        const int tc = nearest_curve(surface_.point(i), r[i]);
+        const int tc = nearest_curve(surface_.point(i), 0.1 * r_short[i]);
         t.kind = tc >= 0 ? kCurve : kFree;
         t.curve = tc;
       }

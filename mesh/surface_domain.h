@@ -40,7 +40,9 @@ namespace hexflow {
 // of the bounding-box diagonal or min_curve_edges edges (isolated sharp edges of a noisy scan
 // are not features), and consistently sharp: the median of its edges' angles exceeds
 // angle_deg + 5 degrees, or it is an open boundary. The kept chains are joined again where a
-// dropped one left a smooth pass-through. Corners: the ends of the kept curves.
+// dropped one left a smooth pass-through. Corners: the nodes of the kept curves where other than
+// one curve edge meets (three or more curves, a sharp turn); ends: where a curve fades out (one
+// curve edge), which fixes nothing (a vertex there slides along the curve).
 struct TriangleFeatureOptions {
   double angle_deg = 30;
   double corner_angle_deg = 45;
@@ -49,6 +51,7 @@ struct TriangleFeatureOptions {
 };
 struct TriangleFeatures {
   std::vector<int> corners;              // point ids, ascending
+  std::vector<int> ends;                 // point ids, ascending: curve ends that are no corner
   std::vector<std::vector<int>> curves;  // point ids along each curve (closed: first == last)
 };
 TriangleFeatures detect_triangle_features(const TargetSurface& surface,

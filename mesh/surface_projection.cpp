@@ -193,6 +193,56 @@ Vec3 SurfaceProjector::closest_point_on_curve(int curve, const Vec3& x) const {
   return out;
 }
 
+Vec3 SurfaceProjector::normal_at(int vertex, const Vec3& x) const {
+  const Impl& m = *impl_;
+  const Vec3& n = m.vertex_normal[vertex];
+  auto same_side = [&](int t) { return n.squaredNorm() == 0 || m.tri_normal[t].dot(n) > 0; };
+  Vec3 on = x;
+  bool any_side = false;  // as project(): any triangle when none faces the vertex's side
+  if (!m.closest_tri(x, same_side, on)) {
+    any_side = true;
+    if (!m.closest_tri(x, [](int) { return true; }, on)) return Vec3::Zero();
+  }
+  const double r = (on - x).norm() + 1e-9 * m.diagonal;
+  double r2 = r * r;
+  Vec3 sum = Vec3::Zero();
+  m.tri_bvh.nearest(x, r2, [&](int t, double&) {
+    if (!any_side && !same_side(t)) return;
+    const auto& P = m.target;
+    const Vec3 c = closest_on_triangle(x, P[m.tri[t][0]], P[m.tri[t][1]], P[m.tri[t][2]]);
+    if ((c - x).squaredNorm() <= r * r) sum += m.tri_normal[t];
+  });
+  const double l = sum.norm();
+  return l > 1e-6 ? Vec3(sum / l) : Vec3::Zero();
+}
+
+Vec3 SurfaceProjector::curve_tangent_at(int curve, const Vec3& x) const {
+  const Impl& m = *impl_;
+  const Vec3 on = closest_point_on_curve(curve, x);
+  const double r = (on - x).norm() + 1e-9 * m.diagonal;
+  double r2 = r * r;
+  Vec3 sum = Vec3::Zero();
+  // Segments in id order (the hierarchy's visiting order is fixed, but the sum's orientation
+  // should not depend on it): collect, sort, then add.
+  std::vector<int> near;
+  m.seg_bvh.nearest(x, r2, [&](int s, double&) {
+    if (m.seg_curve[s] != curve) return;
+    if ((closest_on_segment(x, m.seg[s][0], m.seg[s][1]) - x).squaredNorm() <= r * r)
+      near.push_back(s);
+  });
+  std::sort(near.begin(), near.end());
+  for (int s : near) {
+    Vec3 d = m.seg[s][1] - m.seg[s][0];
+    const double l = d.norm();
+    if (!(l > 0)) continue;
+    d /= l;
+    if (sum.squaredNorm() > 0 && d.dot(sum) < 0) d = -d;
+    sum += d;
+  }
+  const double l = sum.norm();
+  return l > 0 ? Vec3(sum / l) : Vec3::Zero();
+}
+
 const QuadMesh& SurfaceProjector::reference() const { return impl_->reference; }
 const Features& SurfaceProjector::features() const { return impl_->features; }
 double SurfaceProjector::diagonal() const { return impl_->diagonal; }

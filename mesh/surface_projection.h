@@ -66,6 +66,16 @@ class SurfaceProjector {
   double distance(const Vec3& x) const;
   // Closest point on feature curve `curve` (0..features().num_curves-1).
   Vec3 closest_point_on_curve(int curve, const Vec3& x) const;
+  // The surface's unit normal where `vertex` at x projects (kFree): the mean of the unit
+  // normals of the triangles that project() may choose and that lie within 1e-9 of the
+  // diagonal of the closest point (several at an edge or a vertex of the triangles); zero
+  // when there is none or they cancel. The tangent plane of a sliding vertex at its current
+  // position (docs/METHOD.md §10).
+  Vec3 normal_at(int vertex, const Vec3& x) const;
+  // Unit direction of feature curve `curve` where x projects onto it: the mean of its
+  // segments' directions within 1e-9 of the diagonal of the closest point, oriented along
+  // the first; zero when there is none.
+  Vec3 curve_tangent_at(int curve, const Vec3& x) const;
 
   const QuadMesh& reference() const;
   const Features& features() const;

@@ -777,6 +777,32 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   // A target surface (--surface): the boundary is put onto it first, where that breaks nothing.
   if (surface && domain->has_target())
     settle_on_surface(view, mesh.points(), topo.vertex_hexes, 1e-12 * domain->diagonal());
+  // Untangling with the boundary held first (docs/METHOD.md §8.5): when the boundary slides
+  // and elements are inverted, the rounds run once with every boundary vertex fixed and no
+  // max-min stage; the run proper then starts from there with the boundary sliding, for the
+  // folds that need it and for the shape. On gmsh's all-hex meshes most folds are inside, and
+  // solving them with the boundary sliding left far more (a stepped torus: 47 of 1,075 instead
+  // of 8, in more time).
+  if (surface && !view.soft_surface && !options.fixed_boundary) {
+    const long ne = static_cast<long>(mesh.num_hexes());
+    long broken = 0;
+    for (long e = 0; e < ne; ++e) broken += judge_element(view, mesh.points(), static_cast<int>(e)).broken;
+    if (broken > 0) {
+      std::vector<VertexFreedom> held = freedom;
+      for (int v : topo.boundary_vertices) held[v].dofs = 0;
+      ElementMeshView hv = view;
+      hv.freedom = &held;
+      hv.surface = nullptr;
+      OptimizeOptions ho = options;
+      ho.max_min = false;
+      ho.shape = false;  // only what untangles: a region it cannot untangle stays as it was
+      OptimizeReport hr;
+      run_rounds(hv, mesh.points(), topo.vertex_hexes, ho, hr, t0, 1.0);
+      report.data["held_boundary_rounds"] = hr.rounds;
+      report.patches_solved += hr.patches_solved;
+      report.patches_accepted += hr.patches_accepted;
+    }
+  }
   run_passes(view, mesh.points(), topo.vertex_hexes, options, report, t0);
 
   for (std::size_t v = 0; v < nv; ++v)

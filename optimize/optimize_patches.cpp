@@ -396,16 +396,35 @@ int make_vars(const LocalPatch& lp, const ElementMeshView& view, const std::vect
               lp.centre) / lp.h;
       for (int i = 0; i < 3; ++i) v.anchor[i] = on[i];
     } else {
-      v.dofs = f.dofs;
+      // The directions where the vertex is now (its tangent plane or curve there; with a soft
+      // surface, whose vertices may be off it, those of the input).
+      const VertexFreedom g =
+          view.surface && !view.soft_surface && f.dofs < 3
+              ? view.surface->freedom_at((*view.surface_index)[verts[l]],
+                                         lp.centre + lp.h * Vec3(v.base[0], v.base[1], v.base[2]))
+              : f;
+      v.dofs = g.dofs;
       for (int i = 0; i < 3; ++i) {
-        v.basis[0][i] = f.a[i];
-        v.basis[1][i] = f.b[i];
+        v.basis[0][i] = g.a[i];
+        v.basis[1][i] = g.b[i];
       }
     }
     offset += v.dofs;
     vars.push_back(v);
   }
   return offset;
+}
+
+// Puts the patch's sliding vertices (local ids) back onto the surface (normalised coordinates).
+void project_sliding(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
+                     const std::vector<int>& sliding) {
+  for (int l : sliding) {
+    double* x = lp.x.data() + 3 * l;
+    const Vec3 on = (view.surface->project((*view.surface_index)[verts[l]],
+                                           lp.centre + lp.h * Vec3(x[0], x[1], x[2])) -
+                     lp.centre) / lp.h;
+    for (int i = 0; i < 3; ++i) x[i] = on[i];
+  }
 }
 
 ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double seconds_left,
@@ -437,12 +456,28 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   double eps = 1.0;
   const double theta = 0.5;
   std::vector<PatchEnergy::Var> vars;
-  const int nparams = make_vars(lp, view, verts, view.soft_surface, vars);
+  int nparams = make_vars(lp, view, verts, view.soft_surface, vars);
   if (vars.empty()) return;
+  // Surface vertices that slide (not soft): after each solve they are put back onto the
+  // surface and the problem is set up again in the tangent planes (curves) where they now are,
+  // so that a vertex can travel far on a curved surface (docs/METHOD.md §8.4).
+  std::vector<int> sliding;
+  if (view.surface && !view.soft_surface)
+    for (const PatchEnergy::Var& v : vars)
+      if (v.dofs < 3) sliding.push_back(v.local);
   auto* fn = new PatchEnergy(lp, std::move(vars), &eps, theta, settings.surface_weight,
                              std::max(1, settings.ceres_threads));
-  ceres::GradientProblem problem(fn);  // owns fn
+  auto problem = std::make_unique<ceres::GradientProblem>(fn);  // owns fn
   std::vector<double> t(nparams, 0.0);
+  auto relinearise = [&] {
+    project_sliding(lp, view, verts, sliding);
+    std::vector<PatchEnergy::Var> fresh;
+    nparams = make_vars(lp, view, verts, view.soft_surface, fresh);
+    fn = new PatchEnergy(lp, std::move(fresh), &eps, theta, settings.surface_weight,
+                         std::max(1, settings.ceres_threads));
+    problem = std::make_unique<ceres::GradientProblem>(fn);
+    t.assign(nparams, 0.0);
+  };
   long count = 0;
   double dmin = min_relative_det(lp, &count, std::max(1, settings.ceres_threads));
   // Start so that the worst frame's chi is 0.1 (of the target's 1).
@@ -459,7 +494,7 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   long count_mark = count;
   long keep_count = count;
   double keep_dmin = dmin;
-  std::vector<double> keep_t = t;
+  std::vector<double> keep_x = lp.x;
   int since_count = 0;
   const bool large = lp.elems.size() > 2000 && !settings.whole_mesh;
   int since_best = 0;
@@ -475,8 +510,9 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     ceres::GradientProblemSolver::Options so =
         lbfgs_options(settings.untangle_iterations, left, large ? 3e-5 : 1e-5, large ? 10 : 20);
     if (large) so.line_search_sufficient_curvature_decrease = 0.95;  // fewer line-search steps
-    ceres::Solve(so, problem, t.data(), &summary);
+    ceres::Solve(so, *problem, t.data(), &summary);
     fn->apply(t.data());
+    if (!sliding.empty()) relinearise();
     if (view.soft_surface && view.surface)
       fn->update_anchors([&](int l, const Vec3& x) {
         return Vec3((view.surface->project((*view.surface_index)[verts[l]], lp.centre + lp.h * x) -
@@ -486,7 +522,9 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     OPT_TRACE("TRACE  untangle outer %d eps %.3g iters %zu dmin %.3g cost %.4g -> %.4g %.3fs\n", outer, eps, summary.iterations.size(), dmin, summary.initial_cost, summary.final_cost, summary.total_time_in_seconds);
     const double e0 = summary.initial_cost, e1 = summary.final_cost;
     const double decrease = e0 > 0 ? (e0 - e1) / e0 : 0;
-    if (dmin > 0 && (decrease < 1e-3 || dmin > 0.05) && outer > 0) {
+    // Sliding vertices: every frame positive on the surface is the goal; a further solve's
+    // projection may fold it again.
+    if (dmin > 0 && (decrease < 1e-3 || dmin > 0.05 || !sliding.empty()) && outer > 0) {
       untangled = true;
       break;
     }
@@ -499,7 +537,7 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     if (count < keep_count || (count == keep_count && dmin > keep_dmin)) {
       keep_count = count;
       keep_dmin = dmin;
-      keep_t = t;
+      keep_x = lp.x;
     }
     if (count < count_mark) {
       count_mark = count;
@@ -513,7 +551,7 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     eps = std::max(eps, 1e-8);
   }
   if (!untangled && (keep_count < count || (keep_count == count && keep_dmin > dmin)))
-    fn->apply(keep_t.data());
+    lp.x = keep_x;
 }
 
 // Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, minimised with
@@ -529,30 +567,65 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
   // soft-min.
   const bool guard_only = settings.sj_raise > 0 && settings.guard_only;
   double p = 4, inv_ref = guard_only ? 0.0 : 1.0 / kref;
-  std::vector<PatchEnergy::Var> vars;
-  const int nparams = make_vars(lp, view, verts, false, vars);
-  if (vars.empty()) return;
-  auto* fn = new PatchEnergy(lp, std::move(vars), nullptr, 0.5, 0.0,
-                             std::max(1, settings.ceres_threads));
-  fn->set_shape(mask, &inv_ref, &p, sj_floor);
-  ceres::GradientProblem problem(fn);
-  std::vector<double> t(nparams, 0.0);
-  for (double pp : {4.0, 8.0, 16.0}) {
+  // Max-min on a sliding boundary (docs/METHOD.md §9.3): after each solve the sliding
+  // vertices go back onto the surface and the next solve starts in the tangent planes there,
+  // as in untangle(); the guard alone gets up to four such solves. A projection that inverts a
+  // frame of the objective is undone and ends the solves (solve_patch then projects with
+  // shorter steps).
+  const bool project_steps = settings.sj_raise > 0 && view.surface && !view.soft_surface;
+  PatchEnergy* fn = nullptr;
+  std::unique_ptr<ceres::GradientProblem> problem;
+  std::vector<double> t;
+  std::vector<int> sliding;
+  auto build = [&] {
+    std::vector<PatchEnergy::Var> vars;
+    const int nparams = make_vars(lp, view, verts, false, vars);
+    if (vars.empty()) return false;
+    sliding.clear();
+    if (project_steps)
+      for (const PatchEnergy::Var& v : vars)
+        if (v.dofs < 3) sliding.push_back(v.local);
+    fn = new PatchEnergy(lp, std::move(vars), nullptr, 0.5, 0.0,
+                         std::max(1, settings.ceres_threads));
+    fn->set_shape(mask, &inv_ref, &p, sj_floor);
+    problem = std::make_unique<ceres::GradientProblem>(fn);  // owns fn
+    t.assign(nparams, 0.0);
+    return true;
+  };
+  if (!build()) return;
+  const std::vector<double> powers = guard_only ? std::vector<double>(project_steps ? 4 : 1, 4.0)
+                                                : std::vector<double>{4.0, 8.0, 16.0};
+  for (std::size_t step = 0; step < powers.size(); ++step) {
+    const double pp = powers[step];
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
-    if (left <= 0 || (guard_only && pp != 4.0)) break;
+    if (left <= 0) break;
     p = pp;
-    if (pp != 4.0) {  // positions moved in the previous solve
+    if (step > 0) {  // positions moved in the previous solve
       kref = max_corner_condition(lp, mask);
       if (!std::isfinite(kref)) break;
     }
     inv_ref = guard_only ? 0.0 : 1.0 / kref;
     ceres::GradientProblemSolver::Summary summary;
     std::vector<double> keep = t;
-    ceres::Solve(lbfgs_options(settings.shape_iterations, left, 1e-6), problem, t.data(),
+    ceres::Solve(lbfgs_options(settings.shape_iterations, left, 1e-6), *problem, t.data(),
                  &summary);
-    if (!(summary.final_cost <= summary.initial_cost) || !std::isfinite(summary.final_cost)) t = keep;
+    const bool gained = summary.final_cost <= summary.initial_cost && std::isfinite(summary.final_cost);
+    if (!gained) t = keep;
     fn->apply(t.data());
     OPT_TRACE("TRACE  shape p %.0f iters %zu cost %.4g -> %.4g %.3fs %s\n", pp, summary.iterations.size(), summary.initial_cost, summary.final_cost, summary.total_time_in_seconds, summary.message.c_str());
+    if (sliding.empty() || step + 1 == powers.size()) continue;
+    if (guard_only && !(summary.final_cost < summary.initial_cost * (1 - 1e-3))) break;
+    const std::vector<double> unprojected = lp.x;
+    project_sliding(lp, view, verts, sliding);
+    bool positive = true;
+    for (std::size_t i = 0; i < mask.size() && positive; ++i)
+      for (int f = 0; f < num_frames(lp.nodes) && positive; ++f)
+        if ((mask[i] >> f & 1u) && !(frame_det(lp, i, f) > 0)) positive = false;
+    if (!positive) {
+      lp.x = unprojected;
+      break;
+    }
+    if (!build()) break;
   }
 }
 

@@ -217,6 +217,24 @@ Vec3 SurfaceConstraint::project(int v, const Vec3& x) const {
   return best;
 }
 
+VertexFreedom SurfaceConstraint::freedom_at(int v, const Vec3& x) const {
+  VertexFreedom f = freedom_[v];
+  if (!domain_ || f.dofs == 0 || f.dofs == 3) return f;
+  const SurfaceProjector& p = domain_->projector();
+  const SurfaceProjector::VertexTarget& vt = p.vertex_target(v);
+  if (f.dofs == 2 && vt.kind == kFree) {
+    const Vec3 n = p.normal_at(v, x);
+    if (n.squaredNorm() > 0) {
+      f.a = n.unitOrthogonal();
+      f.b = n.cross(f.a).normalized();
+    }
+  } else if (f.dofs == 1 && vt.kind == kCurve) {
+    const Vec3 t = p.curve_tangent_at(vt.curve, x);
+    if (t.squaredNorm() > 0) f.a = t;
+  }
+  return f;
+}
+
 double SurfaceConstraint::distance(int v, const Vec3& x) const {
   if (domain_) return domain_->distance(x);
   if (projector_) return projector_->distance(x);

@@ -45,6 +45,12 @@ class SurfaceConstraint {
   // Closest point to x on the input surface near surface vertex v (on its curve for a curve
   // vertex; its input position for a fixed one).
   Vec3 project(int v, const Vec3& x) const;
+  // The freedom of surface vertex v at position x (docs/METHOD.md §10): the directions are
+  // those of the surface where x projects (the tangent plane of a face vertex, the direction of
+  // a curve vertex's curve) rather than at the input position, so that a vertex that has slid
+  // far on a curved surface moves in its present tangent plane. With no surface domain (quad
+  // surfaces) and where the surface gives no direction: freedom(v).
+  VertexFreedom freedom_at(int v, const Vec3& x) const;
   // Distance from x to the input surface (near surface vertex v when there is no projector).
   double distance(int v, const Vec3& x) const;
   int num_feature_vertices() const { return num_curve_; }

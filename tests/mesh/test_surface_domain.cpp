@@ -161,6 +161,34 @@ TEST_CASE("the domain of a 4x4x4 grid on its own boundary: 8 corners, 36 curve, 
   }
 }
 
+TEST_CASE("the tangent plane where a vertex is now: on a grid's boundary the normal at any point of a face is that face's (error < 1e-12), and a curve's tangent is its edge's direction",
+          "[surface_domain]") {
+  const HexMesh m = make_grid(4, 4, 4, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  const SurfaceDomain d(m, {});
+  const SurfaceProjector& p = d.projector();
+  int face_top = -1, curve_x = -1;  // a face vertex on z = 1, a curve vertex on the edge y = z = 0
+  for (int v = 0; v < static_cast<int>(m.num_vertices()); ++v) {
+    const Vec3& x = m.point(v);
+    if (d.freedom(v) == Freedom::face && x.z() == 1.0 && face_top < 0) face_top = v;
+    if (d.freedom(v) == Freedom::curve && x.y() == 0.0 && x.z() == 0.0 && curve_x < 0) curve_x = v;
+  }
+  REQUIRE(face_top >= 0);
+  REQUIRE(curve_x >= 0);
+  const int s = d.mesh_to_surface()[face_top];
+  // Inside a triangle, at a vertex of the triangles, on the face after a slide.
+  for (const Vec3& x : {Vec3(0.4, 0.6, 1.0), m.point(face_top), Vec3(0.9, 0.1, 1.0)})
+    CHECK((p.normal_at(s, x) - Vec3(0, 0, 1)).norm() < 1e-12);
+  // On the box's edge y = 1, z = 1 the triangles of the face y = 1 are as close, but they do not
+  // face the vertex's side (as in project()): still the top face's normal.
+  CHECK((p.normal_at(s, Vec3(0.5, 1.0, 1.0)) - Vec3(0, 0, 1)).norm() < 1e-12);
+  const int c = d.mesh_to_surface()[curve_x];
+  const SurfaceProjector::VertexTarget& t = p.vertex_target(c);
+  REQUIRE(t.kind == kCurve);
+  const Vec3 dir = p.curve_tangent_at(t.curve, Vec3(0.3, 0.0, 0.0));
+  CHECK(std::abs(std::abs(dir.x()) - 1) < 1e-12);
+  CHECK(std::abs(dir.y()) + std::abs(dir.z()) < 1e-12);
+}
+
 TEST_CASE("target surfaces read from .obj .off .stl (ASCII, binary) .ply (ASCII, binary) .vtk give the box's 8 corners and 12 curves",
           "[surface_domain][io]") {
   const TargetSurface box = box_triangles(3);

@@ -134,6 +134,60 @@ TEST_CASE("CAD4 --surface CAD4.obj, no budget: worst scaled Jacobian >= 0.12 (He
   CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
 }
 
+TEST_CASE("mount2 --surface mount2.obj, no budget: worst scaled Jacobian >= 0.37 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
+          "[surface_domain][cli][maxmin]") {
+  // Measured: 0.137 -> 0.406, average 0.7824 -> 0.8278, boundary 1.6e-7 of the diagonal off the
+  // .obj (single-precision coordinates).
+  TempDir t;
+  const std::string in = data_file("hexopt-mount2.vtk"), obj = data_file("hexopt-mount2.obj");
+  REQUIRE(improve(t, in, "--surface " + q(obj)) == 0);
+  const nlohmann::json r = report(t);
+  const nlohmann::json& b = r["quality_before"];
+  const nlohmann::json& a = r["quality_after"];
+  INFO("worst " << a["scaled_jacobian"]["worst"] << ", average " << a["scaled_jacobian"]["average"]);
+  CHECK(b["scaled_jacobian"]["worst"].get<double>() < 0.14);
+  CHECK(a["scaled_jacobian"]["worst"].get<double>() >= 0.37);
+  CHECK(a["scaled_jacobian"]["average"].get<double>() >=
+        b["scaled_jacobian"]["average"].get<double>() - 0.005);
+  CHECK(a["inverted"] == 0);
+  CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
+}
+
+TEST_CASE("bunny, no budget, on its own surface: 45 inverted -> 0, every boundary vertex within 1e-9 of the diagonal of the input's boundary",
+          "[surface_domain][cli]") {
+  TempDir t;
+  const std::string in = data_file("bunny.vtk");
+  const HexMesh a = read_hex_mesh(in);
+  const SurfaceDomain d(a, {});
+  REQUIRE(improve(t, in, "") == 0);  // exit 0: nothing is left inverted
+  const nlohmann::json r = report(t);
+  CHECK(r["quality_before"]["inverted"] == 45);
+  CHECK(r["quality_after"]["inverted"] == 0);
+  const HexMesh b = read_hex_mesh(t.file("out.vtk"));
+  CHECK(boundary_distance(b, d) <= 1e-9);
+}
+
+TEST_CASE("quad cells that are faces of the hexes (gmsh's boundary quads) pin nothing; a quad that is no hex face pins its 4 vertices",
+          "[surface_domain][cli]") {
+  TempDir t;
+  HexMesh m = make_grid(4, 4, 4, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(m, 0.3, 5);
+  const HexTopology& topo = m.topology();
+  std::vector<Quad> faces = topo.boundary_faces;
+  for (const Quad& f : faces) m.other_cells().add(9, f.data(), 4);
+  write_mesh(t.file("faces.vtk"), m);
+  REQUIRE(improve(t, t.file("faces.vtk"), "") == 0);
+  CHECK(report(t)["surface_domain"]["pinned"] == 0);
+  // One quad across the grid's interior (vertices of two different hexes): not a face.
+  const int odd[4] = {m.hex(0)[0], m.hex(0)[1], m.hex(5)[6], m.hex(5)[7]};
+  m.other_cells().add(9, odd, 4);
+  write_mesh(t.file("odd.vtk"), m);
+  REQUIRE(improve(t, t.file("odd.vtk"), "") == 0);
+  CHECK(report(t)["surface_domain"]["pinned"] == 4);
+  const HexMesh out = read_hex_mesh(t.file("out.vtk"));
+  CHECK(out.num_other_cells() == faces.size() + 1);
+}
+
 TEST_CASE("by default the optimiser's boundary stays within 1e-9 of the diagonal of the input's own surface (bunny)",
           "[surface_domain][cli]") {
   TempDir t;

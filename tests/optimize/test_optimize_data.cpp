@@ -159,11 +159,11 @@ TEST_CASE("bunny --surface-tolerance 1 --feature-angle 40: 45 inverted -> 0, bou
   CHECK(r.to_json()["boundary_vertices_off_surface"].get<int>() <= 60);
 }
 
-TEST_CASE("bunny --surface-tolerance 1 with features at 70 degrees: 45 inverted -> 0, boundary within 0.6 "
+TEST_CASE("bunny --surface-tolerance 1 with features at 70 degrees: 45 inverted -> 0, boundary within 0.8 "
           "mean edge lengths of the input surface",
           "[optimize][data]") {
-  // Fewer features (measured: 0 inverted, worst SJ 0.0043, worst condition 188.7, surface
-  // distance 0.39 mean edge lengths).
+  // Fewer features (measured: 0 inverted, surface distance 0.72 mean edge lengths; 0.39 while
+  // the ends of fading curves were fixed corners, docs/METHOD.md §10.1).
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
   o.surface_tolerance = 1;  // lifting off the surface allowed (the mesh is a few units wide)
@@ -174,7 +174,7 @@ TEST_CASE("bunny --surface-tolerance 1 with features at 70 degrees: 45 inverted 
   CHECK(r.inverted_after == 0);
   CHECK(inverted_hexes(m) == 0);
   CHECK(r.worst_scaled_jacobian_after > 0);
-  CHECK(r.max_surface_distance_relative < 0.6);
+  CHECK(r.max_surface_distance_relative < 0.8);
 }
 
 TEST_CASE("molecule, boundary fixed: 89 inverted -> at most 2, and every hex left is listed as "
