@@ -117,40 +117,39 @@ TEST_CASE("CAD4 --surface CAD4.obj: every boundary vertex within 1e-6 of the sur
   CHECK(differing_points(a.points(), b.points()) > 0);
 }
 
-TEST_CASE("CAD4 --surface CAD4.obj, no budget: worst scaled Jacobian >= 0.12 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
-          "[surface_domain][cli][maxmin]") {
+// HexOpt's workflow on one of its published meshes: `improve X.vtk --surface X.obj` with no
+// budget reaches 0 inverted, a worst scaled Jacobian of at least `worst` (HexOpt's result) from
+// an input below `input_below`, an average at least the input's - 0.005, and a boundary within
+// 1e-6 of the target's diagonal.
+namespace {
+void check_hexopt_mesh(const std::string& name, double input_below, double worst) {
   TempDir t;
-  const std::string in = data_file("hexopt-CAD4.vtk"), obj = data_file("hexopt-CAD4.obj");
+  const std::string in = data_file("hexopt-" + name + ".vtk"), obj = data_file("hexopt-" + name + ".obj");
   REQUIRE(improve(t, in, "--surface " + q(obj)) == 0);
   const nlohmann::json r = report(t);
   const nlohmann::json& b = r["quality_before"];
   const nlohmann::json& a = r["quality_after"];
-  INFO("worst " << a["scaled_jacobian"]["worst"] << ", average " << a["scaled_jacobian"]["average"]);
-  CHECK(b["scaled_jacobian"]["worst"].get<double>() < 0.07);
-  CHECK(a["scaled_jacobian"]["worst"].get<double>() >= 0.12);
+  INFO(name << ": worst " << a["scaled_jacobian"]["worst"] << ", average " << a["scaled_jacobian"]["average"]);
+  CHECK(b["scaled_jacobian"]["worst"].get<double>() < input_below);
+  CHECK(a["scaled_jacobian"]["worst"].get<double>() >= worst);
   CHECK(a["scaled_jacobian"]["average"].get<double>() >=
         b["scaled_jacobian"]["average"].get<double>() - 0.005);
   CHECK(a["inverted"] == 0);
   CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
+}
+}  // namespace
+
+TEST_CASE("CAD4 --surface CAD4.obj, no budget: worst scaled Jacobian >= 0.12 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
+          "[surface_domain][cli][maxmin]") {
+  // Measured: 0.069 -> 0.206, average 0.8065 -> 0.8069.
+  check_hexopt_mesh("CAD4", 0.07, 0.12);
 }
 
 TEST_CASE("mount2 --surface mount2.obj, no budget: worst scaled Jacobian >= 0.37 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
           "[surface_domain][cli][maxmin]") {
   // Measured: 0.137 -> 0.406, average 0.7824 -> 0.8278, boundary 1.6e-7 of the diagonal off the
   // .obj (single-precision coordinates).
-  TempDir t;
-  const std::string in = data_file("hexopt-mount2.vtk"), obj = data_file("hexopt-mount2.obj");
-  REQUIRE(improve(t, in, "--surface " + q(obj)) == 0);
-  const nlohmann::json r = report(t);
-  const nlohmann::json& b = r["quality_before"];
-  const nlohmann::json& a = r["quality_after"];
-  INFO("worst " << a["scaled_jacobian"]["worst"] << ", average " << a["scaled_jacobian"]["average"]);
-  CHECK(b["scaled_jacobian"]["worst"].get<double>() < 0.14);
-  CHECK(a["scaled_jacobian"]["worst"].get<double>() >= 0.37);
-  CHECK(a["scaled_jacobian"]["average"].get<double>() >=
-        b["scaled_jacobian"]["average"].get<double>() - 0.005);
-  CHECK(a["inverted"] == 0);
-  CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
+  check_hexopt_mesh("mount2", 0.14, 0.37);
 }
 
 TEST_CASE("bunny, no budget, on its own surface: 45 inverted -> 0, every boundary vertex within 1e-9 of the diagonal of the input's boundary",
