@@ -74,15 +74,18 @@ Chains make_chains(const std::vector<Vec3>& P, const std::vector<Edge>& E,
   return c;
 }
 
-// Local size at each surface vertex: its longest surface edge (shortest: its shortest one).
-std::vector<double> local_size(const QuadMesh& s, bool shortest = false) {
+// Local sizes at each surface vertex: its longest and its shortest surface edge.
+void local_sizes(const QuadMesh& s, std::vector<double>& longest, std::vector<double>& shortest) {
   const QuadTopology& t = s.topology();
-  std::vector<double> r(s.num_vertices(), shortest ? std::numeric_limits<double>::infinity() : 0);
+  longest.assign(s.num_vertices(), 0);
+  shortest.assign(s.num_vertices(), std::numeric_limits<double>::infinity());
   for (const auto& e : t.edges) {
     const double l = (s.point(e[0]) - s.point(e[1])).norm();
-    for (int k = 0; k < 2; ++k) r[e[k]] = shortest ? std::min(r[e[k]], l) : std::max(r[e[k]], l);
+    for (int k = 0; k < 2; ++k) {
+      longest[e[k]] = std::max(longest[e[k]], l);
+      shortest[e[k]] = std::min(shortest[e[k]], l);
+    }
   }
-  return r;
 }
 
 }  // namespace
@@ -237,7 +240,8 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
     ref.curves = tf.curves;
     reference_corners_ = tf.corners.size();
     reference_curves_ = tf.curves.size();
-    const std::vector<double> r = local_size(surface_), r_short = local_size(surface_, true);
+    std::vector<double> r, r_short;
+    local_sizes(surface_, r, r_short);
     // Nearest target curve of a point (segments in a hierarchy).
     std::vector<std::array<Vec3, 2>> seg;
     std::vector<int> seg_curve;

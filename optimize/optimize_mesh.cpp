@@ -597,6 +597,14 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   report.data["max_min_stop"] = mm_stop;
 }
 
+// Broken (inverted, degenerate) elements of the view.
+long count_broken(const ElementMeshView& view, const std::vector<Vec3>& points) {
+  const long ne = static_cast<long>(view.element_vertices->size() / view.nodes);
+  long broken = 0;
+  for (long e = 0; e < ne; ++e) broken += judge_element(view, points, static_cast<int>(e)).broken;
+  return broken;
+}
+
 // Two passes (docs/METHOD.md §9): the global max-min rounds of the first may raise the worst
 // condition number (up to 4 times; not with a time budget) for a higher worst scaled Jacobian;
 // the second pass starts again from the bad elements, so its shape rounds bring the condition
@@ -618,10 +626,7 @@ void run_passes(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // Not while broken elements are left: the second pass would repeat every untangling attempt
   // that failed in the first (on the bunny, 45 inverted of which 17 stay, it doubled a run of
   // minutes).
-  const int n = view.nodes;
-  const long ne = static_cast<long>(view.element_vertices->size() / n);
-  for (long e = 0; e < ne; ++e)
-    if (judge_element(view, points, static_cast<int>(e)).broken) return;
+  if (count_broken(view, points) > 0) return;
   const int rounds = report.rounds;
   std::vector<UnfixableElement> unfixable = report.unfixable;
   run_rounds(view, points, vertex_elements, options, report, t0, 1.0);
@@ -783,11 +788,8 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   // folds that need it and for the shape. On gmsh's all-hex meshes most folds are inside, and
   // solving them with the boundary sliding left far more (a stepped torus: 47 of 1,075 instead
   // of 8, in more time).
-  if (surface && !view.soft_surface && !options.fixed_boundary) {
-    const long ne = static_cast<long>(mesh.num_hexes());
-    long broken = 0;
-    for (long e = 0; e < ne; ++e) broken += judge_element(view, mesh.points(), static_cast<int>(e)).broken;
-    if (broken > 0) {
+  if (surface && !view.soft_surface) {  // surface is null with --fixed-boundary
+    if (count_broken(view, mesh.points()) > 0) {
       std::vector<VertexFreedom> held = freedom;
       for (int v : topo.boundary_vertices) held[v].dofs = 0;
       ElementMeshView hv = view;

@@ -415,6 +415,14 @@ int make_vars(const LocalPatch& lp, const ElementMeshView& view, const std::vect
   return offset;
 }
 
+// The local ids of the variables that slide on the surface (a plane or a line).
+std::vector<int> sliding_vertices(const std::vector<PatchEnergy::Var>& vars) {
+  std::vector<int> out;
+  for (const PatchEnergy::Var& v : vars)
+    if (v.dofs < 3) out.push_back(v.local);
+  return out;
+}
+
 // Puts the patch's sliding vertices (local ids) back onto the surface (normalised coordinates).
 void project_sliding(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
                      const std::vector<int>& sliding) {
@@ -461,10 +469,8 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   // Surface vertices that slide (not soft): after each solve they are put back onto the
   // surface and the problem is set up again in the tangent planes (curves) where they now are,
   // so that a vertex can travel far on a curved surface (docs/METHOD.md §8.4).
-  std::vector<int> sliding;
-  if (view.surface && !view.soft_surface)
-    for (const PatchEnergy::Var& v : vars)
-      if (v.dofs < 3) sliding.push_back(v.local);
+  const std::vector<int> sliding =
+      view.surface && !view.soft_surface ? sliding_vertices(vars) : std::vector<int>();
   auto* fn = new PatchEnergy(lp, std::move(vars), &eps, theta, settings.surface_weight,
                              std::max(1, settings.ceres_threads));
   auto problem = std::make_unique<ceres::GradientProblem>(fn);  // owns fn
@@ -581,10 +587,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     std::vector<PatchEnergy::Var> vars;
     const int nparams = make_vars(lp, view, verts, false, vars);
     if (vars.empty()) return false;
-    sliding.clear();
-    if (project_steps)
-      for (const PatchEnergy::Var& v : vars)
-        if (v.dofs < 3) sliding.push_back(v.local);
+    sliding = project_steps ? sliding_vertices(vars) : std::vector<int>();
     fn = new PatchEnergy(lp, std::move(vars), nullptr, 0.5, 0.0,
                          std::max(1, settings.ceres_threads));
     fn->set_shape(mask, &inv_ref, &p, sj_floor);
