@@ -21,6 +21,7 @@
 #include "drivers/progress.h"
 #include "mesh/io/atomic_file.h"
 #include "mesh/io/mesh_io.h"
+#include "improve/compare.h"
 #include "metrics/worst_elements.h"
 
 namespace hexflow::cli {
@@ -28,7 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kModes[4] = {"original", "optimize", "flow", "combined"};
 const char* const kColours[4] = {"#888888", "#d62728", "#1f77b4", "#2ca02c"};
 
 struct CompareArgs {
@@ -39,19 +39,10 @@ struct CompareArgs {
   bool progress = false;  // --progress: show progress even when stderr is not a terminal
 };
 
-struct ModeResult {
-  std::string mode;
-  QualitySummary quality;
-  double seconds = 0;
-  std::string status = "ok";
-  std::string selected;
-  nlohmann::json stages = nlohmann::json::array();
-  std::string measure = "volume";
-  double measure_change = 0;
+// One mode's row (improve/compare.h) and what the page needs besides it.
+struct ModeResult : CompareRow {
   std::vector<double> sj, cond;  // per element, for the histograms
   std::string vtu;               // file name inside DIR
-  std::vector<ElementQuality> worst;  // the kWorstListed worst elements
-  nlohmann::json surface;        // the pipeline's surface domain report (hex meshes), or null
   std::string picture;           // the boundary as an inline <svg>
 };
 
@@ -72,7 +63,7 @@ void boundary_faces(const QuadMesh& m, std::vector<Quad>& faces, std::vector<int
 struct MeshResult {
   std::string input, stem, element;
   std::size_t elements = 0;
-  std::vector<ModeResult> modes;  // in kModes order
+  std::vector<ModeResult> modes;  // in kCompareModes order
 };
 
 
@@ -90,58 +81,24 @@ void write_text(const std::string& path, const std::string& text) {
   write_atomically(path, [&](std::ostream& os) { os << text; });
 }
 
-template <class Mesh>
+template <class Mesh, class Quality>
 void run_modes(const Mesh& input, const PipelineOptions& base, const std::string& dir,
                MeshResult& res, Progress& progress) {
   WriteOptions wo;
   wo.binary = true;
-  PrecomputedFallback optimized;  // the optimize mode's result, reused by combined
-  bool have_optimized = false;
-  for (int k = 0; k < 4; ++k) {
+  CompareOptions co;
+  co.pipeline = base;
+  co.worst_listed = kWorstListed;
+  co.before_mode = [&](const std::string& mode, PipelineOptions& o) {
+    progress.set_prefix(res.stem + " " + mode);
+    o.progress = progress.callback();
+    o.optimize.on_round = progress.left_callback();
+  };
+  const CompareSink<Mesh, Quality> sink = [&](CompareRow& row, Mesh& m, std::vector<Quality>& q) {
+    progress.clear();
     ModeResult r;
-    r.mode = kModes[k];
-    Mesh m = input;
-    if (k != 0) {
-      PipelineOptions o = base;
-      o.mode = parse_pipeline_mode(r.mode);
-      progress.set_prefix(res.stem + " " + r.mode);
-      o.progress = progress.callback();
-      o.optimize.on_round = progress.left_callback();
-      if (o.mode == PipelineMode::combined && have_optimized) o.precomputed_fallback = &optimized;
-      const PipelineReport rep = run_pipeline(m, o);
-      r.seconds = rep.seconds;  // combined: includes the reused optimisation's seconds
-      progress.clear();
-      if (o.mode == PipelineMode::optimize && rep.failed.empty()) {
-        optimized.points = m.points();
-        optimized.seconds = rep.seconds;
-        if (!rep.stages.empty()) optimized.report = rep.stages[0].detail;
-        have_optimized = true;
-      }
-      r.quality = rep.after;
-      r.surface = rep.surface;
-      if (!rep.failed.empty()) r.status = rep.failed;
-      r.selected = rep.selected;
-      r.measure = rep.measure;
-      r.measure_change = rep.measure_before != 0
-                             ? (rep.measure_after - rep.measure_before) / std::abs(rep.measure_before)
-                             : 0.0;
-      const nlohmann::json j = rep.to_json();
-      for (const auto& s : j["stages"]) {
-        nlohmann::json e = s;
-        e.erase("report");
-        e.erase("quality_after");
-        e["scaled_jacobian_worst"] = s["quality_after"]["scaled_jacobian"]["worst"];
-        e["inverted_after"] = s["quality_after"]["inverted"];
-        r.stages.push_back(std::move(e));
-      }
-    }
-    // One quality pass per mode: the original's summary, the histograms and the cell fields.
-    const auto q = qualities(m);
-    if (k == 0) r.quality = summarize(q);
+    static_cast<CompareRow&>(r) = std::move(row);
     fill_values(q, r);
-    WorstSelection sel;
-    sel.worst = kWorstListed;
-    r.worst = worst_elements(m, q, sel);
     {
       std::vector<Quad> faces;
       std::vector<int> owner;
@@ -163,7 +120,8 @@ void run_modes(const Mesh& input, const PipelineOptions& base, const std::string
     r.vtu = res.stem + "-" + r.mode + ".vtu";
     write_mesh((fs::path(dir) / r.vtu).string(), m, wo);
     res.modes.push_back(std::move(r));
-  }
+  };
+  compare_modes(input, co, sink);
 }
 
 std::string fixed3(double v) { return metric_text(v, "{:.3f}"); }
@@ -224,22 +182,8 @@ nlohmann::json mesh_json(const MeshResult& m) {
   j["element"] = m.element;
   nlohmann::json modes = nlohmann::json::object();
   for (const ModeResult& r : m.modes) {
-    nlohmann::json row = r.quality.to_json();
-    row["seconds"] = r.seconds;
-    row["status"] = r.status;
+    nlohmann::json row = r.to_json();
     row["mesh"] = r.vtu;
-    if (r.mode != "original") {
-      row[r.measure + "_change"] = r.measure_change;
-      row["stages"] = r.stages;
-      if (r.surface.is_object()) {
-        row["max_surface_distance_diagonal"] = r.surface.value("max_surface_distance_diagonal", 0.0);
-        row["boundary_vertices_off_surface"] = r.surface.value("boundary_vertices_off_surface", 0);
-      }
-    }
-    nlohmann::json worst = nlohmann::json::array();
-    for (const ElementQuality& e : r.worst) worst.push_back(e.to_json());
-    row["worst_elements"] = std::move(worst);
-    if (!r.selected.empty()) row["selected"] = r.selected;
     modes[r.mode] = std::move(row);
   }
   j["modes"] = std::move(modes);
@@ -419,10 +363,10 @@ std::string unique_stem(const std::string& path, std::set<std::string>& used) {
 // The files of one mesh in DIR (as make_plots and run_modes name them).
 std::vector<std::string> mesh_files(const std::string& stem) {
   std::vector<std::string> f;
-  for (const char* mode : kModes) f.push_back(stem + "-" + mode + ".vtu");
+  for (const char* mode : kCompareModes) f.push_back(stem + "-" + mode + ".vtu");
   for (int k = 1; k < 4; ++k) {
-    f.push_back(stem + "-scaled_jacobian-" + kModes[k] + ".svg");
-    f.push_back(stem + "-condition-" + kModes[k] + ".svg");
+    f.push_back(stem + "-scaled_jacobian-" + kCompareModes[k] + ".svg");
+    f.push_back(stem + "-condition-" + kCompareModes[k] + ".svg");
   }
   return f;
 }
@@ -481,12 +425,12 @@ void run(const CompareArgs& a) {
         load_surface_inputs(a.flags, &inputs[i].hex, si, mo);
         res.element = "hex";
         res.elements = inputs[i].hex.num_hexes();
-        run_modes(inputs[i].hex, mo, dir, res, progress);
+        run_modes<HexMesh, HexQuality>(inputs[i].hex, mo, dir, res, progress);
       } else {
         load_surface_inputs(a.flags, nullptr, si, mo);
         res.element = "quad";
         res.elements = inputs[i].quad.num_quads();
-        run_modes(inputs[i].quad, mo, dir, res, progress);
+        run_modes<QuadMesh, QuadQuality>(inputs[i].quad, mo, dir, res, progress);
       }
     } catch (const IoError& e) {
       throw WorkFailed(in_dir(e.what()));

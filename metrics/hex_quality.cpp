@@ -252,7 +252,7 @@ void evaluate_many(std::size_t n, GetHex get_hex, GetPoint point, HexQuality* ou
   for (std::size_t start = 0; start < n; start += kLanes) {
     const int m = static_cast<int>(std::min<std::size_t>(kLanes, n - start));
     for (int l = 0; l < kLanes; ++l) {
-      const Hex& H = get_hex(start + std::min(l, m - 1));  // pad with the last hex
+      const auto& H = get_hex(start + std::min(l, m - 1));  // pad with the last hex
       for (int k = 0; k < 8; ++k) {
         const Vec3& v = point(H[k]);
         b.x[k][l] = v[0];
@@ -280,6 +280,13 @@ void hex_quality_range(const Vec3* points, const Hex* hexes, std::size_t n, HexQ
   evaluate_many(
       n, [&](std::size_t i) -> const Hex& { return hexes[i]; },
       [&](int v) -> const Vec3& { return points[v]; }, out);
+}
+
+void hex_quality_range(const Vec3* points, const std::int64_t* hexes, std::size_t n,
+                       HexQuality* out) {
+  evaluate_many(
+      n, [&](std::size_t i) { return hexes + 8 * i; },
+      [&](std::int64_t v) -> const Vec3& { return points[v]; }, out);
 }
 
 void hex_quality_range(const HexMesh& mesh, std::size_t begin, std::size_t end, HexQuality* out) {

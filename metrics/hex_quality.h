@@ -22,6 +22,7 @@
 // spacing has the unit grid's values. Inside that range the element is measured as given.
 #pragma once
 #include <array>
+#include <cstdint>
 
 #include "mesh/hex_mesh.h"
 #include "mesh/types.h"
@@ -56,6 +57,10 @@ double hex_min_corner_jacobian(const std::array<Vec3, 8>& p);  // min over the 8
 void hex_quality_range(const HexMesh& mesh, std::size_t begin, std::size_t end, HexQuality* out);
 // The same on raw arrays: hexes[0..n) (vertex ids into `points`, not checked) into out[0..n).
 void hex_quality_range(const Vec3* points, const Hex* hexes, std::size_t n, HexQuality* out);
+// The same with 64-bit vertex ids, 8 per hex (hexes[8 i .. 8 i + 8) is hex i; e.g. a numpy int64
+// array read in place).
+void hex_quality_range(const Vec3* points, const std::int64_t* hexes, std::size_t n,
+                       HexQuality* out);
 // The hexes ids[0..n) into out[0..n), with vertex `moved_vertex` (-1: none) at `moved_to`.
 void hex_quality_of(const HexMesh& mesh, const int* ids, std::size_t n, int moved_vertex,
                     const Vec3& moved_to, HexQuality* out);

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
@@ -37,17 +38,59 @@ void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out) {
   hex_mesh_quality(mesh.points().data(), mesh.hexes().data(), mesh.num_hexes(), out);
 }
 
-void hex_mesh_quality(const Vec3* points, const Hex* hexes, std::size_t n,
-                      std::vector<HexQuality>& out) {
+namespace {
+// Ids: Hex (one element per hex) or std::int64_t (eight per hex). num_points > 0: every chunk's
+// vertex ids are checked against [0, num_points) before its hexes are evaluated (the ids are
+// then in cache); returns false when some id is not.
+template <class Ids>
+bool hex_mesh_quality_raw(const Vec3* points, std::size_t num_points, const Ids* hexes,
+                          std::size_t n, std::vector<HexQuality>& out) {
+  constexpr std::size_t stride = std::is_same_v<Ids, Hex> ? 1 : 8;
   size_output(out, n);
   constexpr std::size_t kChunk = 2048;
   const long chunks = static_cast<long>((n + kChunk - 1) / kChunk);
-#pragma omp parallel for schedule(static) if (chunks > 1)
+  int bad = 0;
+#pragma omp parallel for schedule(static) if (chunks > 1) reduction(| : bad)
   for (long c = 0; c < chunks; ++c) {
     const std::size_t b = static_cast<std::size_t>(c) * kChunk;
     const std::size_t e = std::min(n, b + kChunk);
-    hex_quality_range(points, hexes + b, e - b, out.data() + b);
+    if (num_points > 0) {
+      using Id = std::conditional_t<stride == 1, int, Ids>;
+      const Id* ids = reinterpret_cast<const Id*>(hexes + b * stride);
+      const std::size_t m = 8 * (e - b);
+      std::int64_t lo = ids[0], hi = ids[0];
+#pragma omp simd reduction(min : lo) reduction(max : hi)
+      for (std::size_t i = 0; i < m; ++i) {
+        lo = std::min<std::int64_t>(lo, ids[i]);
+        hi = std::max<std::int64_t>(hi, ids[i]);
+      }
+      if (lo < 0 || static_cast<std::uint64_t>(hi) >= num_points) {
+        bad = 1;
+        continue;
+      }
+    }
+    hex_quality_range(points, hexes + b * stride, e - b, out.data() + b);
   }
+  return bad == 0;
+}
+}  // namespace
+
+void hex_mesh_quality(const Vec3* points, const Hex* hexes, std::size_t n,
+                      std::vector<HexQuality>& out) {
+  hex_mesh_quality_raw(points, 0, hexes, n, out);
+}
+void hex_mesh_quality(const Vec3* points, const std::int64_t* hexes, std::size_t n,
+                      std::vector<HexQuality>& out) {
+  hex_mesh_quality_raw(points, 0, hexes, n, out);
+}
+bool hex_mesh_quality_checked(const Vec3* points, std::size_t num_points, const Hex* hexes,
+                              std::size_t n, std::vector<HexQuality>& out) {
+  return num_points > 0 && hex_mesh_quality_raw(points, num_points, hexes, n, out);
+}
+bool hex_mesh_quality_checked(const Vec3* points, std::size_t num_points,
+                              const std::int64_t* hexes, std::size_t n,
+                              std::vector<HexQuality>& out) {
+  return num_points > 0 && hex_mesh_quality_raw(points, num_points, hexes, n, out);
 }
 
 int histogram_bin(double v, double lo, double hi, int bins) {

@@ -38,6 +38,18 @@ void hex_mesh_quality(const HexMesh& mesh, std::vector<HexQuality>& out);
 // `points` (e.g. buffers a caller shares instead of copying them into a mesh).
 void hex_mesh_quality(const Vec3* points, const Hex* hexes, std::size_t n,
                       std::vector<HexQuality>& out);
+// The same with 64-bit vertex ids, 8 per hex (hexes[8 i .. 8 i + 8) is hex i).
+void hex_mesh_quality(const Vec3* points, const std::int64_t* hexes, std::size_t n,
+                      std::vector<HexQuality>& out);
+// The same for ids nobody has checked: each block of hexes has its vertex ids checked against
+// [0, num_points) just before it is evaluated (one read of the ids, while they are in cache, in
+// place of a separate scan). Returns false, `out` then unspecified, when some id is out of
+// range (or num_points is 0); no point is read through a bad id.
+bool hex_mesh_quality_checked(const Vec3* points, std::size_t num_points, const Hex* hexes,
+                              std::size_t n, std::vector<HexQuality>& out);
+bool hex_mesh_quality_checked(const Vec3* points, std::size_t num_points,
+                              const std::int64_t* hexes, std::size_t n,
+                              std::vector<HexQuality>& out);
 
 // Quads of a surface: inversion judged against the surface's orientation, from
 // quad_reference_normals(). Values are Verdict's except for quads folded against the surface.

@@ -151,6 +151,13 @@ class CompareRow:
         selected: combined's selected candidate ("" for the other modes).
         measure, measure_change: "volume" (or "area" for open surfaces) and its relative change.
         stages: list of Stage (empty for original).
+        worst_elements: the 10 worst elements of the result (lowest scaled Jacobian first), each
+            a dict as in `hexflow quality --worst` (id, id_1based, centroid, scaled_jacobian,
+            condition, oddy, inverted, degenerate).
+        max_surface_distance_diagonal, boundary_vertices_off_surface: hex meshes, modes other
+            than original: the boundary's largest distance to its surface (relative to the
+            surface's bounding-box diagonal) and how many boundary vertices are off it; None
+            otherwise.
     """
 
     def __init__(self, d):
@@ -158,6 +165,9 @@ class CompareRow:
                     "measure", "measure_change", "stages"):
             setattr(self, key, d[key])
         self._json = d["json"]
+        self.worst_elements = list(self._json["worst_elements"])
+        self.max_surface_distance_diagonal = self._json.get("max_surface_distance_diagonal")
+        self.boundary_vertices_off_surface = self._json.get("boundary_vertices_off_surface")
 
     def to_dict(self):
         """The row of the CLI's table.json (`hexflow compare --json`, under "modes")."""

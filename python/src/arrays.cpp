@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <tuple>
 
 #include "mesh/errors.h"
 
@@ -88,7 +89,7 @@ PointsArg points_arg(py::handle obj, const char* name) {
   return p;
 }
 
-CellsArg cells_arg(py::handle obj, const char* name, std::size_t num_points) {
+CellsArg cells_arg(py::handle obj, const char* name, std::size_t num_points, bool check_ids) {
   py::array a = as_array(obj, name);
   if (a.ndim() != 2 || (a.shape(1) != 8 && a.shape(1) != 4))
     throw py::value_error(std::string(name) +
@@ -103,50 +104,64 @@ CellsArg cells_arg(py::handle obj, const char* name, std::size_t num_points) {
   c.size = static_cast<std::size_t>(a.shape(0));
   if (c.size == 0) throw MeshError(std::string(name) + ": no " + (c.width == 8 ? "hexes" : "quads"));
   const std::size_t total = c.size * static_cast<std::size_t>(c.width);
-  std::int64_t lo = 0, hi = 0;  // smallest and largest vertex id
   if (native_c_contiguous(a, 'i', sizeof(int))) {
     c.data = static_cast<const int*>(a.data());
+  } else {
+    // Other integer types are converted once to int64; native C-contiguous int64 (numpy's
+    // default, meshio's cells) is read in place.
+    if (!native_c_contiguous(a, 'i', 8)) a = converted(a, "int64");
+    c.data64 = static_cast<const std::int64_t*>(a.data());
+  }
+  c.keep = a;
+  if (!check_ids) return c;
+  // Serial SIMD scans for the smallest and largest vertex id (as for the points).
+  if (c.data) {
     int l = c.data[0], h = c.data[0];
 #pragma omp simd reduction(min : l) reduction(max : h)
     for (std::size_t i = 0; i < total; ++i) {
       l = std::min(l, c.data[i]);
       h = std::max(h, c.data[i]);
     }
-    lo = l, hi = h;
+    if (l < 0 || static_cast<std::int64_t>(h) >= static_cast<std::int64_t>(num_points))
+      throw_out_of_range(c.data, total, c, name, num_points);
   } else {
-    if (!native_c_contiguous(a, 'i', 8)) a = converted(a, "int64");
-    else ++g_copies;  // converted to int32 below
-    const auto* src = static_cast<const std::int64_t*>(a.data());
-    // Real work (a copy of twice the cells' size): in parallel, first touch included.
-    c.converted.reset(new int[total]);
-    int* dst = c.converted.get();
-    std::int64_t l = src[0], h = src[0];
-#pragma omp parallel for simd reduction(min : l) reduction(max : h) if (total > 400000)
+    std::int64_t l = c.data64[0], h = c.data64[0];
+#pragma omp simd reduction(min : l) reduction(max : h)
     for (std::size_t i = 0; i < total; ++i) {
-      l = std::min(l, src[i]);
-      h = std::max(h, src[i]);
-      dst[i] = static_cast<int>(src[i]);
+      l = std::min(l, c.data64[i]);
+      h = std::max(h, c.data64[i]);
     }
-    lo = l, hi = h;
-    c.data = dst;
-    if (lo < 0 || hi >= static_cast<std::int64_t>(num_points))
-      throw_out_of_range(src, total, c, name, num_points);
+    if (l < 0 || h >= static_cast<std::int64_t>(num_points))
+      throw_out_of_range(c.data64, total, c, name, num_points);
   }
-  if (lo < 0 || hi >= static_cast<std::int64_t>(num_points))
-    throw_out_of_range(c.data, total, c, name, num_points);
-  c.keep = a;
   return c;
 }
 
-std::vector<Hex> CellsArg::hexes() const {
-  const Hex* h = reinterpret_cast<const Hex*>(data);
-  return std::vector<Hex>(h, h + size);
+void throw_bad_cell_id(const CellsArg& c, const char* name, std::size_t num_points) {
+  const std::size_t total = c.size * static_cast<std::size_t>(c.width);
+  if (c.data) throw_out_of_range(c.data, total, c, name, num_points);
+  throw_out_of_range(c.data64, total, c, name, num_points);
 }
 
-std::vector<Quad> CellsArg::quads() const {
-  const Quad* q = reinterpret_cast<const Quad*>(data);
-  return std::vector<Quad>(q, q + size);
+namespace {
+template <class Cell>
+std::vector<Cell> cells_vector(const CellsArg& c) {
+  if (c.data) {
+    const Cell* p = reinterpret_cast<const Cell*>(c.data);
+    return std::vector<Cell>(p, p + c.size);
+  }
+  // int64 ids, all in [0, num_points) (checked by cells_arg), so each fits an int.
+  std::vector<Cell> out(c.size);
+  const std::size_t w = std::tuple_size<Cell>::value;
+  for (std::size_t i = 0; i < c.size; ++i)
+    for (std::size_t k = 0; k < w; ++k) out[i][k] = static_cast<int>(c.data64[w * i + k]);
+  return out;
 }
+}  // namespace
+
+std::vector<Hex> CellsArg::hexes() const { return cells_vector<Hex>(*this); }
+
+std::vector<Quad> CellsArg::quads() const { return cells_vector<Quad>(*this); }
 
 py::array_t<double> points_array(std::vector<Vec3>&& points) {
   const auto n = static_cast<py::ssize_t>(points.size());

@@ -3,12 +3,13 @@
 // In: points as an (n, 3) array of real numbers; a C-contiguous, aligned float64 array is read
 // in place (no copy), anything else (float32, integers, Fortran order, strided views, lists) is
 // converted once into a float64 copy. Cells as an (m, 8) (hexahedra) or (m, 4) (quads) array of
-// integers; C-contiguous int32 is read in place, other integer types are converted. A wrong
-// shape or dtype throws pybind11::value_error naming the argument; vertex ids out of range and
+// integers; C-contiguous int32 and int64 are read in place, other integer types are converted
+// (to int64). A wrong shape or dtype throws pybind11::value_error naming the argument; vertex ids out of range and
 // non-finite coordinates throw MeshError with validate()'s messages.
 // Out: std::vectors are moved into numpy arrays that own them (no copy).
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,19 +38,27 @@ struct PointsArg {
 
 struct CellsArg {
   int width = 0;          // 8: hexahedra, 4: quads
+  // The vertex ids, read in place: int32 ids in `data`, or (numpy int64, as meshio gives them)
+  // int64 ids in `data64`; the other is null. Other integer dtypes are converted to int64 once.
   const int* data = nullptr;
+  const std::int64_t* data64 = nullptr;
   std::size_t size = 0;   // number of cells
   pybind11::object keep;
-  std::unique_ptr<int[]> converted;  // when the input was not C-contiguous int32
   const char* kind() const { return width == 8 ? "hex" : "quad"; }
-  std::vector<Hex> hexes() const;
+  std::vector<Hex> hexes() const;  // a copy as int ids (the ids are checked to fit)
   std::vector<Quad> quads() const;
 };
 
 // Call with the GIL held. Checks the shape and dtype (and, for points, finiteness; for cells,
 // that there is at least one and that every vertex id is in [0, num_points)).
 PointsArg points_arg(pybind11::handle obj, const char* name);
-CellsArg cells_arg(pybind11::handle obj, const char* name, std::size_t num_points);
+// check_ids = false: the vertex ids are not scanned (the caller checks them as it goes, e.g.
+// hex_mesh_quality_checked, and calls throw_bad_cell_id when one is out of range).
+CellsArg cells_arg(pybind11::handle obj, const char* name, std::size_t num_points,
+                   bool check_ids = true);
+// Throws MeshError naming the first cell with a vertex id out of [0, num_points) and the id.
+[[noreturn]] void throw_bad_cell_id(const CellsArg& cells, const char* name,
+                                    std::size_t num_points);
 
 // Arrays that own the vector's memory (GIL held).
 pybind11::array_t<double> points_array(std::vector<Vec3>&& points);

@@ -17,6 +17,7 @@
 #include "arrays.h"
 #include "json_py.h"
 #include "drivers/option_names.h"
+#include "improve/compare.h"
 #include "improve/pipeline.h"
 #include "mesh/errors.h"
 #include "mesh/io/mesh_io.h"
@@ -151,78 +152,31 @@ struct ImproveReport : PipelineReport {
   }
 };
 
-struct CompareRow {
-  std::string mode, status = "ok", selected, measure = "volume";
-  QualitySummary quality;
-  double seconds = 0, measure_change = 0;
-  std::vector<PipelineStage> stages;
-  nlohmann::json json;  // the row of the CLI's table.json (without the mesh file)
+// One mode of hexflow.compare(): the library's row (improve/compare.h) with the mode's points
+// and per-element qualities.
+struct ComparedMode {
+  CompareRow row;
   std::vector<Vec3> points;
   std::vector<HexQuality> hex_cells;
   std::vector<QuadQuality> quad_cells;
 };
 
-void set_cells(CompareRow& r, std::vector<HexQuality>&& q) { r.hex_cells = std::move(q); }
-void set_cells(CompareRow& r, std::vector<QuadQuality>&& q) { r.quad_cells = std::move(q); }
+void set_cells(ComparedMode& r, std::vector<HexQuality>&& q) { r.hex_cells = std::move(q); }
+void set_cells(ComparedMode& r, std::vector<QuadQuality>&& q) { r.quad_cells = std::move(q); }
 
-// The four modes of `hexflow compare` on copies of `input` (drivers/cmd_compare.cpp): original,
-// optimize, flow, combined (reusing the optimize mode's result as its fallback candidate).
-template <class Mesh>
-std::vector<CompareRow> compare_modes(const Mesh& input, const PipelineOptions& base) {
-  static const char* const modes[4] = {"original", "optimize", "flow", "combined"};
-  std::vector<CompareRow> rows;
-  PrecomputedFallback optimized;
-  bool have_optimized = false;
-  for (int k = 0; k < 4; ++k) {
-    CompareRow r;
-    r.mode = modes[k];
-    Mesh m = input;
-    if (k != 0) {
-      PipelineOptions o = base;
-      o.mode = parse_pipeline_mode(r.mode);
-      if (o.mode == PipelineMode::combined && have_optimized) o.precomputed_fallback = &optimized;
-      const PipelineReport rep = run_pipeline(m, o);
-      r.seconds = rep.seconds;
-      if (o.mode == PipelineMode::optimize && rep.failed.empty()) {
-        optimized.points = m.points();
-        optimized.seconds = rep.seconds;
-        if (!rep.stages.empty()) optimized.report = rep.stages[0].detail;
-        have_optimized = true;
-      }
-      r.quality = rep.after;
-      if (!rep.failed.empty()) r.status = rep.failed;
-      r.selected = rep.selected;
-      r.measure = rep.measure;
-      r.measure_change = rep.measure_before != 0 ? (rep.measure_after - rep.measure_before) /
-                                                       std::abs(rep.measure_before)
-                                                 : 0.0;
-      r.stages = rep.stages;
-      r.json["stages"] = nlohmann::json::array();
-      const nlohmann::json j = rep.to_json();
-      for (const auto& s : j["stages"]) {
-        nlohmann::json e = s;
-        e.erase("report");
-        e.erase("quality_after");
-        e["scaled_jacobian_worst"] = s["quality_after"]["scaled_jacobian"]["worst"];
-        e["inverted_after"] = s["quality_after"]["inverted"];
-        r.json["stages"].push_back(std::move(e));
-      }
-    }
-    auto q = qualities(m);
-    if (k == 0) r.quality = summarize(q);
-    nlohmann::json row = r.quality.to_json();
-    row["seconds"] = r.seconds;
-    row["status"] = r.status;
-    if (k != 0) {
-      row[r.measure + "_change"] = r.measure_change;
-      row["stages"] = r.json["stages"];
-    }
-    if (!r.selected.empty()) row["selected"] = r.selected;
-    r.json = std::move(row);
-    set_cells(r, std::move(q));
-    r.points = std::move(m.points());
-    rows.push_back(std::move(r));
-  }
+template <class Mesh, class Quality>
+std::vector<ComparedMode> compare_mesh(const Mesh& input, const PipelineOptions& base) {
+  CompareOptions co;
+  co.pipeline = base;
+  std::vector<ComparedMode> rows;
+  compare_modes(input, co, CompareSink<Mesh, Quality>([&](CompareRow& row, Mesh& m,
+                                                          std::vector<Quality>& q) {
+                  ComparedMode r;
+                  r.row = std::move(row);
+                  set_cells(r, std::move(q));
+                  r.points = std::move(m.points());
+                  rows.push_back(std::move(r));
+                }));
   return rows;
 }
 
@@ -239,15 +193,23 @@ py::array quality_array(std::vector<QuadQuality>&& q) {
 
 py::tuple quality(py::handle points_obj, py::handle cells_obj) {
   const PointsArg pts = points_arg(points_obj, "points");
-  const CellsArg cells = cells_arg(cells_obj, "cells", pts.size);
-  if (cells.width == 8) {
+  const CellsArg hex_cells = cells_arg(cells_obj, "cells", pts.size, false);
+  if (hex_cells.width == 8) {
+    // The vertex ids are checked block by block inside the quality pass (no separate scan).
     std::vector<HexQuality> q;
+    bool ok = true;
     QualitySummary s = without_gil([&] {
-      hex_mesh_quality(pts.data, reinterpret_cast<const Hex*>(cells.data), cells.size, q);
-      return summarize(q);
+      ok = hex_cells.data64
+               ? hex_mesh_quality_checked(pts.data, pts.size, hex_cells.data64, hex_cells.size, q)
+               : hex_mesh_quality_checked(pts.data, pts.size,
+                                          reinterpret_cast<const Hex*>(hex_cells.data),
+                                          hex_cells.size, q);
+      return ok ? summarize(q) : QualitySummary{};
     });
+    if (!ok) throw_bad_cell_id(hex_cells, "cells", pts.size);
     return py::make_tuple(s, quality_array(std::move(q)));
   }
+  const CellsArg cells = cells_arg(cells_obj, "cells", pts.size);
   std::vector<QuadQuality> q;
   QualitySummary s = without_gil([&] {
     const QuadMesh mesh(pts.vector(), cells.quads());
@@ -304,25 +266,26 @@ py::list compare(py::handle points_obj, py::handle cells_obj, const py::dict& kw
   o.progress = progress_fn(progress);
   const PointsArg pts = points_arg(points_obj, "points");
   const CellsArg cells = cells_arg(cells_obj, "cells", pts.size);
-  std::vector<CompareRow> rows;
+  std::vector<ComparedMode> rows;
   std::vector<std::string> warnings;
   if (cells.width == 8) {
     HexMesh mesh(pts.vector(), cells.hexes());
     rows = without_gil([&] {
       warnings = checked(mesh, true).warnings;
-      return compare_modes(mesh, o);
+      return compare_mesh<HexMesh, HexQuality>(mesh, o);
     });
   } else {
     QuadMesh mesh(pts.vector(), cells.quads());
     rows = without_gil([&] {
       warnings = checked(mesh, true).warnings;
-      return compare_modes(mesh, o);
+      return compare_mesh<QuadMesh, QuadQuality>(mesh, o);
     });
   }
   py::dict options = options_dict(o);
   options.attr("pop")("mode");
   py::list out;
-  for (CompareRow& r : rows) {
+  for (ComparedMode& m : rows) {
+    const CompareRow& r = m.row;
     py::dict d;
     d["mode"] = r.mode;
     d["quality"] = r.quality;
@@ -332,10 +295,10 @@ py::list compare(py::handle points_obj, py::handle cells_obj, const py::dict& kw
     d["measure"] = r.measure;
     d["measure_change"] = r.measure_change;
     d["stages"] = r.stages;
-    d["json"] = to_python(r.json);
-    d["points"] = points_array(std::move(r.points));
-    d["cells"] = r.hex_cells.empty() ? quality_array(std::move(r.quad_cells))
-                                     : quality_array(std::move(r.hex_cells));
+    d["json"] = to_python(r.to_json());
+    d["points"] = points_array(std::move(m.points));
+    d["cells"] = m.hex_cells.empty() ? quality_array(std::move(m.quad_cells))
+                                     : quality_array(std::move(m.hex_cells));
     d["options"] = options;
     d["warnings"] = warnings;
     out.append(d);
@@ -568,5 +531,5 @@ PYBIND11_MODULE(_core, m) {
   m.def("_library_quality_seconds", &library_quality_seconds, py::arg("points"), py::arg("cells"));
   m.def("_input_copies", &input_copies,
         "How many input arrays were converted (copied) so far; a C-contiguous float64 points "
-        "array and a C-contiguous int32 cells array are read in place.");
+        "array and a C-contiguous int32 or int64 cells array are read in place.");
 }

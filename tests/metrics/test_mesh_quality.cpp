@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 
 #include <omp.h>
 
@@ -335,4 +336,48 @@ TEST_CASE("the hex condition number's acceptable range is Verdict's 1 to 8: a 1x
   CHECK(b.condition.worst > 8);
   CHECK(b.condition.acceptable == 0.0);
   CHECK(b.to_json()["condition"]["acceptable_range"][1] == 8.0);
+}
+
+TEST_CASE("the raw-array quality pass gives every hex of a perturbed grid the same bits from int and from 64-bit vertex ids",
+          "[mesh_quality][raw]") {
+  HexMesh mesh = make_grid(30, 20, 10, Vec3(0, 0, 0), Vec3(3, 2, 1));
+  perturb_interior(mesh, 0.45, 5);  // some inverted hexes
+  const std::vector<HexQuality> ref = hex_mesh_quality(mesh);
+  std::vector<std::int64_t> ids;
+  for (const Hex& h : mesh.hexes())
+    for (int v : h) ids.push_back(v);
+  std::vector<HexQuality> q32, q64;
+  hex_mesh_quality(mesh.points().data(), mesh.hexes().data(), mesh.num_hexes(), q32);
+  hex_mesh_quality(mesh.points().data(), ids.data(), mesh.num_hexes(), q64);
+  REQUIRE(q64.size() == 6000);
+  std::size_t same = 0, inverted = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const bool eq = [](const HexQuality& a, const HexQuality& b) {
+      return a.scaled_jacobian == b.scaled_jacobian && a.condition == b.condition &&
+             a.oddy == b.oddy && a.inverted == b.inverted && a.degenerate == b.degenerate;
+    }(ref[i], q64[i]);
+    same += eq && q32[i].scaled_jacobian == ref[i].scaled_jacobian;
+    inverted += q64[i].inverted;
+  }
+  CHECK(same == 6000);
+  CHECK(inverted > 0);
+  // The checked pass: the same bits with every id in range; false for one id out of range, in
+  // the last hex as in the first, for either id type.
+  const std::size_t np = mesh.points().size();
+  std::vector<HexQuality> c32, c64;
+  CHECK(hex_mesh_quality_checked(mesh.points().data(), np, mesh.hexes().data(), 6000, c32));
+  CHECK(hex_mesh_quality_checked(mesh.points().data(), np, ids.data(), 6000, c64));
+  std::size_t same_checked = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    same_checked += c32[i].scaled_jacobian == ref[i].scaled_jacobian &&
+                    c64[i].condition == ref[i].condition && c64[i].oddy == ref[i].oddy;
+  CHECK(same_checked == 6000);
+  std::vector<Hex> bad = mesh.hexes();
+  bad.back()[7] = static_cast<int>(np);
+  CHECK_FALSE(hex_mesh_quality_checked(mesh.points().data(), np, bad.data(), 6000, c32));
+  bad = mesh.hexes();
+  bad.front()[0] = -1;
+  CHECK_FALSE(hex_mesh_quality_checked(mesh.points().data(), np, bad.data(), 6000, c32));
+  ids[3] = std::int64_t(1) << 40;
+  CHECK_FALSE(hex_mesh_quality_checked(mesh.points().data(), np, ids.data(), 6000, c64));
 }

@@ -27,16 +27,23 @@ def test_compare_rows_equal_the_cli_meshes_and_table_json(data, tmp_path):
         assert np.array_equal(row.cells["scaled_jacobian"], cli.cell_fields["scaled_jacobian"])
         want = dict(table["modes"][row.mode])
         got = row.to_dict()
-        # table.json's rows also list the worst elements and the boundary's distance to the
-        # surface (for the HTML page); the rows of hexflow.compare() do not carry them.
-        for key in ("worst_elements", "max_surface_distance_diagonal", "boundary_vertices_off_surface"):
-            want.pop(key, None)
         for d in (want, got):
             d.pop("seconds")
             d.pop("mesh", None)
             for s in d.get("stages", []):
                 s.pop("seconds")
         assert got == want, row.mode
+        # The row's own attributes: the ten worst elements, the worst first and equal to the
+        # summary's worst; the boundary's distance to its surface for the modes that ran.
+        assert len(row.worst_elements) == 10, row.mode
+        assert row.worst_elements[0]["scaled_jacobian"] == row.quality.scaled_jacobian.worst
+        sjs = [e["scaled_jacobian"] for e in row.worst_elements]
+        assert sjs == sorted(sjs), row.mode
+        if row.mode == "original":
+            assert row.max_surface_distance_diagonal is None
+        else:
+            assert row.boundary_vertices_off_surface >= 0
+            assert 0 <= row.max_surface_distance_diagonal < 1
     assert comparison["combined"].quality.inverted == 0
     shared = set(comparison.options) & set(table["options"])
     assert len(shared) >= 10

@@ -23,13 +23,36 @@ def test_c_contiguous_float64_points_and_int32_cells_are_not_copied(molecule):
     assert q.summary.elements == 13944
 
 
-def test_int64_cells_are_converted_once_and_points_still_not_copied(molecule):
+def test_int64_cells_as_meshio_gives_them_are_read_in_place_too(molecule):
     cells64 = molecule.cells.astype(np.int64)
     before = _core._input_copies()
     q64 = hexflow.quality(molecule.points, cells64)
-    assert _core._input_copies() == before + 1
+    assert _core._input_copies() == before
     q = hexflow.quality(molecule.points, molecule.cells)
     assert np.array_equal(q.cells, q64.cells)
+    # improve() on int64 cells: the same points as on int32 cells.
+    p64, _ = hexflow.improve(molecule.points, cells64, mode="flow")
+    p32, _ = hexflow.improve(molecule.points, molecule.cells, mode="flow")
+    assert np.array_equal(p64, p32)
+
+
+@pytest.mark.parametrize("dtype", [np.int16, np.uint32, np.uint64])
+def test_other_integer_cells_are_converted_once_and_give_the_same_values(molecule, dtype):
+    cells = molecule.cells.astype(dtype)
+    before = _core._input_copies()
+    q = hexflow.quality(molecule.points, cells)
+    assert _core._input_copies() == before + 1
+    assert np.array_equal(q.cells, hexflow.quality(molecule.points, molecule.cells).cells)
+
+
+def test_int64_cells_out_of_range_name_the_hex_and_the_index(molecule):
+    cells64 = molecule.cells.astype(np.int64)
+    cells64[7, 3] = 2**40
+    with pytest.raises(hexflow.MeshError, match=r"hex 7: vertex index 1099511627776 out of range"):
+        hexflow.quality(molecule.points, cells64)
+    cells64[7, 3] = -1
+    with pytest.raises(hexflow.MeshError, match=r"hex 7: vertex index -1 out of range"):
+        hexflow.quality(molecule.points, cells64)
 
 
 @pytest.mark.parametrize("convert", [
