@@ -4,8 +4,8 @@
 // in place (no copy), anything else (float32, integers, Fortran order, strided views, lists) is
 // converted once into a float64 copy. Cells as an (m, 8) (hexahedra) or (m, 4) (quads) array of
 // integers; C-contiguous int32 and int64 are read in place, other integer types are converted
-// (to int64). A wrong shape or dtype throws pybind11::value_error naming the argument; vertex ids out of range and
-// non-finite coordinates throw MeshError with validate()'s messages.
+// (to int64). A wrong shape or dtype throws pybind11::value_error naming the argument; vertex
+// ids out of range and non-finite coordinates throw MeshError with validate()'s messages.
 // Out: std::vectors are moved into numpy arrays that own them (no copy).
 #pragma once
 #include <cstddef>
