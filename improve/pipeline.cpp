@@ -342,7 +342,13 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
       const QualitySummary sel = cands[best].summary;
       PipelineStage& s = stage("smart", [&] { return run_flow(mesh, options, sp); });
       if (s.status == "ok") {
-        if (better_result(sel, s.after, rep.before)) {
+        // Kept when not worse by the criterion and, when the selected mesh has no inverted
+        // element, without trading its average away (a slightly higher worst element bought
+        // with a lower average is no gain then: the optimiser's average stage has already
+        // spent what the pass could win).
+        if (better_result(sel, s.after, rep.before) ||
+            (sel.inverted == 0 &&
+             s.after.scaled_jacobian.average < sel.scaled_jacobian.average - kSmartAverageLoss)) {
           mesh.points() = cands[best].points;
           s.status = "discarded";
         } else {

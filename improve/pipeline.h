@@ -16,7 +16,9 @@
 //                criterion below is kept (ties go to the earlier one);
 //   5. smart     (final_pass_steps > 0) a short flow pass on the selected mesh (no denoising,
 //                smart acceptance: no move lowers the worst quality around its vertex), kept only
-//                when the criterion says it is not worse;
+//                when the criterion says it is not worse and, if the selected mesh has no
+//                inverted element, its average scaled Jacobian is at most kSmartAverageLoss
+//                below the selected mesh's;
 //   6. check     never more inverted elements than the input (the input is a candidate, so
 //                this holds by construction; it is checked again).
 // Criterion (lexicographic): fewer inverted elements; then keeping the input's average scaled
@@ -49,6 +51,8 @@ inline std::vector<QuadQuality> qualities(const QuadMesh& m) { return quad_mesh_
 
 // How far the result's average scaled Jacobian may fall below the input's (criterion above).
 inline constexpr double kAverageLoss = 0.005;
+// How far the final smart pass may lower the selected mesh's average scaled Jacobian.
+inline constexpr double kSmartAverageLoss = 1e-4;
 
 enum class PipelineMode { combined, flow, optimize };
 std::string to_string(PipelineMode mode);

@@ -192,6 +192,10 @@ inline double quad_untangle_energy(const double (*x)[3], const double* n, double
 }
 
 
+// p = kSjAverageP selects the average stage's objective (docs/METHOD.md §9.4) in place of the
+// condition term: 1/2 (1 - sj)^2 per frame (the centre frame too), plus the same guard.
+inline constexpr double kSjAverageP = 0;
+
 // Shape objective of one corner frame (columns a b c), with gradient, for the first-order shape
 // stage: 1/2 (kappa / kappa_ref)^p + 1/2 (w max(0, t - sj))^2 with kappa the corner condition
 // number of optimize/condition_cost.h, sj = D / (|a| |b| |c|), w = kSjGuardWeight (100) and t the
@@ -214,7 +218,7 @@ inline bool hex_corner_shape(const double* a, const double* b, const double* c, 
   const double ab_ = dot3(a, b), bc_ = dot3(b, c), ca_ = dot3(c, a);
   double v = 0;
   for (int i = 0; i < 3; ++i) ga[i] = gb[i] = gc[i] = 0;
-  if (condition) {
+  if (condition && p != kSjAverageP) {
     const double F = aa + bb + cc;
     const double G = dot3(bc, bc) + dot3(ca, ca) + dot3(ab, ab);
     const double kappa = std::sqrt(F * G) / (3.0 * D);
@@ -234,16 +238,22 @@ inline bool hex_corner_shape(const double* a, const double* b, const double* c, 
   }
   const double L = std::sqrt(aa * bb * cc);
   const double sj = D / L;
+  double s = 0;  // d/dsj
+  if (p == kSjAverageP) {
+    v += 0.5 * (1 - sj) * (1 - sj);
+    s -= 1 - sj;
+  }
   if (sj < floor) {
     const double gap = floor - sj;
     v += 0.5 * w * w * gap * gap;
-    const double s = -w * w * gap;  // d/dsj
+    s -= w * w * gap;
+  }
+  if (s != 0)
     for (int i = 0; i < 3; ++i) {
       ga[i] += s * (bc[i] / L - sj * a[i] / aa);
       gb[i] += s * (ca[i] / L - sj * b[i] / bb);
       gc[i] += s * (ab[i] / L - sj * c[i] / cc);
     }
-  }
   *value = v;
   return true;
 }
@@ -260,25 +270,35 @@ inline bool quad_corner_shape(const double* e1, const double* e2, const double* 
   if (!(D > 0)) return false;
   const double l1 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
   const double l2 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
-  const double kappa = (l1 + l2) / (2 * D);
-  const double rp = power_p(kappa * inv_ref, p);
-  double v = 0.5 * rp;
-  const double s = 0.5 * p * rp / kappa;  // d/dkappa
-  for (int i = 0; i < 3; ++i) {
-    g1[i] = s * (e1[i] / D - kappa * e2n[i] / D);
-    g2[i] = s * (e2[i] / D - kappa * ne1[i] / D);
+  double v = 0;
+  for (int i = 0; i < 3; ++i) g1[i] = g2[i] = 0;
+  if (p != kSjAverageP) {
+    const double kappa = (l1 + l2) / (2 * D);
+    const double rp = power_p(kappa * inv_ref, p);
+    v += 0.5 * rp;
+    const double s = 0.5 * p * rp / kappa;  // d/dkappa
+    for (int i = 0; i < 3; ++i) {
+      g1[i] = s * (e1[i] / D - kappa * e2n[i] / D);
+      g2[i] = s * (e2[i] / D - kappa * ne1[i] / D);
+    }
   }
   const double L = std::sqrt(l1 * l2);
   const double sj = D / L;
+  double t = 0;  // d/dsj
+  if (p == kSjAverageP) {
+    v += 0.5 * (1 - sj) * (1 - sj);
+    t -= 1 - sj;
+  }
   if (sj < floor) {
     const double gap = floor - sj;
     v += 0.5 * w * w * gap * gap;
-    const double t = -w * w * gap;
+    t -= w * w * gap;
+  }
+  if (t != 0)
     for (int i = 0; i < 3; ++i) {
       g1[i] += t * (e2n[i] / L - sj * e1[i] / l1);
       g2[i] += t * (ne1[i] / L - sj * e2[i] / l2);
     }
-  }
   *value = v;
   return true;
 }

@@ -15,6 +15,7 @@
 #include "metrics/hex_quality.h"
 #include "metrics/mesh_quality.h"
 #include "metrics/quad_quality.h"
+#include "optimize/frame_energy.h"
 #include "optimize/optimize_patches.h"
 #include "optimize/patches.h"
 #include "optimize/surface_constraint.h"
@@ -727,6 +728,63 @@ void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom
   }
 }
 
+// The average stage (docs/METHOD.md §9.4), after the passes: the whole mesh (every element with
+// a movable vertex) as one patch, the shape objective with p = 2 under the guard at the mesh's
+// worst valid scaled Jacobian, so that the shape of every element improves, not only of the
+// bad ones. Kept only when the worst valid scaled Jacobian is not lower, no element breaks, the
+// worst condition number does not rise and the sum of the scaled Jacobians rises (else shorter steps towards the solution are tried). Broken elements left
+// by the passes keep their non-positive frames out of the energy, and none may get worse.
+void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
+                   const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
+  if (!options.shape || !options.average) return;
+  if (report.stop_reason == "max_rounds" || report.stop_reason == "max_seconds") return;
+  const double left = options.max_seconds - seconds_since(t0);
+  if (!(left > 0)) return;
+  const int n = view.nodes;
+  const std::vector<int>& ev = *view.element_vertices;
+  const long ne = static_cast<long>(ev.size() / n);
+  const std::size_t nv = points.size();
+  Patch whole;
+  std::vector<char> in(nv, 0);
+  const std::vector<char> skip(ne, 0);
+  for (long e = 0; e < ne; ++e) {
+    bool any = false;
+    for (int k = 0; k < n; ++k) any = any || (*view.freedom)[ev[e * n + k]].dofs > 0;
+    if (!any) continue;
+    whole.elements.push_back(static_cast<int>(e));
+    for (int k = 0; k < n; ++k) in[ev[e * n + k]] = 1;
+  }
+  for (std::size_t v = 0; v < nv; ++v)
+    if (in[v]) {
+      whole.vertices.push_back(static_cast<int>(v));
+      if ((*view.freedom)[v].dofs > 0) whole.free_vertices.push_back(static_cast<int>(v));
+    }
+  if (whole.free_vertices.empty()) return;
+  PatchSettings settings;
+  settings.untangle = false;
+  settings.shape = true;
+  settings.average = true;
+  settings.shape_iterations = options.solver_iterations;
+  settings.condition_cap = 0;  // the worst condition number may not rise
+  settings.ceres_threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  // Two objectives, each kept only by the average rule: the squared condition numbers (the
+  // mean-ratio family of Mesquite's shape improver; on paving meshes the larger gain), then
+  // the scaled Jacobians themselves (where the first trades scaled Jacobian for condition).
+  nlohmann::json runs = nlohmann::json::array();
+  for (const double p : {2.0, optimize_detail::kSjAverageP}) {
+    settings.seconds = options.max_seconds - seconds_since(t0);
+    if (!(settings.seconds > 0)) break;
+    settings.average_p = p;
+    const PatchOutcome o = solve_patch(view, whole, points, skip, settings);
+    ++report.patches_solved;
+    report.patches_accepted += o.accepted;
+    runs.push_back({{"objective", p == 2.0 ? "condition" : "scaled_jacobian"},
+                    {"accepted", o.accepted},
+                    {"vertices_moved", o.moved}});
+  }
+  report.data["average_stage"] = std::move(runs);
+}
+
 }  // namespace
 
 OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
@@ -806,6 +864,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     }
   }
   run_passes(view, mesh.points(), topo.vertex_hexes, options, report, t0);
+  raise_average(view, mesh.points(), options, report, t0);
 
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) ++report.vertices_moved;
@@ -895,6 +954,7 @@ OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
 
   const std::vector<Vec3> input = mesh.points();
   run_passes(view, mesh.points(), topo.vertex_quads, options, report, t0);
+  raise_average(view, mesh.points(), options, report, t0);
   double dmax = 0;
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) {

@@ -92,6 +92,9 @@ struct OptimizeOptions {
   // raises it (the max-min stage, docs/METHOD.md §9), or until target_scaled_jacobian.
   bool max_min = true;
   double target_scaled_jacobian = std::numeric_limits<double>::infinity();  // none by default
+  // Last: raise the average shape of the whole mesh without lowering its worst element (the
+  // average stage, docs/METHOD.md §9.4).
+  bool average = true;
   int threads = 0;                   // OpenMP threads (0: OpenMP's default)
   std::function<void(const std::string& stage, int step, int total)> progress;
   // Called after progress at every round with what is left among the elements that can still

@@ -578,7 +578,8 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
   // as in untangle(); the guard alone gets up to four such solves. A projection that inverts a
   // frame of the objective is undone and ends the solves (solve_patch then projects with
   // shorter steps).
-  const bool project_steps = settings.sj_raise > 0 && view.surface && !view.soft_surface;
+  const bool project_steps =
+      (settings.sj_raise > 0 || settings.average) && view.surface && !view.soft_surface;
   PatchEnergy* fn = nullptr;
   std::unique_ptr<ceres::GradientProblem> problem;
   std::vector<double> t;
@@ -596,8 +597,10 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     return true;
   };
   if (!build()) return;
-  const std::vector<double> powers = guard_only ? std::vector<double>(project_steps ? 4 : 1, 4.0)
-                                                : std::vector<double>{4.0, 8.0, 16.0};
+  const std::vector<double> powers =
+      settings.average ? std::vector<double>(project_steps ? 4 : 2, settings.average_p)
+      : guard_only     ? std::vector<double>(project_steps ? 4 : 1, 4.0)
+                       : std::vector<double>{4.0, 8.0, 16.0};
   for (std::size_t step = 0; step < powers.size(); ++step) {
     const double pp = powers[step];
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
@@ -616,8 +619,10 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     if (!gained) t = keep;
     fn->apply(t.data());
     OPT_TRACE("TRACE  shape p %.0f iters %zu cost %.4g -> %.4g %.3fs %s\n", pp, summary.iterations.size(), summary.initial_cost, summary.final_cost, summary.total_time_in_seconds, summary.message.c_str());
+    if ((guard_only || settings.average) &&
+        !(summary.final_cost < summary.initial_cost * (1 - 1e-3)))
+      break;
     if (sliding.empty() || step + 1 == powers.size()) continue;
-    if (guard_only && !(summary.final_cost < summary.initial_cost * (1 - 1e-3))) break;
     const std::vector<double> unprojected = lp.x;
     project_sliding(lp, view, verts, sliding);
     bool positive = true;
@@ -660,6 +665,11 @@ bool patch_improves(const PatchStats& a, const PatchStats& b, const AcceptanceRu
   }
   const bool sj_up = a.sj_valid > b.sj_valid + 1e-9, sj_ok = a.sj_valid >= b.sj_valid - 1e-12;
   if (a.sj_sum < b.sj_sum - rule.sj_sum_loss - 1e-12 * (1 + std::abs(b.sj_sum))) return false;
+  if (rule.average) {
+    if (!sj_ok || a.sj < b.sj - 1e-12) return false;
+    if (!(a.cond <= std::max(b.cond * (1 + 1e-12), rule.condition_cap))) return false;
+    return a.sj_sum > b.sj_sum + 1e-9 * (1 + std::abs(b.sj_sum));
+  }
   if (rule.max_min) {
     // The worst valid scaled Jacobian must rise; the worst condition number may rise up to
     // the cap (or stay where it was when it was above the cap already).
@@ -884,8 +894,9 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     }
   };
 
-  const AcceptanceRule rule{settings.sj_raise > 0, settings.condition_cap,
-                            settings.sj_average_loss * static_cast<double>(lp.elems.size())};
+  const AcceptanceRule rule{settings.sj_raise > 0 && !settings.average, settings.condition_cap,
+                            settings.sj_average_loss * static_cast<double>(lp.elems.size()),
+                            settings.average};
   auto better = [&](const PatchStats& a, const PatchStats& b) { return patch_improves(a, b, rule); };
   PatchStats after = stats_of(result);
   if (view.soft_surface && before.broken > 0) {
@@ -914,7 +925,57 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       }
     }
   }
-  if (!better(after, before) && (after.broken == before.broken || settings.sj_raise > 0)) {
+  if (!better(after, before) && settings.average) {
+    // The average stage: the elements that fell below the patch's worst valid scaled Jacobian
+    // (the guard is a penalty and settles slightly below its floor), broke, passed the
+    // condition cap, or (broken ones) got worse get their free vertices back where they
+    // started, until none is left, so that the rest of the patch keeps its gain
+    // (docs/METHOD.md §9.4).
+    const double kcap = std::max(before.cond, settings.condition_cap);
+    std::vector<Vec3> trial = result;
+    Vec3 p[8];
+    auto judge_local = [&](std::size_t i, const std::vector<Vec3>& pos) {
+      for (int k = 0; k < n; ++k) p[k] = pos[lp.conn[i * n + k]];
+      return judge_points(view, lp.elems[i], p);
+    };
+    std::vector<ElementJudgement> was(lp.elems.size());
+    for (std::size_t i = 0; i < lp.elems.size(); ++i) was[i] = judge_local(i, start);
+    std::vector<std::vector<int>> around(verts.size());
+    for (std::size_t i = 0; i < lp.elems.size(); ++i)
+      for (int k = 0; k < n; ++k) around[lp.conn[i * n + k]].push_back(static_cast<int>(i));
+    // Every element is judged once; after that only those around the vertices just put back.
+    std::vector<int> check(lp.elems.size());
+    for (std::size_t i = 0; i < check.size(); ++i) check[i] = static_cast<int>(i);
+    std::vector<char> queued(lp.elems.size(), 0);
+    while (!check.empty()) {
+      std::vector<int> back;
+      for (int i : check) {
+        queued[i] = 0;
+        if (skip[lp.elems[i]]) continue;
+        const ElementJudgement j = judge_local(i, trial);
+        const bool worse = was[i].broken ? j.broken && j.sj < was[i].sj
+                                         : j.broken || j.sj < before.sj_valid || j.cond > kcap;
+        if (worse)
+          for (int k = 0; k < n; ++k) back.push_back(lp.conn[i * n + k]);
+      }
+      check.clear();
+      for (int l : back) {
+        if (trial[l] == start[l]) continue;
+        trial[l] = start[l];
+        for (int i : around[l])
+          if (!queued[i]) queued[i] = 1, check.push_back(i);
+      }
+      std::sort(check.begin(), check.end());
+    }
+    const PatchStats s = stats_of(trial);
+    OPT_TRACE("TRACE average revert sum %.4f sj %.4f cond %.3f broken %d skipbad %d\n", s.sj_sum, s.sj, s.cond, s.broken, s.skipped_bad_corners);
+    if (better(s, before)) {
+      result = std::move(trial);
+      after = s;
+    }
+  }
+  if (!better(after, before) &&
+      (after.broken == before.broken || settings.sj_raise > 0 || settings.average)) {
     // Shorter steps toward the optimiser's point (max-min: also when the projection onto the
     // surface broke an element, which a shorter tangent step may not).
     std::vector<Vec3> trial(verts.size());

@@ -64,6 +64,7 @@ struct AcceptanceRule {
   bool max_min = false;       // the max-min stage (docs/METHOD.md §9)
   double condition_cap = 0;   // max_min: the worst condition number may rise up to this
   double sj_sum_loss = 0;     // how much the sum of the scaled Jacobians may fall
+  bool average = false;       // the average stage (docs/METHOD.md §9.4)
 };
 
 // The acceptance rule: is a patch's new state `a` better than its old state `b`?
@@ -72,7 +73,9 @@ struct AcceptanceRule {
 //            them, the worst broken element, or condition_measure better;
 //   max_min: the worst valid (or broken) scaled Jacobian higher, the worst condition number at
 //            most max(its old value, condition_cap);
-//   both:    the sum of the scaled Jacobians lower by at most sj_sum_loss (the average is not
+//   average: the worst valid scaled Jacobian not lower, the worst condition number at most
+//            max(its old value, condition_cap), and the sum of the scaled Jacobians higher;
+//   all:     the sum of the scaled Jacobians lower by at most sj_sum_loss (the average is not
 //            traded for the worst element or the condition numbers: docs/METHOD.md §9).
 // Never: more non-positive corners of the skipped (unfixable) elements.
 bool patch_improves(const PatchStats& a, const PatchStats& b, const AcceptanceRule& rule);
@@ -100,6 +103,13 @@ struct PatchSettings {
   double condition_cap = 0;
   double sj_average_loss = 0;  // per compared element: AcceptanceRule::sj_sum_loss / elements
   bool guard_only = false;     // max-min: the objective is the raised guard alone (no condition)
+  // The average stage (docs/METHOD.md §9.4): the shape objective with p = average_p (2: the
+  // sum of the squared corner condition numbers; optimize_detail::kSjAverageP: the sum of
+  // 1/2 (1 - sj)^2 over the frames) under the guard at the patch's worst, up to four solves
+  // (projected onto the surface between them; two without sliding vertices) while each lowers
+  // its objective by 1e-3, accepted by AcceptanceRule::average.
+  bool average = false;
+  double average_p = 2;
 };
 
 struct PatchOutcome {

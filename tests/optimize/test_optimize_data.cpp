@@ -122,6 +122,29 @@ TEST_CASE("1000hex-block-internal-bias: worst condition 8.45 falls below 7.5, no
   CHECK(inverted_hexes(m) == 0);
 }
 
+TEST_CASE("pave2.e, whole boundary sliding: the average stage raises the average scaled Jacobian "
+          "by > 0.015 to > 0.95 and keeps the worst scaled Jacobian and the worst condition number",
+          "[optimize][data][average]") {
+  const HexMesh input = read_hex_mesh(data("pave2.e.vtk"));
+  HexMesh plain = input, averaged = input;
+  OptimizeOptions o;
+  o.average = false;
+  const OptimizeReport a = optimize_hex(plain, o);
+  o.average = true;
+  const OptimizeReport b = optimize_hex(averaged, o);
+  REQUIRE(a.inverted_after == 0);
+  CHECK(b.inverted_after == 0);
+  const double avg_a = a.after["scaled_jacobian"]["average"].get<double>();
+  const double avg_b = b.after["scaled_jacobian"]["average"].get<double>();
+  CHECK(avg_b > avg_a + 0.015);
+  CHECK(avg_b > 0.95);
+  CHECK(b.worst_scaled_jacobian_after >= a.worst_scaled_jacobian_after);
+  CHECK(b.worst_condition_after <= a.worst_condition_after);
+  CHECK(b.data["average_stage"].size() == 2);
+  // Everything before the stage is the same run: the stage alone moved the vertices.
+  CHECK(b.rounds == a.rounds);
+}
+
 TEST_CASE("cub_fru: worst condition 224.9 not higher, worst scaled Jacobian not lower, average "
           "scaled Jacobian at most 0.005 lower, no hex inverts",
           "[optimize][data]") {

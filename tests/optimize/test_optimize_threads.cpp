@@ -94,6 +94,24 @@ TEST_CASE("combined keeps the average scaled Jacobian within 0.005 of the input'
     if (name == "pave2.e.vtk") {
       CHECK(after.inverted == 0);
       CHECK(after.scaled_jacobian.worst > 0.5);
+      CHECK(after.scaled_jacobian.average > 0.93);  // the optimiser's average stage
     }
   }
+}
+
+TEST_CASE("cub_fru, combined with no budget: the worst and the average scaled Jacobian are not "
+          "below the input's, and the worst condition number is not above it",
+          "[optimize][pipeline]") {
+  HexMesh m = read_hex_mesh(data("cub_fru.vtk"));
+  const QualitySummary before = mesh_summary(m);
+  PipelineOptions o;
+  const PipelineReport r = run_pipeline(m, o);
+  const QualitySummary after = mesh_summary(m);
+  INFO("average " << before.scaled_jacobian.average << " -> " << after.scaled_jacobian.average
+                  << ", worst " << before.scaled_jacobian.worst << " -> "
+                  << after.scaled_jacobian.worst << ", selected " << r.selected);
+  CHECK(after.inverted == 0);
+  CHECK(after.scaled_jacobian.worst >= before.scaled_jacobian.worst);
+  CHECK(after.scaled_jacobian.average >= before.scaled_jacobian.average);
+  CHECK(after.condition.worst <= before.condition.worst);
 }
