@@ -764,7 +764,8 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   settings.untangle = false;
   settings.shape = true;
   settings.average = true;
-  settings.shape_iterations = options.solver_iterations;
+  // Half the usual iterations per solve: on pave2.e and cub_fru, 100 gain as much as 200.
+  settings.shape_iterations = std::max(1, options.solver_iterations / 2);
   settings.condition_cap = 0;  // the worst condition number may not rise
   settings.ceres_threads = options.threads > 0 ? options.threads : omp_get_max_threads();
   // Two objectives, each kept only by the average rule: the squared condition numbers (the
