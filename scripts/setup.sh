@@ -18,8 +18,9 @@ PACKAGES=(g++ cmake make pkg-config
   libexodusii-dev libnetcdf-dev python3-netcdf4
   # the Python module hexflow (python/) and its tests
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
-  # the libFuzzer harnesses of the readers (scripts/fuzz.sh): clang, its fuzzer and sanitizer
-  # runtimes, and its OpenMP
+  # clang, for the libFuzzer harnesses of the readers (scripts/fuzz.sh) and the ASan + UBSan
+  # -Werror build (scripts/sanitize.sh): clang (clang++), its fuzzer and sanitizer runtimes, and
+  # its OpenMP (libomp-dev: LLVM's omp.h and libomp)
   clang libclang-rt-14-dev libomp-dev)
 
 missing=()

@@ -1,7 +1,18 @@
 // Internal: the OpenMesh PolyMesh type used by mesh/ (.cpp files only; never included by a public
 // header) and the conversions between it and QuadMesh.
 #pragma once
+// gcc 12 (Release, -O3) reports -Wmaybe-uninitialized inside OpenMesh's own code: its property
+// vectors grow by a default-constructed element (PropertyT<T>::push_back() pushes T()), and
+// OpenMesh's VectorT (the points and normals, Vec3d) leaves its entries uninitialised on
+// purpose. Off for OpenMesh's headers only, so that -Werror builds (HEXFLOW_WERROR) pass.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #include <string>
 
 #include "mesh/quad_mesh.h"

@@ -45,20 +45,3 @@ std::string q(const fs::path& p) { return "\"" + p.string() + "\""; }
 const std::string kFast = " --tangent-steps 5 --interior-steps 5 --max-seconds 10";
 
 }  // namespace
-
-namespace {
-
-// Runs hexflow as hexflow() does, with files limited to `kib` KiB (ulimit -f, SIGXFSZ ignored):
-// a write beyond the limit fails as on a full disk.
-int hexflow_file_limit(const fs::path& dir, const std::string& args, int kib) {
-  const std::string inner = "trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec \"" +
-                            HEXFLOW_EXE + "\" " + args;
-  std::string quoted;
-  for (char c : inner) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  const std::string cmd = "sh -c '" + quoted + "' > \"" + (dir / "stdout.txt").string() +
-                          "\" 2> \"" + (dir / "stderr.txt").string() + "\"";
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-}  // namespace

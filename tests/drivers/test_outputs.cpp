@@ -11,7 +11,18 @@
 
 namespace {
 
-std::string data(const std::string& name) { return std::string(HEXFLOW_DATA_DIR) + "/" + name; }
+// Runs hexflow as hexflow() does, with files limited to `kib` KiB (ulimit -f, SIGXFSZ ignored):
+// a write beyond the limit fails as on a full disk.
+int hexflow_file_limit(const fs::path& dir, const std::string& args, int kib) {
+  const std::string inner = "trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec \"" +
+                            HEXFLOW_EXE + "\" " + args;
+  std::string quoted;
+  for (char c : inner) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  const std::string cmd = "sh -c '" + quoted + "' > \"" + (dir / "stdout.txt").string() +
+                          "\" 2> \"" + (dir / "stderr.txt").string() + "\"";
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
 
 std::size_t entries(const fs::path& dir) {
   std::size_t n = 0;

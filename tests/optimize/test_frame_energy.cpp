@@ -291,7 +291,7 @@ bool ref_quad_shape(const Quad4& q, const double* n, unsigned mask, double inv_r
 double hex_worst_kappa(const Hex8& h) {
   double worst = 0;
   for (int c = 0; c < 8; ++c) {
-    double J[9], kappa;
+    double J[9], kappa = 0;  // set by hex_frame_condition() when it returns true
     hex_frame(h, c, J);
     REQUIRE(hex_frame_condition(J, J + 3, J + 6, &kappa));
     worst = std::max(worst, kappa);
