@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--max-seconds") && i + 1 < argc) options.max_seconds = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-rings") && i + 1 < argc) options.max_rings = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-patch-elements") && i + 1 < argc) options.max_patch_elements = std::stoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--feature-angle") && i + 1 < argc) options.feature_angle = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--feature-angle") && i + 1 < argc) options.feature_angle_deg = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--json")) json = true;
     else files.push_back(argv[i]);
   }

@@ -17,7 +17,7 @@ inline std::string option_for_field(const std::string& owner, const std::string&
   static const Name kNames[] = {
       {"OptimizeOptions", "min_scaled_jacobian", "--min-scaled-jacobian"},
       {"OptimizeOptions", "max_condition", "--max-condition"},
-      {"OptimizeOptions", "feature_angle", "--feature-angle"},
+      {"OptimizeOptions", "feature_angle_deg", "--feature-angle"},
       {"OptimizeOptions", "surface_tolerance", "--surface-tolerance"},
       {"OptimizeOptions", "target_scaled_jacobian", "--target-scaled-jacobian"},
       {"OptimizeOptions", "max_seconds", "--max-seconds"},
@@ -26,7 +26,7 @@ inline std::string option_for_field(const std::string& owner, const std::string&
       {"SurfaceFlowOptions", "dt", "--dt"},
       {"SurfaceFlowOptions", "feature_angle_deg", "--feature-angle"},
       {"HexFlowOptions", "interior_steps", "--interior-steps"},
-      {"SurfaceDomainOptions", "feature_angle", "--feature-angle"},
+      {"SurfaceDomainOptions", "feature_angle_deg", "--feature-angle"},
       {"SurfaceDomainOptions", "target", "--surface"},
       {"PipelineOptions", "final_pass_steps", "--final-pass-steps"},
       {"MoleculeOptions", "spacing", "--spacing"},

@@ -30,7 +30,7 @@ void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode) {
   app.add_option("--feature-angle", flags.feature_angle,
                  "dihedral angle (degrees) above which an edge is a sharp feature, for the flow "
                  "and the optimiser alike (default " +
-                     std::to_string(static_cast<int>(o.surface_domain.feature_angle)) + ")");
+                     std::to_string(static_cast<int>(o.surface_domain.feature_angle_deg)) + ")");
   app.add_flag("--no-tangent", flags.no_tangent, "no tangent movement of surface vertices");
   app.add_flag("--fixed-boundary", o.optimize.fixed_boundary,
                "the optimiser holds boundary vertices (by default they slide on the surface: "
@@ -75,9 +75,9 @@ PipelineOptions pipeline_options(const PipelineFlags& flags) {
   PipelineOptions o = flags.options;
   o.mode = parse_pipeline_mode(flags.mode);
   // One feature angle for the domain, the flow of quad surfaces and the optimiser.
-  if (flags.feature_angle >= 0) o.surface_domain.feature_angle = flags.feature_angle;
-  o.flow.surface.feature_angle_deg = o.surface_domain.feature_angle;
-  o.optimize.feature_angle = o.surface_domain.feature_angle;
+  if (flags.feature_angle >= 0) o.surface_domain.feature_angle_deg = flags.feature_angle;
+  o.flow.surface.feature_angle_deg = o.surface_domain.feature_angle_deg;
+  o.optimize.feature_angle_deg = o.surface_domain.feature_angle_deg;
   if (flags.no_tangent) o.flow.surface.tangent = false;
   if (flags.no_fallback) o.fallback = false;
   if (flags.no_keep_grading) o.flow.keep_grading = false;
@@ -117,7 +117,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
   j["tangent_steps"] = o.flow.surface.tangent_steps;
   j["interior_steps"] = o.flow.interior_steps;
   j["dt"] = o.flow.surface.dt;
-  j["feature_angle"] = o.surface_domain.feature_angle;
+  j["feature_angle"] = o.surface_domain.feature_angle_deg;
   j["tangent"] = o.flow.surface.tangent;
   j["fixed_boundary"] = o.optimize.fixed_boundary;
   j["surface_tolerance"] = o.optimize.surface_tolerance;

@@ -26,6 +26,22 @@ void HexFlowOptions::validate() const {
   if (!(interior_step > 0 && interior_step <= 1)) fail("interior_step", "must be in (0, 1]", interior_step);
   if (grading_passes < 0 || grading_passes > 1000)
     fail("grading_passes", "must be in [0, 1000]", grading_passes);
+  // With a domain the flow takes the domain's features: an angle of its own that differs would
+  // be ignored, so it is an error.
+  if (domain) {
+    auto same = [](const char* field, double flow, const char* getter, double dom) {
+      if (flow != dom)
+        throw OptionsError("HexFlowOptions", field,
+                           std::string("must equal the surface domain's ") + getter + " (" +
+                               option_value_text(dom) +
+                               ") when a domain is given (its features are used), got " +
+                               option_value_text(flow));
+    };
+    same("surface.feature_angle_deg", surface.feature_angle_deg, "feature_angle_deg",
+         domain->feature_angle_deg());
+    same("surface.corner_angle_deg", surface.corner_angle_deg, "corner_angle_deg",
+         domain->corner_angle_deg());
+  }
 }
 
 nlohmann::json HexFlowReport::to_json() const { return data; }

@@ -43,7 +43,14 @@ class FlowGuaranteeError : public Error {
 struct HexFlowOptions {
   // Boundary movement: denoise, normal_steps, tangent_steps, dt, feature_angle_deg,
   // corner_angle_deg, tangent, tangent_step; also max_halvings, the shortening of every rejected
-  // move (boundary and interior).
+  // move (boundary and interior), and smart (below). With a domain, feature_angle_deg and
+  // corner_angle_deg are not what finds the features (the domain's features are used, found
+  // with the domain's own angles), so they must equal domain->feature_angle_deg() and
+  // domain->corner_angle_deg(): validate() throws OptionsError naming surface.feature_angle_deg
+  // or surface.corner_angle_deg when one differs, rather than ignoring it. Not read by the hex
+  // flow in any case (surface flow only, flow_surface()): stop_tolerance,
+  // denoise_min_feature_edges (the hex flow holds feature curves of two or more edges) and
+  // progress (the hex flow reports through progress below).
   SurfaceFlowOptions surface;
   int interior_steps = 20;     // --interior-steps; 0 = boundary only
   double interior_step = 0.5;  // relaxation factor of the interior step, in (0, 1]
@@ -54,8 +61,9 @@ struct HexFlowOptions {
   int grading_passes = 6;
   bool move_boundary = true;   // false: boundary vertices stay where they are
   // The run's surface domain (docs/METHOD.md §10; not owned, built for this mesh): its boundary
-  // features and exact projector replace the flow's own (surface.feature_angle_deg is then
-  // not used), and its pinned vertices never move. Null: features detected here.
+  // features and exact projector replace the flow's own (surface.feature_angle_deg and
+  // surface.corner_angle_deg must then equal the domain's, see above), and its pinned vertices
+  // never move. Null: features detected here with surface.feature_options().
   const SurfaceDomain* domain = nullptr;
   // Smart acceptance of every move. Off when either this or surface.smart is false (plain flow;
   // the end-of-run guarantee still holds and throws if the plain flow inverts a hex).
@@ -64,7 +72,7 @@ struct HexFlowOptions {
   // its hexes is inverted); false: the worst scaled Jacobian and the inverted count only.
   bool check_condition = true;
   ProgressFn progress;         // stages "normal", "flow"
-  void validate() const;       // throws OptionsError
+  void validate() const;       // throws OptionsError (also for the domain's angles, above)
 };
 
 struct HexFlowReport {

@@ -36,7 +36,7 @@ void SurfaceFlowOptions::validate() const {
 
 FeatureOptions SurfaceFlowOptions::feature_options() const {
   FeatureOptions fo;
-  fo.angle_deg = feature_angle_deg;
+  fo.feature_angle_deg = feature_angle_deg;
   fo.corner_angle_deg = corner_angle_deg;
   return fo;
 }

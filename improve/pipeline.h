@@ -70,7 +70,10 @@ struct PipelineOptions {
   OptimizeOptions optimize;   // thresholds min_scaled_jacobian / max_condition define "bad"
   // The surface domain (docs/METHOD.md §10) of a hex mesh, built once from these options and
   // passed to the flow and the optimiser (their own domain pointers are then overwritten):
-  // feature_angle, the target surface (--surface), the pinned vertices.
+  // feature_angle_deg, corner_angle_deg, the target surface (--surface), the pinned vertices.
+  // On a hex mesh flow.surface.feature_angle_deg, flow.surface.corner_angle_deg and
+  // optimize.feature_angle_deg must equal the domain's angles (OptionsError otherwise; the CLI
+  // and the Python module set all three from --feature-angle).
   SurfaceDomainOptions surface_domain;
   // Hex meshes, when surface_domain.pinned is empty: the point field whose nonzero values pin
   // vertices (Mesquite's convention; "" = none). Vertices of non-hex cells are always pinned.

@@ -10,8 +10,9 @@
 namespace hexflow {
 
 void FeatureOptions::validate() const {
-  if (!(angle_deg > 0 && angle_deg <= 180))
-    throw OptionsError("feature angle must be in (0, 180] degrees, got " + std::to_string(angle_deg));
+  if (!(feature_angle_deg > 0 && feature_angle_deg <= 180))
+    throw OptionsError("feature angle must be in (0, 180] degrees, got " +
+                       std::to_string(feature_angle_deg));
   if (!(corner_angle_deg > 0 && corner_angle_deg <= 180))
     throw OptionsError("feature corner angle must be in (0, 180] degrees, got " +
                        std::to_string(corner_angle_deg));
@@ -90,7 +91,7 @@ std::vector<Vec3> filtered_quad_normals(const QuadMesh& mesh, const FeatureOptio
 Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
   options.validate();
   const double pi = std::acos(-1.0);
-  const double cos_feature = std::cos(options.angle_deg * pi / 180.0);
+  const double cos_feature = std::cos(options.feature_angle_deg * pi / 180.0);
   const double cos_corner = std::cos(options.corner_angle_deg * pi / 180.0);
   const QuadTopology& t = mesh.topology();
   const int ne = static_cast<int>(t.edges.size());
@@ -106,8 +107,9 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options) {
   const std::vector<Vec3> raw = filtered_quad_normals(mesh, raw_options);
   const std::vector<Vec3> filtered =
       options.smoothing_passes > 0 ? filtered_quad_normals(mesh, options) : raw;
-  const double cos_filtered =
-      options.smoothing_passes > 0 ? std::cos(0.5 * options.angle_deg * pi / 180.0) : cos_feature;
+  const double cos_filtered = options.smoothing_passes > 0
+                                  ? std::cos(0.5 * options.feature_angle_deg * pi / 180.0)
+                                  : cos_feature;
   std::vector<char> sharp(ne, 0);  // judged by angle (not boundary / non-manifold)
   for (int e = 0; e < ne; ++e) {
     if (t.edge_quad_count[e] != 2) {

@@ -14,10 +14,10 @@
 //      hardly mix, the small random tilts that noise gives neighbouring quads average out;
 //   2. an edge is a feature edge when it is a boundary edge of an open surface (one quad) or a
 //      non-manifold edge (three or more), or when the angle between the raw normals of its two
-//      quads exceeds angle_deg (deviation from flat: 0 for a flat pair, 90 for a cube edge) AND
-//      the angle between their filtered normals exceeds angle_deg / 2 (a real edge stays sharp
-//      in the filtered copy, a noise tilt does not; the filter alone would also sharpen smooth
-//      creases, so the raw angle must be sharp too);
+//      quads exceeds feature_angle_deg (deviation from flat: 0 for a flat pair, 90 for a cube
+//      edge) AND the angle between their filtered normals exceeds feature_angle_deg / 2 (a real
+//      edge stays sharp in the filtered copy, a noise tilt does not; the filter alone would also
+//      sharpen smooth creases, so the raw angle must be sharp too);
 //   3. sharp edges that form a small connected set (fewer than min_feature_edges feature edges
 //      joined at their vertices, boundary and non-manifold edges not counted) are noise and are
 //      dropped; boundary and non-manifold edges always stay.
@@ -42,8 +42,8 @@
 namespace hexflow {
 
 struct FeatureOptions {
-  double angle_deg = 30;         // dihedral angle (degrees) above which an edge is a feature
-  double corner_angle_deg = 45;  // turn of a feature curve (degrees) above which a vertex is fixed
+  double feature_angle_deg = 30;  // dihedral angle (degrees) above which an edge is a feature
+  double corner_angle_deg = 45;   // turn of a feature curve (degrees) above which a vertex is fixed
   int smoothing_passes = 6;      // bilateral passes over the quad normals (0 = raw normals)
   double smoothing_angle_deg = 25;  // normal difference (degrees) that the filter still averages
   int min_feature_edges = 4;     // smaller connected sets of sharp edges are noise (1 keeps all)

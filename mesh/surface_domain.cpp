@@ -128,7 +128,8 @@ TriangleFeatures detect_triangle_features(const TargetSurface& s,
   }
   const double cos_corner = std::cos(o.corner_angle_deg * kPi / 180);
   std::vector<char> sharp(E.size(), 0);
-  for (std::size_t e = 0; e < E.size(); ++e) sharp[e] = E[e].count != 2 || E[e].angle > o.angle_deg;
+  for (std::size_t e = 0; e < E.size(); ++e)
+    sharp[e] = E[e].count != 2 || E[e].angle > o.feature_angle_deg;
   Vec3 lo, hi;
   bounding_box(P, lo, hi);
   const double min_len = P.empty() ? 0 : o.min_curve_fraction * (hi - lo).norm();
@@ -146,7 +147,7 @@ TriangleFeatures detect_triangle_features(const TargetSurface& s,
       ang.push_back(E[e].angle);
     }
     std::nth_element(ang.begin(), ang.begin() + ang.size() / 2, ang.end());
-    const bool sharp_enough = open || ang[ang.size() / 2] > o.angle_deg + 5;
+    const bool sharp_enough = open || ang[ang.size() / 2] > o.feature_angle_deg + 5;
     const bool long_enough = len >= min_len || static_cast<int>(es.size()) >= o.min_curve_edges;
     if (sharp_enough && long_enough)
       for (int e : es) keep[e] = 1;
@@ -164,12 +165,12 @@ TriangleFeatures detect_triangle_features(const TargetSurface& s,
 }
 
 void SurfaceDomainOptions::validate() const {
-  if (!(feature_angle > 0 && feature_angle <= 180))
-    throw OptionsError("SurfaceDomainOptions", "feature_angle",
-                       "must be in (0, 180] degrees, got " + option_value_text(feature_angle));
-  if (!(corner_angle > 0 && corner_angle <= 180))
-    throw OptionsError("SurfaceDomainOptions", "corner_angle",
-                       "must be in (0, 180] degrees, got " + option_value_text(corner_angle));
+  if (!(feature_angle_deg > 0 && feature_angle_deg <= 180))
+    throw OptionsError("SurfaceDomainOptions", "feature_angle_deg",
+                       "must be in (0, 180] degrees, got " + option_value_text(feature_angle_deg));
+  if (!(corner_angle_deg > 0 && corner_angle_deg <= 180))
+    throw OptionsError("SurfaceDomainOptions", "corner_angle_deg",
+                       "must be in (0, 180] degrees, got " + option_value_text(corner_angle_deg));
   if (target && target->triangles.empty())
     throw OptionsError("SurfaceDomainOptions", "target", "has no triangles");
 }
@@ -182,7 +183,8 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
                     " pinned flags for a mesh of " + std::to_string(nv) + " vertices");
   pinned_.assign(nv, 0);
   for (std::size_t v = 0; v < options.pinned.size(); ++v) pinned_[v] = options.pinned[v] != 0;
-  feature_angle_ = options.feature_angle;
+  feature_angle_deg_ = options.feature_angle_deg;
+  corner_angle_deg_ = options.corner_angle_deg;
   has_target_ = options.target != nullptr;
   const HexTopology& topo = mesh.topology();
   surface_to_mesh_ = topo.surface_to_mesh;
@@ -192,8 +194,8 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
   surface_.cell_fields().clear();
   surface_.topology();
   FeatureOptions fo;
-  fo.angle_deg = options.feature_angle;
-  fo.corner_angle_deg = options.corner_angle;
+  fo.feature_angle_deg = options.feature_angle_deg;
+  fo.corner_angle_deg = options.corner_angle_deg;
   // With a target as without one, the boundary's creases are those of detect_features (its
   // noise filter included), kept below only where they match the target's features: the
   // plain dihedral rule took the folds of a tangled boundary for creases (the bunny's 47
@@ -233,8 +235,8 @@ SurfaceDomain::SurfaceDomain(const HexMesh& mesh, const SurfaceDomainOptions& op
   } else {
     const TargetSurface& target = *options.target;
     TriangleFeatureOptions to;
-    to.angle_deg = options.feature_angle;
-    to.corner_angle_deg = options.corner_angle;
+    to.feature_angle_deg = options.feature_angle_deg;
+    to.corner_angle_deg = options.corner_angle_deg;
     const TriangleFeatures tf = detect_triangle_features(target, to);
     TargetSurface ref = target;
     ref.curves = tf.curves;

@@ -7,12 +7,12 @@
 //     target (SurfaceDomainOptions::target, e.g. a CAD part's triangulated surface read with
 //     read_triangle_surface()) that target's triangles;
 //   - its features: corners and feature curves (polylines). On the mesh's own boundary they are
-//     detect_features() of mesh/features.h with feature_angle and corner_angle; on a target they
-//     are detect_triangle_features() below, and each boundary feature of the mesh (found on its
-//     boundary quads with the same angles) is matched to the target's: a mesh corner to the
-//     nearest target corner, a vertex of a mesh curve (most of whose vertices lie near target
-//     curves) to its nearest target curve, each within one local edge length (else the vertex
-//     slides on the faces);
+//     detect_features() of mesh/features.h with feature_angle_deg and corner_angle_deg; on a
+//     target they are detect_triangle_features() below, and each boundary feature of the mesh
+//     (found on its boundary quads with the same angles) is matched to the target's: a mesh
+//     corner to the nearest target corner, a vertex of a mesh curve (most of whose vertices lie
+//     near target curves) to its nearest target curve, each within one local edge length (else
+//     the vertex slides on the faces);
 //   - an exact projector (closest point on the triangles, or on the vertex's curve; bounding-
 //     volume hierarchies; deterministic and thread-safe);
 //   - each mesh vertex's freedom: interior (free), face (slides on the surface), curve (slides
@@ -33,18 +33,19 @@
 namespace hexflow {
 
 // Features of a triangle surface, by the angle between the unit normals of the two triangles at
-// an edge: an edge is sharp when that angle exceeds angle_deg, or when it has one triangle
-// (open boundary) or three or more. Sharp edges chain into polylines between nodes (vertices
-// with other than two sharp edges, or where the chain turns by more than corner_angle_deg).
-// A chain is kept as a feature curve only when it is long enough, at least min_curve_fraction
-// of the bounding-box diagonal or min_curve_edges edges (isolated sharp edges of a noisy scan
-// are not features), and consistently sharp: the median of its edges' angles exceeds
-// angle_deg + 5 degrees, or it is an open boundary. The kept chains are joined again where a
-// dropped one left a smooth pass-through. Corners: the nodes of the kept curves where other than
-// one curve edge meets (three or more curves, a sharp turn); ends: where a curve fades out (one
-// curve edge), which fixes nothing (a vertex there slides along the curve).
+// an edge: an edge is sharp when that angle exceeds feature_angle_deg, or when it has one
+// triangle (open boundary) or three or more. Sharp edges chain into polylines between nodes
+// (vertices with other than two sharp edges, or where the chain turns by more than
+// corner_angle_deg). A chain is kept as a feature curve only when it is long enough, at least
+// min_curve_fraction of the bounding-box diagonal or min_curve_edges edges (isolated sharp edges
+// of a noisy scan are not features), and consistently sharp: the median of its edges' angles
+// exceeds feature_angle_deg + 5 degrees, or it is an open boundary. The kept chains are joined
+// again where a dropped one left a smooth pass-through. Corners: the nodes of the kept curves
+// where other than one curve edge meets (three or more curves, a sharp turn); ends: where a
+// curve fades out (one curve edge), which fixes nothing (a vertex there slides along the
+// curve).
 struct TriangleFeatureOptions {
-  double angle_deg = 30;
+  double feature_angle_deg = 30;
   double corner_angle_deg = 45;
   double min_curve_fraction = 0.02;
   int min_curve_edges = 4;
@@ -60,8 +61,8 @@ TriangleFeatures detect_triangle_features(const TargetSurface& surface,
 enum class Freedom : signed char { interior = 0, face = 1, curve = 2, corner = 3, pinned = 4 };
 
 struct SurfaceDomainOptions {
-  double feature_angle = 30;     // --feature-angle (degrees): dihedral angle of a feature edge
-  double corner_angle = 45;      // a feature curve turning more than this has a corner there
+  double feature_angle_deg = 30;  // --feature-angle (degrees): dihedral angle of a feature edge
+  double corner_angle_deg = 45;   // a feature curve turning more than this has a corner there
   const TargetSurface* target = nullptr;  // --surface: the boundary's target surface
   std::vector<char> pinned;      // per mesh vertex, nonzero = fixed by the user; empty = none
   void validate() const;         // throws OptionsError
@@ -93,7 +94,9 @@ class SurfaceDomain {
   double diagonal() const { return projector_->diagonal(); }
 
   bool has_target() const { return has_target_; }
-  double feature_angle() const { return feature_angle_; }
+  // The options' angles the domain's features were detected with (degrees).
+  double feature_angle_deg() const { return feature_angle_deg_; }
+  double corner_angle_deg() const { return corner_angle_deg_; }
   std::size_t count(Freedom f) const { return counts_[static_cast<int>(f)]; }
   // Features of the reference: corners and curves (a target's, or the boundary's own).
   std::size_t reference_corners() const { return reference_corners_; }
@@ -110,7 +113,7 @@ class SurfaceDomain {
   std::array<std::size_t, 5> counts_{};
   std::size_t reference_corners_ = 0, reference_curves_ = 0;
   bool has_target_ = false;
-  double feature_angle_ = 30;
+  double feature_angle_deg_ = 30, corner_angle_deg_ = 45;
 };
 
 // Pinned vertices from a point field (nonzero = fixed; Mesquite's convention is the field

@@ -31,8 +31,8 @@ void OptimizeOptions::validate() const {
   if (rings < 0) fail("rings", "must be >= 0", rings);
   if (max_patch_elements < 1) fail("max_patch_elements", "must be >= 1", max_patch_elements);
   if (max_rings < rings) fail("max_rings", "must be >= rings", max_rings);
-  if (!(feature_angle > 0 && feature_angle < 180))
-    fail("feature_angle", "must be in (0, 180) degrees", feature_angle);
+  if (!(feature_angle_deg > 0 && feature_angle_deg < 180))
+    fail("feature_angle_deg", "must be in (0, 180) degrees", feature_angle_deg);
   if (!(surface_tolerance >= 0)) fail("surface_tolerance", "must be >= 0", surface_tolerance);
   if (!(target_scaled_jacobian > -1))
     fail("target_scaled_jacobian", "must be > -1", target_scaled_jacobian);
@@ -40,6 +40,12 @@ void OptimizeOptions::validate() const {
   if (max_rounds < 1) fail("max_rounds", "must be >= 1", max_rounds);
   if (solver_iterations < 1) fail("solver_iterations", "must be >= 1", solver_iterations);
   if (threads < 0) fail("threads", "must be >= 0", threads);
+  if (domain && feature_angle_deg != domain->feature_angle_deg())
+    throw OptionsError("OptimizeOptions", "feature_angle_deg",
+                       "must equal the surface domain's feature_angle_deg (" +
+                           option_value_text(domain->feature_angle_deg()) +
+                           ") when a domain is given (its features are used), got " +
+                           option_value_text(feature_angle_deg));
 }
 
 nlohmann::json OptimizeReport::to_json() const {
@@ -752,7 +758,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   const SurfaceDomain* domain = options.domain;
   if (!domain) {
     SurfaceDomainOptions so;
-    so.feature_angle = options.feature_angle;
+    so.feature_angle_deg = options.feature_angle_deg;
     own_domain = std::make_unique<SurfaceDomain>(mesh, so);
     domain = own_domain.get();
   }
@@ -876,7 +882,7 @@ OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
   for (std::size_t q = 0; q < mesh.num_quads(); ++q)
     for (int k = 0; k < 4; ++k) ev[q * 4 + k] = mesh.quad(static_cast<int>(q))[k];
   const std::size_t nv = mesh.num_vertices();
-  SurfaceConstraint surface(mesh, options.feature_angle, !options.fixed_boundary, &normals);
+  SurfaceConstraint surface(mesh, options.feature_angle_deg, !options.fixed_boundary, &normals);
   std::vector<VertexFreedom> freedom(nv);
   std::vector<int> identity(nv);
   for (std::size_t v = 0; v < nv; ++v) {

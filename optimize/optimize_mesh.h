@@ -76,9 +76,12 @@ struct OptimizeOptions {
   double surface_tolerance = 0;      // --surface-tolerance: distance (mesh units) a boundary
                                      // vertex may keep from the surface (untangling may then
                                      // lift it off, held by a penalty); 0: exactly on it
-  double feature_angle = 30.0;       // --feature-angle when no domain is given
+  // --feature-angle (degrees). With a domain the domain's features are used, so it must equal
+  // domain->feature_angle_deg() (validate() throws OptionsError otherwise, rather than ignoring
+  // it); without one, the domain built from the mesh's own boundary uses it.
+  double feature_angle_deg = 30.0;
   const SurfaceDomain* domain = nullptr;  // the run's surface domain (not owned); null: built
-                                          // from the mesh's own boundary with feature_angle
+                                          // from the mesh's own boundary with feature_angle_deg
   // --max-seconds: budget for the whole run; none by default (infinite), so the result depends
   // only on the input and the options. A finite budget is opt-in and makes the result depend on
   // the machine's speed.

@@ -72,7 +72,7 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& surface, double feature_ang
     // Features and projection of mesh/: kFree slides in the tangent plane, kCurve along its
     // curve, kCorner is fixed.
     FeatureOptions fo;
-    fo.angle_deg = feature_angle_deg;
+    fo.feature_angle_deg = feature_angle_deg;
     fo.smoothing_passes = 0;   // the raw dihedral rule: every sharp edge of the input is kept
     fo.min_feature_edges = 1;
     Features features = detect_features(input_, fo);
@@ -255,7 +255,7 @@ nlohmann::json surface_domain_json(const SurfaceDomain& d) {
           {"reference_corners", d.reference_corners()},
           {"reference_curves", d.reference_curves()},
           {"target", d.has_target()},
-          {"feature_angle", d.feature_angle()},
+          {"feature_angle", d.feature_angle_deg()},
           {"diagonal", d.diagonal()}};
 }
 

@@ -36,8 +36,9 @@ class SurfaceConstraint {
   // of each quad used for dihedral angles and tangent planes (e.g. quad_reference_normals, so
   // that the folds of a tangled surface are not taken for features); null: each quad's own
   // normal; then features and projections are those of mesh/features.h and
-  // mesh/surface_projection.h (feature_angle_deg as FeatureOptions::angle_deg). A planar surface (all points within 1e-9 of the bounding-box diagonal from the
-  // best-fit plane) projects exactly onto its plane.
+  // mesh/surface_projection.h (feature_angle_deg as FeatureOptions::feature_angle_deg). A planar
+  // surface (all points within 1e-9 of the bounding-box diagonal from the best-fit plane)
+  // projects exactly onto its plane.
   SurfaceConstraint(const QuadMesh& surface, double feature_angle_deg, bool move_boundary_curve,
                     const std::vector<Vec3>* quad_normals = nullptr);
 

@@ -99,18 +99,18 @@ const std::vector<Option>& options_table() {
             [](Options& o) -> double& { return o.flow.surface.dt; }),
       {"feature_angle", "float",
        "dihedral angle (degrees) above which an edge is a sharp feature (sets the flow's and the "
-       "optimisation's; default: flow 30, optimisation 40)",
+       "optimisation's alike; default 30)",
        [](const Options& o) {  // None: each module's own default
-         return o.flow.surface.feature_angle_deg == o.optimize.feature_angle
-                    ? py::object(py::cast(o.optimize.feature_angle))
+         return o.flow.surface.feature_angle_deg == o.optimize.feature_angle_deg
+                    ? py::object(py::cast(o.optimize.feature_angle_deg))
                     : py::object(py::none());
        },
        [](Options& o, py::handle v) {
          const double a = as_float(v, "feature_angle");
          if (!(a >= 0)) throw OptionsError("feature_angle: must be >= 0 degrees");
-         o.surface_domain.feature_angle = a;
+         o.surface_domain.feature_angle_deg = a;
          o.flow.surface.feature_angle_deg = a;
-         o.optimize.feature_angle = a;
+         o.optimize.feature_angle_deg = a;
        }},
       negated("no_tangent", "no tangent movement of surface vertices",
               [](Options& o) -> bool& { return o.flow.surface.tangent; }),

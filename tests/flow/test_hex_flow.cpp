@@ -323,3 +323,53 @@ TEST_CASE("hex flow: invalid options throw OptionsError naming the field", "[flo
   o.surface.max_halvings = -2;
   CHECK_THROWS_AS(flow_hex(mesh, o), OptionsError);
 }
+
+TEST_CASE("hex flow with a surface domain: surface.feature_angle_deg and surface.corner_angle_deg "
+          "that differ from the domain's are an OptionsError naming the field, not ignored, and "
+          "equal ones run",
+          "[flow][hex]") {
+  // The domain's features replace the flow's own, so the flow's angles would have no effect:
+  // flow_hex, HexFlowRun and validate() refuse them, and the mesh is not touched.
+  HexMesh mesh = make_grid(4, 4, 4, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(mesh, 0.2, 7);
+  const std::vector<Vec3> input = mesh.points();
+  SurfaceDomainOptions d;
+  d.feature_angle_deg = 40;
+  d.corner_angle_deg = 60;
+  const SurfaceDomain domain(mesh, d);
+  REQUIRE(domain.feature_angle_deg() == 40);
+  REQUIRE(domain.corner_angle_deg() == 60);
+
+  auto field_of = [&](const HexFlowOptions& o) {
+    try {
+      flow_hex(mesh, o);
+    } catch (const OptionsError& e) {
+      CHECK(e.owner() == "HexFlowOptions");
+      return e.field();
+    }
+    return std::string("(no error)");
+  };
+  HexFlowOptions o;
+  o.domain = &domain;  // the surface's own angles are the defaults, 30 and 45
+  o.surface.corner_angle_deg = 60;
+  CHECK(field_of(o) == "surface.feature_angle_deg");
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("surface.feature_angle_deg") &&
+                                      Catch::Contains("(40)") && Catch::Contains("got 30"));
+  CHECK_THROWS_AS(HexFlowRun(mesh, o), OptionsError);
+  o.surface.feature_angle_deg = 40;
+  o.surface.corner_angle_deg = 45;
+  CHECK(field_of(o) == "surface.corner_angle_deg");
+  CHECK(mesh.points() == input);
+
+  // Equal angles: the run goes ahead. Without a domain the flow's own angles are used, whatever
+  // they are.
+  o.surface.corner_angle_deg = 60;
+  o.surface.tangent_steps = o.interior_steps = 2;
+  CHECK_NOTHROW(flow_hex(mesh, o));
+  CHECK(mesh.points() != input);
+  mesh.points() = input;
+  HexFlowOptions own = o;
+  own.domain = nullptr;
+  own.surface.feature_angle_deg = 35;
+  CHECK_NOTHROW(flow_hex(mesh, own));
+}

@@ -147,7 +147,7 @@ TEST_CASE("bunny --surface-tolerance 1 --feature-angle 40: 45 inverted -> 0, bou
   o.surface_tolerance = 1;  // lifting off the surface allowed (the mesh is a few units wide)
   // At 30 degrees the noisy scan has feature corners around 3 inverted hexes whose vertices are
   // all corners (unfixable); 40 degrees leaves them free.
-  o.feature_angle = 40;
+  o.feature_angle_deg = 40;
   o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);
@@ -167,7 +167,7 @@ TEST_CASE("bunny --surface-tolerance 1 with features at 70 degrees: 45 inverted 
   HexMesh m = read_hex_mesh(data("bunny.vtk"));
   OptimizeOptions o;
   o.surface_tolerance = 1;  // lifting off the surface allowed (the mesh is a few units wide)
-  o.feature_angle = 70;
+  o.feature_angle_deg = 70;
   o.max_seconds = 1e6;  // stops by itself: the result must not depend on the machine's speed
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 45);

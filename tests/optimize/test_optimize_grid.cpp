@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "improve/pipeline.h"
 #include "mesh/generators.h"
+#include "mesh/surface_domain.h"
 #include "metrics/hex_quality.h"
 #include "metrics/mesh_quality.h"
 #include "optimize/optimize_mesh.h"
@@ -112,4 +114,45 @@ TEST_CASE("mesh-unit independence: scaled by 2^10, 2^-10 and 1/8 (exact in float
     for (std::size_t v = 0; v < m.num_vertices(); ++v) differ += m.points()[v] != ref.points()[v] * scale;
     CHECK(differ == 0);
   }
+}
+
+TEST_CASE("optimize with a surface domain: a feature_angle_deg that differs from the domain's is an "
+          "OptionsError naming the field, not ignored, and so is a pipeline whose flow or "
+          "optimiser angle differs from surface_domain's",
+          "[optimize]") {
+  HexMesh m = grid_with_one_inverted_hex();
+  const std::vector<Vec3> input = m.points();
+  SurfaceDomainOptions d;
+  d.feature_angle_deg = 40;
+  const SurfaceDomain domain(m, d);
+  OptimizeOptions o;
+  o.domain = &domain;  // feature_angle_deg stays at its default, 30
+  bool thrown = false;
+  try {
+    optimize_hex(m, o);
+  } catch (const OptionsError& e) {
+    thrown = true;
+    CHECK(e.owner() == "OptimizeOptions");
+    CHECK(e.field() == "feature_angle_deg");
+    CHECK_THAT(e.problem(), Catch::Contains("(40)") && Catch::Contains("got 30"));
+  }
+  CHECK(thrown);
+  CHECK(m.points() == input);
+  o.feature_angle_deg = 40;
+  const OptimizeReport r = optimize_hex(m, o);
+  CHECK(r.inverted_after == 0);
+
+  // The pipeline builds the domain from surface_domain and hands it to both stages: angles of
+  // theirs that differ are not dropped either (the CLI and Python set all three alike).
+  m.points() = input;
+  PipelineOptions p;
+  p.mode = PipelineMode::optimize;
+  p.surface_domain.feature_angle_deg = 40;
+  CHECK_THROWS_WITH(run_pipeline(m, p), Catch::Contains("OptimizeOptions: feature_angle_deg"));
+  p.mode = PipelineMode::flow;
+  CHECK_THROWS_WITH(run_pipeline(m, p), Catch::Contains("HexFlowOptions: surface.feature_angle_deg"));
+  CHECK(m.points() == input);
+  p.flow.surface.feature_angle_deg = p.optimize.feature_angle_deg = 40;
+  p.mode = PipelineMode::combined;
+  CHECK(run_pipeline(m, p).after.inverted == 0);
 }
