@@ -17,7 +17,7 @@ TEST_CASE("the SVG histogram counts condition 1e30/3 and 2e31 in the last of 40 
   CHECK(svg.find("<rect x=\"52.00\"") == std::string::npos);
 }
 
-TEST_CASE("histogram threshold marks: a dashed line at 0.2 of [-1, 1] (x = 349.6) with its label; one outside the range is not drawn",
+TEST_CASE("histogram threshold marks: a dashed line at 0.2 of [-1, 1] (x = 349.6) with its label, and one outside the range is not drawn",
           "[drivers][histogram]") {
   const std::string svg = hexflow::cli::svg_histogram("t", "scaled Jacobian", -1, 1, 40,
                                                       {{"original", "#888888", {0.5}}}, 560, 300,

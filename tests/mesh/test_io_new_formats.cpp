@@ -108,7 +108,7 @@ TEST_CASE("binary Gmsh with a node count larger than the file is refused before 
   }
 }
 
-TEST_CASE("STL output of a quad surface: 2 triangles per quad, ASCII and binary (84 + 50 bytes per triangle), the same 48 triangles read back, area kept within 1e-6; reading .stl as a mesh is refused",
+TEST_CASE("STL output of a quad surface: 2 triangles per quad, ASCII and binary (84 + 50 bytes per triangle), the same 48 triangles read back, area kept within 1e-6, and reading .stl as a mesh is refused",
           "[io][stl]") {
   TempDir t;
   const HexMesh m = read_hex_mesh(std::string(HEXFLOW_DATA_DIR) + "/cube_hex_2.vtk");

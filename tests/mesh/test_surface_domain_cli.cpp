@@ -166,7 +166,7 @@ TEST_CASE("bunny, no budget, on its own surface: 45 inverted -> 0, every boundar
   CHECK(boundary_distance(b, d) <= 1e-9);
 }
 
-TEST_CASE("quad cells that are faces of the hexes (gmsh's boundary quads) pin nothing; a quad that is no hex face pins its 4 vertices",
+TEST_CASE("quad cells that are faces of the hexes (gmsh's boundary quads) pin nothing, and a quad that is no hex face pins its 4 vertices",
           "[surface_domain][cli]") {
   TempDir t;
   HexMesh m = make_grid(4, 4, 4, Vec3(0, 0, 0), Vec3(1, 1, 1));
