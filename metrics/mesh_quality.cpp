@@ -58,8 +58,9 @@ bool hex_mesh_quality_raw(const Vec3* points, std::size_t num_points, const Ids*
       using Id = std::conditional_t<stride == 1, int, Ids>;
       const Id* ids = reinterpret_cast<const Id*>(hexes + b * stride);
       const std::size_t m = 8 * (e - b);
+      // A plain loop (the compiler vectorises it where it can; an `omp simd` request that it
+      // cannot meet is a warning under clang at -O1).
       std::int64_t lo = ids[0], hi = ids[0];
-#pragma omp simd reduction(min : lo) reduction(max : hi)
       for (std::size_t i = 0; i < m; ++i) {
         lo = std::min<std::int64_t>(lo, ids[i]);
         hi = std::max<std::int64_t>(hi, ids[i]);
