@@ -172,6 +172,29 @@ void solve_batches(const ElementMeshView& view, std::vector<Vec3>& points,
 // The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason. The
 // global max-min rounds may let the worst condition number rise up to global_condition_factor
 // times max(max_condition, its value when they start).
+// The whole mesh as one patch: every element with a movable vertex, its vertices, the movable
+// ones free (the global untangling and the average stage).
+Patch whole_mesh_patch(const ElementMeshView& view, const std::vector<char>& movable) {
+  const int n = view.nodes;
+  const std::vector<int>& ev = *view.element_vertices;
+  const long ne = static_cast<long>(ev.size() / n);
+  Patch whole;
+  std::vector<char> in(movable.size(), 0);
+  for (long e = 0; e < ne; ++e) {
+    bool any = false;
+    for (int k = 0; k < n; ++k) any = any || movable[ev[e * n + k]];
+    if (!any) continue;
+    whole.elements.push_back(static_cast<int>(e));
+    for (int k = 0; k < n; ++k) in[ev[e * n + k]] = 1;
+  }
+  for (std::size_t v = 0; v < movable.size(); ++v)
+    if (in[v]) {
+      whole.vertices.push_back(static_cast<int>(v));
+      if (movable[v]) whole.free_vertices.push_back(static_cast<int>(v));
+    }
+  return whole;
+}
+
 void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Csr& vertex_elements,
                 const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0,
                 double global_condition_factor) {
@@ -379,19 +402,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     break;
   for (long e = 0; e < ne; ++e)
     if (gave_up[e]) skip[e] = gave_up[e] = 0;
-  Patch whole;
-  for (long e = 0; e < ne; ++e)
-    if (!frozen[e]) whole.elements.push_back(static_cast<int>(e));
-  {
-    std::vector<char> in(nv, 0);
-    for (int e : whole.elements)
-      for (int k = 0; k < n; ++k) in[ev[e * n + k]] = 1;
-    for (std::size_t v = 0; v < nv; ++v)
-      if (in[v]) {
-        whole.vertices.push_back(static_cast<int>(v));
-        if (movable[v]) whole.free_vertices.push_back(static_cast<int>(v));
-      }
-  }
+  const Patch whole = whole_mesh_patch(view, movable);
   PatchSettings gs;
   gs.shape = false;
   gs.whole_mesh = true;
@@ -746,26 +757,11 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   if (report.stop_reason == "max_rounds" || report.stop_reason == "max_seconds") return;
   const double left = options.max_seconds - seconds_since(t0);
   if (!(left > 0)) return;
-  const int n = view.nodes;
-  const std::vector<int>& ev = *view.element_vertices;
-  const long ne = static_cast<long>(ev.size() / n);
-  const std::size_t nv = points.size();
-  Patch whole;
-  std::vector<char> in(nv, 0);
-  const std::vector<char> skip(ne, 0);
-  for (long e = 0; e < ne; ++e) {
-    bool any = false;
-    for (int k = 0; k < n; ++k) any = any || (*view.freedom)[ev[e * n + k]].dofs > 0;
-    if (!any) continue;
-    whole.elements.push_back(static_cast<int>(e));
-    for (int k = 0; k < n; ++k) in[ev[e * n + k]] = 1;
-  }
-  for (std::size_t v = 0; v < nv; ++v)
-    if (in[v]) {
-      whole.vertices.push_back(static_cast<int>(v));
-      if ((*view.freedom)[v].dofs > 0) whole.free_vertices.push_back(static_cast<int>(v));
-    }
+  std::vector<char> movable(points.size(), 0);
+  for (std::size_t v = 0; v < points.size(); ++v) movable[v] = (*view.freedom)[v].dofs > 0;
+  const Patch whole = whole_mesh_patch(view, movable);
   if (whole.free_vertices.empty()) return;
+  const std::vector<char> skip(view.element_vertices->size() / view.nodes, 0);
   PatchSettings settings;
   settings.untangle = false;
   settings.shape = true;
