@@ -134,7 +134,9 @@ void setup(CLI::App& root) {
     if (!is_supported_extension(args->mesh))
       throw UsageError(args->mesh + ": unknown mesh format (use .vtk .vtu .msh .mesh .obj .off .ply)");
     auto t0 = std::chrono::steady_clock::now();
-    ReadResult r = read_mesh(args->mesh);
+    ReadOptions ro;
+    ro.validation.topology = false;  // only the elements are measured
+    ReadResult r = read_mesh(args->mesh, ro);
     const double read_s = seconds_since(t0);
     if (args->format != "json")
       for (const auto& w : r.warnings) std::cerr << "hexflow: warning: " << w << "\n";

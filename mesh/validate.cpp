@@ -5,9 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <unordered_map>
 
 #include "mesh/errors.h"
+#include "mesh/huge_pages_detail.h"
 
 namespace hexflow {
 
@@ -29,11 +29,15 @@ void check_points(const std::vector<Vec3>& pts, const ValidationOptions& o) {
 }
 
 // Index range, repeated vertices, duplicate elements (same vertex set); throws MeshError.
+// Duplicates share their smallest vertex, so the elements are bucketed by it (a counting sort)
+// and only the sorted vertex lists within a bucket are compared: linear time, where sorting
+// every element's list would be n log n.
 template <std::size_t N>
 void check_elements(const std::vector<std::array<int, N>>& cells, std::size_t nv, const char* what,
                     const ValidationOptions& o) {
   if (cells.empty()) throw MeshError(prefix(o) + "no " + what + "es");
-  std::vector<std::pair<std::array<int, N>, int>> keys(cells.size());
+  std::vector<int> start;  // bucket of vertex v: order[start[v] .. start[v + 1])
+  resize_huge(start, nv + 1);
   for (std::size_t c = 0; c < cells.size(); ++c) {
     std::array<int, N> s = cells[c];
     for (int v : s)
@@ -45,13 +49,37 @@ void check_elements(const std::vector<std::array<int, N>>& cells, std::size_t nv
       if (s[k] == s[k - 1])
         throw MeshError(prefix(o) + what + " " + std::to_string(c) + ": vertex " + std::to_string(s[k]) +
                         " appears twice");
-    keys[c] = {s, static_cast<int>(c)};
+    ++start[static_cast<std::size_t>(s[0]) + 1];
   }
-  std::sort(keys.begin(), keys.end());
-  for (std::size_t i = 1; i < keys.size(); ++i)
-    if (keys[i].first == keys[i - 1].first)
-      throw MeshError(prefix(o) + what + " " + std::to_string(keys[i].second) + " duplicates " + what + " " +
-                      std::to_string(keys[i - 1].second) + " (same vertices)");
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<int> order;
+  resize_huge(order, cells.size());
+  {
+    std::vector<int> fill;
+    reserve_huge(fill, nv);
+    fill.assign(start.begin(), start.end() - 1);
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const int m = *std::min_element(cells[c].begin(), cells[c].end());
+      order[static_cast<std::size_t>(fill[static_cast<std::size_t>(m)]++)] = static_cast<int>(c);
+    }
+  }
+  std::vector<std::pair<std::array<int, N>, int>> keys;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const int b = start[v], e = start[v + 1];
+    if (e - b < 2) continue;
+    keys.clear();
+    for (int i = b; i < e; ++i) {
+      const int c = order[static_cast<std::size_t>(i)];
+      std::array<int, N> s = cells[static_cast<std::size_t>(c)];
+      std::sort(s.begin(), s.end());
+      keys.emplace_back(s, c);
+    }
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      if (keys[i].first == keys[i - 1].first)
+        throw MeshError(prefix(o) + what + " " + std::to_string(keys[i].second) + " duplicates " + what + " " +
+                        std::to_string(keys[i - 1].second) + " (same vertices)");
+  }
 }
 
 template <std::size_t N>
@@ -98,13 +126,31 @@ void warn_coincident(const std::vector<Vec3>& pts, const char* elements, const V
 
 CoincidentVertices coincident_vertices(const std::vector<Vec3>& pts, std::size_t max_examples) {
   CoincidentVertices c;
-  std::unordered_map<PointKey, int, PointKeyHash> first;  // place -> first vertex there
-  first.reserve(pts.size());
-  std::vector<int> count(pts.size(), 0);  // vertices at the place, kept at its first vertex
+  // Open addressing with linear probing over a power-of-two table at most half full: each slot
+  // holds the first vertex seen at a place, and count[] the vertices at that place.
+  std::size_t size = 16;
+  while (size < 2 * pts.size()) size *= 2;
+  const std::size_t mask = size - 1;
+  std::vector<int> slot, count;
+  reserve_huge(slot, size);
+  slot.assign(size, -1);
+  resize_huge(count, pts.size());
+  const PointKeyHash hash;
   for (std::size_t v = 0; v < pts.size(); ++v) {
     const PointKey k{bits(pts[v][0]), bits(pts[v][1]), bits(pts[v][2])};
-    const auto [it, fresh] = first.emplace(k, static_cast<int>(v));
-    ++count[static_cast<std::size_t>(it->second)];
+    for (std::size_t i = hash(k) & mask;; i = (i + 1) & mask) {
+      const int f = slot[i];
+      if (f < 0) {
+        slot[i] = static_cast<int>(v);
+        count[v] = 1;
+        break;
+      }
+      const Vec3& q = pts[static_cast<std::size_t>(f)];
+      if (PointKey{bits(q[0]), bits(q[1]), bits(q[2])} == k) {
+        ++count[static_cast<std::size_t>(f)];
+        break;
+      }
+    }
   }
   for (std::size_t v = 0; v < pts.size(); ++v)
     if (count[v] > 1) {
@@ -116,8 +162,10 @@ CoincidentVertices coincident_vertices(const std::vector<Vec3>& pts, std::size_t
 }
 
 OrientationCounts hex_orientation(const HexMesh& mesh) {
-  OrientationCounts c;
-  for (std::size_t h = 0; h < mesh.num_hexes(); ++h) {
+  std::size_t positive = 0, negative = 0, tangled = 0, degenerate = 0;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(mesh.num_hexes());
+#pragma omp parallel for schedule(static) reduction(+ : positive, negative, tangled, degenerate) if (n > 20000)
+  for (std::ptrdiff_t h = 0; h < n; ++h) {
     auto p = hex_points(mesh, static_cast<int>(h));
     // Far from unit size the signs are taken on the element scaled by a power of two (exact), so
     // that a grid at 1e-200 spacing does not underflow to zero determinants.
@@ -137,11 +185,16 @@ OrientationCounts hex_orientation(const HexMesh& mesh) {
       else if (d < 0) ++neg;
       else ++zero;
     }
-    if (zero_edge || zero) ++c.degenerate;
-    else if (pos == 8) ++c.positive;
-    else if (neg == 8) ++c.negative;
-    else ++c.tangled;
+    if (zero_edge || zero) ++degenerate;
+    else if (pos == 8) ++positive;
+    else if (neg == 8) ++negative;
+    else ++tangled;
   }
+  OrientationCounts c;
+  c.positive = positive;
+  c.negative = negative;
+  c.tangled = tangled;
+  c.degenerate = degenerate;
   return c;
 }
 
@@ -187,6 +240,7 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
     r.warnings.push_back(prefix(o) + std::to_string(oc.degenerate) +
                          " hexes are degenerate (a zero corner Jacobian or a zero-length edge)");
 
+  if (!o.topology) return r;
   const HexTopology& t = mesh.topology();
   if (!t.nonmanifold_face_hexes.empty())
     r.warnings.push_back(prefix(o) + std::to_string(t.nonmanifold_face_hexes.size()) +

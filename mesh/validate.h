@@ -23,6 +23,11 @@ struct ValidationOptions {
   bool fix_orientation = false;
   // Name of the file, used in messages ("file: hex 12: ...").
   std::string source;
+  // Hex meshes: also check the connectivity (faces shared by three or more hexes, non-manifold
+  // boundary edges and vertices), which builds the mesh's topology (cached in the mesh, so a
+  // caller that uses it later pays nothing twice). False skips it, for a caller that only
+  // measures elements (`hexflow quality`). Quad surfaces are always checked.
+  bool topology = true;
 };
 
 // Orientation of hexes by the signs of their 8 corner Jacobians.

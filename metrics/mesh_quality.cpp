@@ -8,27 +8,19 @@
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
+
+#include "mesh/huge_pages_detail.h"
 
 namespace hexflow {
 
 namespace {
-// Large fresh outputs: ask for transparent huge pages before the first touch (a 1M-hex result
-// is 40 MB; in 4 KB pages its first-touch faults cost more than the metrics themselves).
+// Large fresh outputs on huge pages before the first touch (a 1M-hex result is 40 MB; in 4 KiB
+// pages its first-touch faults cost more than the metrics themselves).
 template <class T>
 void size_output(std::vector<T>& out, std::size_t n) {
   if (out.capacity() < n) {
     std::vector<T>().swap(out);
-    out.reserve(n);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    const std::size_t page = 2u << 20;
-    const auto begin = reinterpret_cast<std::uintptr_t>(out.data());
-    const std::uintptr_t lo = (begin + page - 1) & ~(page - 1);
-    const std::uintptr_t hi = (begin + n * sizeof(T)) & ~(page - 1);
-    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
-#endif
+    reserve_huge(out, n);
   }
   out.resize(n);
 }

@@ -17,6 +17,26 @@ namespace hexflow::io {
 // Whole file as bytes; IoError when it cannot be opened.
 std::string read_whole_file(const std::string& path);
 
+// The bytes of a file, read-only: a regular file is mapped into memory (no copy, and no zeroed
+// buffer to fault in), anything else (a pipe, an empty file, a failed map) is read into a string.
+// A file shortened by another process while it is mapped ends the process with SIGBUS, as it
+// does for any reader that maps files; files we write are replaced by rename, never truncated.
+class FileBytes {
+ public:
+  explicit FileBytes(const std::string& path);
+  ~FileBytes();
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  std::string_view view() const { return {data_, size_}; }
+  operator std::string_view() const { return view(); }
+
+ private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+  void* map_ = nullptr;
+  std::string copy_;
+};
+
 // ---- Counts read from a file --------------------------------------------------------------------
 // Every count a reader takes from a file is bounded by the bytes left before anything is sized by
 // it: `count` items of at least `min_bytes` bytes each need count * min_bytes bytes. A file that

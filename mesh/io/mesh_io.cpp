@@ -170,7 +170,8 @@ ReadResult read_mesh(const std::string& path, const ReadOptions& options) {
   if (format.empty())
     throw IoError(path + ": unknown mesh format '" + ext +
                   "' (known: .vtk .vtu .msh .mesh .inp .e .exo .ex2 .obj .off .ply .stl)");
-  const std::string data = io::read_whole_file(path);
+  const io::FileBytes file(path);
+  const std::string_view data = file.view();
   RawMesh raw = io::read_raw(format, path, data);
 
   ReadResult r;

@@ -426,7 +426,8 @@ TargetSurface read_triangle_surface(const std::string& path) {
   const std::string e = io::extension_of(path);
   if (!is_triangle_surface_extension(path))
     throw IoError(path + ": unsupported surface extension (use .obj, .stl, .ply, .off or .vtk)");
-  const std::string data = io::read_whole_file(path);
+  const io::FileBytes file(path);
+  const std::string_view data = file.view();
   if (e == ".obj") return read_obj(path, data);
   if (e == ".off") return read_off(path, data);
   if (e == ".stl") return read_stl(path, data);
@@ -435,7 +436,8 @@ TargetSurface read_triangle_surface(const std::string& path) {
 }
 
 std::vector<char> read_vertex_ids(const std::string& path, std::size_t num_vertices) {
-  const std::string data = io::read_whole_file(path);
+  const io::FileBytes file(path);
+  const std::string_view data = file.view();
   Scanner sc(data, path);
   std::vector<char> flags(num_vertices, 0);
   while (!sc.at_end()) {

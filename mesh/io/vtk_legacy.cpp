@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "mesh/huge_pages_detail.h"
 #include "mesh/io/atomic_file.h"
 #include "mesh/io/io_detail.h"
 
@@ -52,42 +53,78 @@ struct Reader {
     return b;
   }
 
-  template <class T>
-  Block values(DataType t, std::size_t n, const char* what, std::vector<T>& out) {
-    Block b = begin_block(t);
-    if (binary) s.check_bytes(static_cast<std::int64_t>(n), static_cast<std::uint64_t>(b.size), what);
+  // n values of type t into out[0..n), as double, int64 or int32 (an integer out of int32's
+  // range is an error: point indices, counts and cell types are all below 2^31).
+  // Before anything is sized by n: n values must fit into the bytes left.
+  void check_fits(DataType t, std::size_t n, const char* what) const {
+    if (binary) s.check_bytes(static_cast<std::int64_t>(n), static_cast<std::uint64_t>(type_size(t)), what);
     else s.check_tokens(static_cast<std::int64_t>(n), 1, what);
-    out.resize(n);
+  }
+
+  // `storage()` gives room for the n values; it is called once they are known to fit.
+  template <class T, class Storage>
+  Block values_into(DataType t, std::size_t n, const char* what, Storage&& storage) {
+    Block b = begin_block(t);
+    check_fits(t, n, what);
+    T* out = storage();
     if (binary) {
       const unsigned char* p = s.bytes(n * static_cast<std::size_t>(b.size), what);
       if constexpr (std::is_same_v<T, double>) {
-        decode(p, n, t, true, out.data());
-      } else {
-        const std::size_t bad = decode(p, n, t, true, out.data());
+        decode(p, n, t, true, out);
+      } else if constexpr (std::is_same_v<T, std::int64_t>) {
+        const std::size_t bad = decode(p, n, t, true, out);
         if (bad < n) fail_value(b, bad, std::string(what) + ": value is not an integer");
+      } else {
+        constexpr std::size_t kChunk = 4096;
+        std::int64_t buf[kChunk];
+        for (std::size_t i0 = 0; i0 < n; i0 += kChunk) {
+          const std::size_t m = std::min(kChunk, n - i0);
+          const std::size_t bad = decode(p + i0 * static_cast<std::size_t>(b.size), m, t, true, buf);
+          if (bad < m) fail_value(b, i0 + bad, std::string(what) + ": value is not an integer");
+          for (std::size_t i = 0; i < m; ++i) out[i0 + i] = narrow(b, i0 + i, buf[i], what);
+        }
       }
     } else {
       const bool is_real = t == DataType::f32 || t == DataType::f64;
       for (std::size_t i = 0; i < n; ++i) {
         if constexpr (std::is_same_v<T, double>) {
           out[i] = s.real(what);
-        } else if (is_real) {
-          const double v = s.real(what);
-          if (!double_to_index(v, INT64_MIN, INT64_MAX, out[i]))
-            s.fail(std::string(what) + ": value " + number_text(v) + " is not an integer");
         } else {
-          out[i] = s.integer(what);
+          std::int64_t v = 0;
+          if (is_real) {
+            const double d = s.real(what);
+            if (!double_to_index(d, INT64_MIN, INT64_MAX, v))
+              s.fail(std::string(what) + ": value " + number_text(d) + " is not an integer");
+          } else {
+            v = s.integer(what);
+          }
+          if constexpr (std::is_same_v<T, std::int64_t>) out[i] = v;
+          else out[i] = narrow(b, i, v, what);
         }
       }
     }
     return b;
+  }
+
+  template <class T>
+  Block values(DataType t, std::size_t n, const char* what, std::vector<T>& out) {
+    return values_into<T>(t, n, what, [&] {
+      resize_huge(out, n);
+      return out.data();
+    });
+  }
+
+  std::int32_t narrow(const Block& b, std::size_t k, std::int64_t v, const char* what) {
+    if (v < INT32_MIN || v > INT32_MAX)
+      fail_value(b, k, std::string(what) + ": value " + std::to_string(v) + " is out of range (beyond 2^31)");
+    return static_cast<std::int32_t>(v);
   }
 };
 
 // A list of cells (CELLS or a POLYDATA section) as offsets into one connectivity array.
 struct CellList {
   std::vector<std::int64_t> offsets{0};
-  std::vector<std::int64_t> conn;
+  std::vector<std::int32_t> conn;  // point indices, checked against the point count
   Block conn_block;
   bool classic = true;  // conn_block holds counts too (classic layout)
   int implicit_type = 0;  // POLYDATA: 1 vertex, 3 line, 7 polygon, 6 strip
@@ -129,38 +166,41 @@ void read_cells(Reader& r, CellList& cl, std::int64_t npoints, const char* what)
         r.fail_value(cl.conn_block, i, std::string(what) + ": point index " + std::to_string(cl.conn[i]) +
                                            " out of range (" + std::to_string(npoints) + " points)");
   } else {
-    std::vector<std::int64_t> raw;
+    // The list [n, v1..vn, n, ...] is read into conn and compacted in place: the counts move
+    // to offsets, and the write position never passes the read position.
+    std::vector<std::int32_t>& raw = cl.conn;
     cl.conn_block = r.values(DataType::i32, static_cast<std::size_t>(b), what, raw);
     cl.offsets.assign(1, 0);
     // Every cell takes at least one value (its count): `a` is bounded by the list read.
-    cl.offsets.reserve(std::min(static_cast<std::size_t>(a), raw.size()) + 1);
-    cl.conn.reserve(raw.size());
-    std::size_t p = 0;
+    reserve_huge(cl.offsets, std::min(static_cast<std::size_t>(a), raw.size()) + 1);
+    const std::size_t size = raw.size();
+    std::size_t p = 0, w = 0;
     for (std::int64_t c = 0; c < a; ++c) {
-      if (p >= raw.size())
-        r.fail_value(cl.conn_block, raw.empty() ? 0 : raw.size() - 1,
+      if (p >= size)
+        r.fail_value(cl.conn_block, size == 0 ? 0 : size - 1,
                      std::string(what) + ": the list ends after " + std::to_string(c) + " of " +
                          std::to_string(a) + " cells (wrong size " + std::to_string(b) + "?)");
       const std::int64_t n = raw[p];
-      if (n < 0 || p + 1 + static_cast<std::size_t>(n) > raw.size())
+      if (n < 0 || p + 1 + static_cast<std::size_t>(n) > size)
         r.fail_value(cl.conn_block, p, std::string(what) + ": cell " + std::to_string(c) + " with " +
                                            std::to_string(n) + " points runs past the declared size " +
                                            std::to_string(b));
       for (std::int64_t k = 0; k < n; ++k) {
-        const std::int64_t v = raw[p + 1 + static_cast<std::size_t>(k)];
+        const std::int32_t v = raw[p + 1 + static_cast<std::size_t>(k)];
         if (v < 0 || v >= npoints)
           r.fail_value(cl.conn_block, p + 1 + static_cast<std::size_t>(k),
                        std::string(what) + ": cell " + std::to_string(c) + ": point index " +
                            std::to_string(v) + " out of range (" + std::to_string(npoints) + " points)");
-        cl.conn.push_back(v);
+        raw[w++] = v;
       }
       p += 1 + static_cast<std::size_t>(n);
-      cl.offsets.push_back(static_cast<std::int64_t>(cl.conn.size()));
+      cl.offsets.push_back(static_cast<std::int64_t>(w));
     }
-    if (p != raw.size())
+    if (p != size)
       r.fail_value(cl.conn_block, p, std::string(what) + ": " + std::to_string(a) + " cells use " +
                                          std::to_string(p) + " values, not the declared " +
                                          std::to_string(b));
+    raw.resize(w);
   }
 }
 
@@ -318,7 +358,7 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
   std::int64_t npoints = -1;
   CellList cells;
   std::vector<CellList> poly;  // POLYDATA sections in file order
-  std::vector<std::int64_t> types;
+  std::vector<std::int32_t> types;
   Block types_block;
   bool have_cells = false, have_types = false;
   Fields* target = nullptr;
@@ -333,15 +373,17 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
     if (key == "POINTS") {
       npoints = s.integer_in(0, INT32_MAX, "point count");
       DataType t = r.type_token("POINTS");
-      std::vector<double> xyz;
-      Block b = r.values(t, static_cast<std::size_t>(npoints) * 3, "point coordinates", xyz);
-      m.points.resize(static_cast<std::size_t>(npoints));
-      for (std::size_t i = 0; i < m.points.size(); ++i) {
-        for (int k = 0; k < 3; ++k)
-          if (!std::isfinite(xyz[3 * i + k]))
-            r.fail_value(b, 3 * i + k, "point " + std::to_string(i) + " has a non-finite coordinate");
-        m.points[i] = Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-      }
+      static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is three packed doubles");
+      const std::size_t nv = static_cast<std::size_t>(npoints);
+      double* xyz = nullptr;
+      Block b = r.values_into<double>(t, 3 * nv, "point coordinates", [&] {
+        resize_huge(m.points, nv);
+        xyz = m.points.empty() ? nullptr : m.points.front().data();
+        return xyz;
+      });
+      for (std::size_t i = 0; i < 3 * nv; ++i)
+        if (!std::isfinite(xyz[i]))
+          r.fail_value(b, i, "point " + std::to_string(i / 3) + " has a non-finite coordinate");
     } else if (key == "CELLS" && !polydata) {
       if (npoints < 0) s.fail("CELLS before POINTS");
       read_cells(r, cells, npoints, "CELLS");
@@ -390,10 +432,13 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
     if (!have_types) s.fail("truncated file: no CELL_TYPES section");
     if (types.size() != nc)
       s.fail("CELL_TYPES has " + std::to_string(types.size()) + " entries for " + std::to_string(nc) + " cells");
+    const auto is_hex = [](std::int32_t t) { return t == 12 || t == 11; };
+    reserve_huge(m.hexes, static_cast<std::size_t>(std::count_if(types.begin(), types.end(), is_hex)));
+    m.cell_kind.reserve(nc);
     for (std::size_t c = 0; c < nc; ++c) {
       const std::int64_t t = types[c];
       const std::int64_t b = cells.offsets[c], n = cells.offsets[c + 1] - b;
-      const std::int64_t* v = cells.conn.data() + b;
+      const std::int32_t* v = cells.conn.data() + b;
       auto need = [&](int k) {
         if (n != k)
           r.fail_value(types_block, c, "cell " + std::to_string(c) + " of type " + std::to_string(t) +
@@ -426,7 +471,7 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
         if (cl.implicit_type != t) continue;
         for (std::size_t c = 0; c + 1 < cl.offsets.size(); ++c) {
           const std::int64_t b = cl.offsets[c], n = cl.offsets[c + 1] - b;
-          const std::int64_t* v = cl.conn.data() + b;
+          const std::int32_t* v = cl.conn.data() + b;
           if (t == 7 && n == 4) m.add_quad({int(v[0]), int(v[1]), int(v[2]), int(v[3])});
           else if (t == 7) m.add_other(n == 3 ? "triangle" : "polygon");
           else m.add_other(cell_type_name(t));

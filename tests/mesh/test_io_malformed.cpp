@@ -152,6 +152,11 @@ TEST_CASE("a vertex index out of range is a ParseError naming the line of the in
   CHECK(parse_error(tmp.file("i.mesh"), ":15:").find("out of range") != std::string::npos);
   write_text(tmp.file("i.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3 4\n");
   CHECK(parse_error(tmp.file("i.obj"), ":4:").find("out of range") != std::string::npos);
+  // Beyond int32 (the cells are held as 32-bit ids): named at its line, not wrapped around to 0.
+  write_text(tmp.file("w.vtk"), vtk_hex("1 1 0", "8 0 1 2 3 4 5 6 4294967296"));
+  CHECK(parse_error(tmp.file("w.vtk"), ":15:").find("value 4294967296 is out of range") != std::string::npos);
+  write_text(tmp.file("t.vtk"), vtk_hex("1 1 0", "8 0 1 2 3 4 5 6 7", "4294967308"));
+  CHECK(parse_error(tmp.file("t.vtk"), ":17:").find("value 4294967308 is out of range") != std::string::npos);
 }
 
 TEST_CASE("a NaN or infinite coordinate is a ParseError naming the line", "[io][malformed]") {

@@ -1,6 +1,7 @@
 // Load-time checks (mesh/validate.h): what is an error (MeshError naming the element) and what
 // is a warning (counted in the report).
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <limits>
 
 #include "io_test_util.h"
@@ -104,6 +105,66 @@ TEST_CASE("non-manifold boundary edges are a warning listing their ids", "[valid
   CHECK(has(r.warnings, "1 non-manifold boundary edges"));
   CHECK(r.unused_vertices == 18 - 14);
   CHECK(has(r.warnings, "4 vertices belong to no hex"));
+}
+
+TEST_CASE("topology = false skips the connectivity checks and builds no topology, the rest stays", "[validate]") {
+  // The two cubes sharing one edge, as above, plus a coincident vertex pair.
+  std::vector<Vec3> p;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) p.emplace_back(i, j, k);
+  auto id = [](int i, int j, int k) { return k * 9 + j * 3 + i; };
+  std::vector<Hex> h = {{id(0, 0, 0), id(1, 0, 0), id(1, 1, 0), id(0, 1, 0), id(0, 0, 1), id(1, 0, 1), id(1, 1, 1), id(0, 1, 1)},
+                        {id(1, 1, 0), id(2, 1, 0), id(2, 2, 0), id(1, 2, 0), id(1, 1, 1), id(2, 1, 1), id(2, 2, 1), id(1, 2, 1)}};
+  p.push_back(p[0]);
+  h[0][0] = static_cast<int>(p.size()) - 1;  // vertex 0 stays, unused, at the same place as 18
+  ValidationOptions o;
+  o.topology = false;
+  HexMesh m(p, h);
+  const ValidationReport r = validate(m, o);
+  CHECK(r.nonmanifold_edges.empty());
+  CHECK_FALSE(has(r.warnings, "non-manifold"));
+  CHECK(r.coincident_vertex_groups == 1);
+  CHECK(r.coincident_vertices == 2);
+  CHECK(r.unused_vertices == 19 - 14);
+  CHECK(r.orientation.positive == 2);
+  HexMesh full(p, h);
+  const ValidationReport f = validate(full);
+  CHECK(f.nonmanifold_edges.size() == 1);
+  CHECK(has(f.warnings, "1 non-manifold boundary edges"));
+}
+
+TEST_CASE("duplicates are found among many hexes sharing their smallest vertex, and coincident groups counted", "[validate]") {
+  // A fan of 40 hexes around the axis through vertex 0 (a star: every hex's smallest vertex is
+  // 0), then one hex repeated with its vertices in another order.
+  std::vector<Vec3> p = {Vec3(0, 0, 0), Vec3(0, 0, 1)};
+  std::vector<Hex> h;
+  const int n = 40;
+  for (int s = 0; s < n; ++s)
+    for (int r = 1; r <= 2; ++r) {
+      const double a = 2 * 3.14159265358979 * s / n;
+      p.emplace_back(r * std::cos(a), r * std::sin(a), 0.0);
+      p.emplace_back(r * std::cos(a), r * std::sin(a), 1.0);
+    }
+  auto v = [&](int s, int r, int z) { return 2 + 4 * (s % n) + 2 * (r - 1) + z; };
+  for (int s = 0; s < n; ++s)
+    h.push_back({0, v(s, 1, 0), v(s + 1, 1, 0), v(s + 1, 2, 0), 1, v(s, 1, 1), v(s + 1, 1, 1), v(s + 1, 2, 1)});
+  CHECK(mesh_error(HexMesh(p, h)).empty());
+  std::vector<Hex> d = h;
+  Hex x = h[17];
+  std::reverse(x.begin(), x.end());
+  d.push_back(x);
+  CHECK(mesh_error(HexMesh(p, d)) == "in.vtk: hex 40 duplicates hex 17 (same vertices)");
+  // Three places held by 2, 3 and 2 vertices: 3 groups, 7 vertices, the first vertex of each.
+  std::vector<Vec3> q = p;
+  q.push_back(p[5]);
+  q.push_back(p[5]);
+  q.push_back(p[9]);
+  q.push_back(Vec3(-0.0, 0, 0));  // -0 is the place of +0
+  const CoincidentVertices c = coincident_vertices(q);
+  CHECK(c.groups == 3);
+  CHECK(c.vertices == 7);
+  CHECK(c.examples == std::vector<int>{0, 5, 9});
 }
 
 TEST_CASE("quad surfaces: misoriented quads and an inward closed surface are warnings, fix flips it",
