@@ -195,6 +195,9 @@ inline double quad_untangle_energy(const double (*x)[3], const double* n, double
 // p = kSjAverageP selects the average stage's objective (docs/METHOD.md §9.4) in place of the
 // condition term: 1/2 (1 - sj)^2 per frame (the centre frame too), plus the same guard.
 inline constexpr double kSjAverageP = 0;
+// A gain of the average scaled Jacobian below this is not worth a solve of the average stage
+// (the pipeline's final pass treats a change of 1e-4 of the average as nothing, too).
+inline constexpr double kNegligibleAverageGain = 1e-4;
 
 // Shape objective of one corner frame (columns a b c), with gradient, for the first-order shape
 // stage: 1/2 (kappa / kappa_ref)^p + 1/2 (w max(0, t - sj))^2 with kappa the corner condition

@@ -439,16 +439,16 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
 
   // Max-min stage (docs/METHOD.md §9): the thresholds were where to start; now the worst
   // scaled Jacobian of the valid elements is raised until no move raises it. Each round takes
-  // patches around the elements within kBand of the current worst (worst first) and solves
-  // them with the guard's floor raised kRaise above each patch's worst; a patch is kept when
-  // its worst rises without a newly broken element and without its worst condition number
-  // going above max(its old value, max_condition, the mesh's worst). The objective is the
-  // condition numbers' smooth maximum with the raised guard; a round that raises the mesh's
-  // worst by less than kMinGain switches to the guard alone (docs/METHOD.md §9), and one more
-  // such round grows the rings by one (up to rings + 2) and switches back; then the
-  // stage ends ("no_improvement"). Also ends at target_scaled_jacobian ("target"), at a worst
-  // of 1 ("optimal"), max_rounds, max_seconds (report.data["max_min_stop"]).
-  constexpr double kBand = 0.02, kRaise = 0.05, kMinGain = 1e-4;
+  // patches around the elements within min(kBand, (1 - worst) / 2) of the current worst (worst
+  // first) and solves them with the guard's floor raised kRaise above each patch's worst; a
+  // patch is kept when its worst rises without a newly broken element and without its worst
+  // condition number going above max(its old value, max_condition, the mesh's worst). The
+  // objective is the condition numbers' smooth maximum with the raised guard; a round that
+  // raises the mesh's worst by less than kMinGain switches to the guard alone (docs/METHOD.md
+  // §9), and one more such round grows the rings by one (up to rings + 2) and switches back;
+  // then the stage ends ("no_improvement"). Also ends at target_scaled_jacobian ("target"), at a
+  // worst of 1 ("optimal"), max_rounds, max_seconds (report.data["max_min_stop"]).
+  constexpr double kBand = 0.02, kBandOfDefect = 0.5, kRaise = 0.05, kMinGain = 1e-4;
   // The average scaled Jacobian is not traded for the worst: a patch's average may fall by at
   // most kPatchAverageLoss, the mesh's by at most kAverageLoss over the whole stage (a round
   // that goes beyond it is undone and ends the stage: "average").
@@ -502,9 +502,13 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       mm_stop = "optimal";
       break;
     }
+    // Near the optimum the band narrows with the distance left to 1: on a mesh whose worst is
+    // 0.9999 a fixed band of 0.02 would seed every element, and each round would solve
+    // patches over the whole mesh for gains of 1e-4 (docs/METHOD.md §9).
+    const double band = std::min(kBand, kBandOfDefect * (1 - worst));
     std::vector<int> seeds;
     for (long e = 0; e < ne; ++e)
-      if (!frozen[e] && !skip[e] && !judged[e].broken && judged[e].sj <= worst + kBand)
+      if (!frozen[e] && !skip[e] && !judged[e].broken && judged[e].sj <= worst + band)
         seeds.push_back(static_cast<int>(e));
     std::stable_sort(seeds.begin(), seeds.end(),
                      [&](int a, int b) { return judged[a].sj < judged[b].sj; });
@@ -532,7 +536,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     const std::vector<Vec3> round_start = points;
     auto still_seed = [&](int e) {
       const ElementJudgement j = judge_element(view, points, e);
-      return !j.broken && j.sj <= worst + kBand;
+      return !j.broken && j.sj <= worst + band;
     };
     solve_batches(view, points, vertex_elements, movable, {}, std::move(seeds), mm_rings, options,
                   settings, threads, t0, skip, still_seed,
@@ -566,9 +570,10 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     const double worst = worst_valid(&kworst);
     if (!std::isfinite(worst) || worst >= options.target_scaled_jacobian || worst >= 1 - 1e-12)
       break;
+    const double band = std::min(kGlobalBand, kBandOfDefect * (1 - worst));  // as above
     std::vector<int> seeds;
     for (long e = 0; e < ne; ++e)
-      if (!frozen[e] && !skip[e] && !judged[e].broken && judged[e].sj <= worst + kGlobalBand)
+      if (!frozen[e] && !skip[e] && !judged[e].broken && judged[e].sj <= worst + band)
         seeds.push_back(static_cast<int>(e));
     std::stable_sort(seeds.begin(), seeds.end(),
                      [&](int a, int b) { return judged[a].sj < judged[b].sj; });

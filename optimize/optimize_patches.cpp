@@ -611,6 +611,16 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
       if (!std::isfinite(kref)) break;
     }
     inv_ref = guard_only ? 0.0 : 1.0 / kref;
+    if (settings.average && pp == optimize_detail::kSjAverageP) {
+      // Nothing left to gain (docs/METHOD.md §9.4): with C = sum of 1/2 (1 - sj)^2 over the m
+      // elements' frames, no move raises their average scaled Jacobian by more than
+      // sqrt(2 C / m) (each element gains at most 1 - its worst frame's sj <= sqrt(2 C_e), then
+      // Cauchy-Schwarz); below kNegligibleAverageGain the solve is not worth its time.
+      double cost = 0;
+      const double m = static_cast<double>(std::max<std::size_t>(1, lp.elems.size()));
+      if (problem->Evaluate(t.data(), &cost, nullptr) && std::sqrt(2 * cost / m) < optimize_detail::kNegligibleAverageGain)
+        break;
+    }
     ceres::GradientProblemSolver::Summary summary;
     std::vector<double> keep = t;
     ceres::Solve(lbfgs_options(settings.shape_iterations, left, 1e-6), *problem, t.data(),

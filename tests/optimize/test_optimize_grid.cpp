@@ -156,3 +156,21 @@ TEST_CASE("optimize with a surface domain: a feature_angle_deg that differs from
   p.mode = PipelineMode::combined;
   CHECK(run_pipeline(m, p).after.inverted == 0);
 }
+
+TEST_CASE("an almost perfect mesh costs little: a perturbed 12^3 grid reaches a worst scaled "
+          "Jacobian above 0.9999 with fewer than 200 patches solved",
+          "[optimize]") {
+  // Near the optimum the max-min band narrows with 1 - worst, and the average stage stops
+  // when its energy bounds the gain below 1e-4 (docs/METHOD.md §9). With a fixed band of 0.02
+  // every element of the grid becomes a seed once the worst passes 0.98.
+  HexMesh m = make_grid(12, 12, 12, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  perturb_interior(m, 0.35, 1);
+  OptimizeOptions o;
+  o.fixed_boundary = true;
+  o.max_seconds = 1e6;
+  const OptimizeReport r = optimize_hex(m, o);
+  INFO("patches solved " << r.patches_solved << ", worst " << r.worst_scaled_jacobian_after);
+  CHECK(r.inverted_after == 0);
+  CHECK(worst_sj(m) > 0.9999);
+  CHECK(r.patches_solved < 200);
+}
