@@ -74,6 +74,9 @@ target_include_directories(hexflow_hexflow INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 install(TARGETS hexflow_hexflow EXPORT HexFlowTargets)
 
+# The JSON serialisers of the typed results (not installed; drivers, python and tests link it).
+add_subdirectory(report)
+
 add_subdirectory(drivers)
 # The CLI prints HEXFLOW_VERSION (hexflow/version.h).
 target_link_libraries(hexflow PRIVATE HexFlow::HexFlow)

@@ -4,5 +4,5 @@ foreach(src ${HEXFLOW_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE HexFlow::mesh HexFlow::metrics HexFlow::flow
-    HexFlow::optimize fmt::fmt OpenMP::OpenMP_CXX)
+    HexFlow::optimize HexFlow::report fmt::fmt OpenMP::OpenMP_CXX)
 endforeach()

@@ -26,6 +26,7 @@
 #include "mesh/features.h"
 #include "mesh/generators.h"
 #include "metrics/mesh_quality.h"
+#include "report/report_json.h"
 
 using namespace hexflow;
 
@@ -136,7 +137,7 @@ int main(int argc, char** argv) {
     const Stats r0 = radii(m.points());
     SurfaceFlowOptions o;
     o.denoise = true;
-    const nlohmann::json j = flow_surface(m, o).to_json();
+    const nlohmann::json j = to_json(flow_surface(m, o));
     const Stats r1 = radii(m.points());
     fmt::print("{:>4} {:>8.5f} {:>8.5f} {:>6.2f} {:>10.2e} {:>10.2e} {:>6} {:>6} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7}\n",
                seed, r0.sd, r1.sd, r0.sd / r1.sd, j["volume_change_relative"].get<double>(),
@@ -159,7 +160,7 @@ int main(int argc, char** argv) {
     const double f0 = flatness(m, clean_cube), e0 = edge_deviation(m, clean_cube);
     SurfaceFlowOptions o;
     o.denoise = true;
-    const nlohmann::json j = flow_surface(m, o).to_json();
+    const nlohmann::json j = to_json(flow_surface(m, o));
     double dmin, dmax, cmin, cmax;
     angles(m, clean_cube, dmin, dmax, cmin, cmax);
     const double f1 = flatness(m, clean_cube);
@@ -185,7 +186,7 @@ int main(int argc, char** argv) {
     const double s0 = spread(mesh);
     HexFlowOptions o;
     o.surface.denoise = true;
-    const nlohmann::json j = flow_hex(mesh, o).to_json();
+    const nlohmann::json j = to_json(flow_hex(mesh, o));
     fmt::print("{:>4} {:>8.5f} {:>8.5f} {:>6.2f} {:>10.2e} {:>8} {:>7} {:>7} {:>7}\n", seed, s0, spread(mesh),
                s0 / spread(mesh), j["volume_change_relative"].get<double>(), j["inverted_after"].get<int>(),
                j["moves"]["normal"]["kept"].get<int>(), j["moves"]["normal"]["shortened"].get<int>(),

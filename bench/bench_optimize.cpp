@@ -36,6 +36,6 @@ int main(int argc, char** argv) {
              r.inverted_before, r.inverted_after, bad, r.worst_scaled_jacobian_before,
              r.worst_scaled_jacobian_after, r.worst_condition_before, r.worst_condition_after);
   fmt::print("  {:.2f} s, {} rounds, {} patches ({} accepted), stop: {}\n", r.seconds, r.rounds,
-             r.patches_solved, r.patches_accepted, r.stop_reason);
+             r.patches_solved, r.patches_accepted, to_string(r.stop_reason));
   return 0;
 }

@@ -11,6 +11,7 @@
 
 #include "mesh/io/mesh_io.h"
 #include "optimize/optimize_mesh.h"
+#include "report/report_json.h"
 
 using namespace hexflow;
 
@@ -50,11 +51,11 @@ int main(int argc, char** argv) {
     fmt::print("| {} | {} | {} -> {} | {:.4f} -> {:.4f} | {:.3f} -> {:.3f} | {:.2f} | {} | {} |\n", name, ne,
                r.inverted_before, r.inverted_after, r.worst_scaled_jacobian_before,
                r.worst_scaled_jacobian_after, r.worst_condition_before, r.worst_condition_after,
-               r.seconds, r.stop_reason, r.unfixable.size());
+               r.seconds, to_string(r.stop_reason), r.unfixable.size());
     if (!options.fixed_boundary)
       fmt::print("  max surface distance {:.3g} ({:.3g} of the mean edge length)\n",
                  r.max_surface_distance, r.max_surface_distance_relative);
-    if (json) fmt::print("{}\n", r.to_json().dump(1));
+    if (json) fmt::print("{}\n", to_json(r).dump(1));
   }
   return 0;
 }

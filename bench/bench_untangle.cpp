@@ -360,7 +360,7 @@ int main(int argc, char** argv) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     fmt::print("{} {} | {:.2f} | {} | {:.4f} -> {:.4f} | {:.3f} -> {:.3f} | {} | {:.0f} | {} |\n", head, threads,
                seconds, r.inverted_after, r.worst_scaled_jacobian_before, r.worst_scaled_jacobian_after,
-               r.worst_condition_before, r.worst_condition_after, r.stop_reason, peak_rss_kb() / 1024.0,
+               r.worst_condition_before, r.worst_condition_after, to_string(r.stop_reason), peak_rss_kb() / 1024.0,
                job->reference);
     std::fflush(stdout);
   }

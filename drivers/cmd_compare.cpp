@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "drivers/command.h"
+#include "report/report_json.h"
 #include "drivers/html.h"
 #include "drivers/metric_text.h"
 #include "drivers/output_check.h"
@@ -141,7 +142,7 @@ std::string markdown_table(const std::vector<MeshResult>& meshes) {
   for (const MeshResult& m : meshes)
     for (const ModeResult& r : m.modes) {
       std::string mode = r.mode;
-      if (r.status != "ok") mode += " (failed)";
+      if (r.status != StageStatus::ok) mode += " (failed)";
       t += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {:.2f} |\n", m.stem, mode,
                        r.quality.elements, r.quality.inverted, r.quality.degenerate,
                        triple(r.quality.scaled_jacobian, true), triple(r.quality.condition, false),
@@ -170,7 +171,7 @@ std::string csv_table(const std::vector<MeshResult>& meshes) {
                        full(q.scaled_jacobian.average), full(q.scaled_jacobian.worst),
                        full(q.condition.best), full(q.condition.average), full(q.condition.worst),
                        full(q.oddy.best), full(q.oddy.average), full(q.oddy.worst), r.seconds,
-                       csv_quote(r.status));
+                       csv_quote(r.status_text()));
     }
   return t;
 }
@@ -182,7 +183,7 @@ nlohmann::json mesh_json(const MeshResult& m) {
   j["element"] = m.element;
   nlohmann::json modes = nlohmann::json::object();
   for (const ModeResult& r : m.modes) {
-    nlohmann::json row = r.to_json();
+    nlohmann::json row = to_json(static_cast<const CompareRow&>(r));
     row["mesh"] = r.vtu;
     modes[r.mode] = std::move(row);
   }
@@ -274,13 +275,13 @@ std::string change_table(const MeshResult& m) {
     const std::string change = p == 0 ? "0 %" : (std::abs(p) < 0.01 ? fmt::format("{:+.2g} %", p)
                                                                       : fmt::format("{:+.4f} %", p));
     std::string dist = "-", off = "-";
-    if (r.surface.is_object()) {
-      dist = fmt::format("{:.3g}", r.surface.value("max_surface_distance_diagonal", 0.0));
-      off = std::to_string(r.surface.value("boundary_vertices_off_surface", 0L));
+    if (r.surface) {
+      dist = fmt::format("{:.3g}", r.surface->max_surface_distance_diagonal);
+      off = std::to_string(r.surface->boundary_vertices_off_surface);
     }
     h += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n",
                      html_escape(r.mode), change, dist, off,
-                     html_escape(r.status != "ok" ? r.status : (r.selected.empty() ? "ok" : "selected: " + r.selected)));
+                     html_escape(r.status != StageStatus::ok ? r.status_text() : (r.selected.empty() ? "ok" : "selected: " + r.selected)));
   }
   return h + "</table>\n";
 }
@@ -311,7 +312,7 @@ std::string html_page(const std::vector<MeshResult>& meshes,
     for (std::size_t k = 0; k < m.modes.size(); ++k) {
       const ModeResult& r = m.modes[k];
       std::string mode = r.mode;
-      if (r.status != "ok") mode += " (failed: " + r.status + ")";
+      if (r.status != StageStatus::ok) mode += " (failed: " + r.status_text() + ")";
       h += fmt::format(
           "<tr{}><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td>"
           "<td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td class=\"l\"><a href=\"{}\">{}</a></td></tr>\n",
@@ -476,7 +477,7 @@ void run(const CompareArgs& a) {
   std::string failed;
   for (const MeshResult& m : meshes)
     for (const ModeResult& r : m.modes)
-      if (r.status != "ok") failed += (failed.empty() ? "" : "; ") + m.stem + " " + r.mode + ": " + r.status;
+      if (r.status != StageStatus::ok) failed += (failed.empty() ? "" : "; ") + m.stem + " " + r.mode + ": " + r.status_text();
   if (!failed.empty()) throw WorkFailed("compare: " + failed);
 }
 

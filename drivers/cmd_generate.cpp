@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "drivers/command.h"
+#include "report/report_json.h"
 #include "drivers/output_check.h"
 #include "drivers/pipeline_flags.h"
 #include "mesh/errors.h"
@@ -83,7 +84,7 @@ void run(const GenerateArgs& a) {
     info["n"] = n;
     info["noise"] = noise;
     info["vertices"] = m.num_vertices();
-    info["quality"] = s.to_json();
+    info["quality"] = to_json(s);
     if (a.json) std::cout << info.dump(2) << "\n";
     else if (!a.quiet)
       fmt::print("generate sphere: {} quads, {} vertices, noise {} x radius -> {}\n", m.num_quads(),
@@ -153,7 +154,7 @@ void run(const GenerateArgs& a) {
   }
   const QualitySummary s = mesh_summary(m);
   info["vertices"] = m.num_vertices();
-  info["quality"] = s.to_json();
+  info["quality"] = to_json(s);
   if (a.json) {
     std::cout << info.dump(2) << "\n";
   } else if (!a.quiet) {

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "drivers/command.h"
+#include "report/report_json.h"
 #include "drivers/metric_text.h"
 #include "drivers/output_check.h"
 #include "drivers/pipeline_flags.h"
@@ -62,15 +63,15 @@ void print_stages(const PipelineReport& r) {
   for (const PipelineStage& s : r.stages) {
     fmt::print("  stage {:<9} {:>8.2f} s  inverted {:<13} bad {:<13} SJ worst {:>8}  {}\n", s.name,
                s.seconds, change_text(s.inverted_fixed), change_text(s.bad_fixed),
-               num(s.after.scaled_jacobian.worst), s.status);
+               num(s.after.scaled_jacobian.worst), s.status_text());
     // Elements the optimiser found it cannot fix, and why (all of them in the JSON report).
-    const auto u = s.detail.find("unfixable");
-    if (u != s.detail.end() && u->is_array() && !u->empty()) {
+    if (s.optimize && !s.optimize->unfixable.empty()) {
+      const std::vector<UnfixableElement>& u = s.optimize->unfixable;
       fmt::print("    {} {} cannot be fixed with this freedom (listed with reasons in the report's "
                  "\"unfixable\"), e.g.\n",
-                 u->size(), r.element == "hex" ? "hexes" : "quads");
-      for (std::size_t i = 0; i < std::min<std::size_t>(2, u->size()); ++i)
-        fmt::print("      {}\n", (*u)[i].value("reason", ""));
+                 u.size(), r.element == "hex" ? "hexes" : "quads");
+      for (std::size_t i = 0; i < std::min<std::size_t>(2, u.size()); ++i)
+        fmt::print("      {}\n", u[i].reason);
     }
   }
 }
@@ -97,7 +98,7 @@ std::vector<ElementQuality> worst_of(const ReadResult& in) {
 
 nlohmann::json worst_json(const std::vector<ElementQuality>& list) {
   nlohmann::json a = nlohmann::json::array();
-  for (const ElementQuality& e : list) a.push_back(e.to_json());
+  for (const ElementQuality& e : list) a.push_back(to_json(e));
   return a;
 }
 
@@ -168,7 +169,7 @@ void run(const ImproveArgs& a) {
     throw;
   }
   progress.clear();
-  j.update(r.to_json());
+  j.update(to_json(r));
   const std::vector<ElementQuality> worst_after = worst_of(in);
   j["worst_before"] = worst_json(worst_before);
   j["worst_after"] = worst_json(worst_after);
@@ -202,7 +203,7 @@ void run(const ImproveArgs& a) {
   }
 
   std::string refusal;
-  if (!r.failed.empty()) refusal = "improve (" + to_string(o.mode) + ") " + r.failed;
+  if (!r.failed.empty()) refusal = "improve (" + to_string(o.mode) + ") failed: " + r.failed;
   else if (r.after.inverted > r.before.inverted && !a.allow_more_inverted)
     refusal = fmt::format(
         "the result has {} inverted elements, the input {}: not written (--allow-more-inverted to "
@@ -240,24 +241,21 @@ void run(const ImproveArgs& a) {
     print_worst("before", worst_before);
     print_worst("after", worst_after);
     if (!r.selected.empty()) fmt::print("  selected: {}\n", r.selected);
-    const double change = r.measure_before != 0
-                              ? (r.measure_after - r.measure_before) / std::abs(r.measure_before)
-                              : 0.0;
+    const double change = r.measure_change();
     fmt::print("  {} change: {}   ({:.6g} -> {:.6g})\n", r.measure, percent_text(change),
                r.measure_before, r.measure_after);
     fmt::print("  largest distance of the surface from the input: {:.3g} ({:.3g} of the diagonal)\n",
                j["max_distance_to_input"].get<double>(),
                j["max_distance_to_input_relative"].get<double>());
-    if (!r.surface.is_null()) {
-      const nlohmann::json& sd = r.surface;
+    if (r.surface) {
+      const SurfaceDomainCounts& sd = r.surface->domain;
       fmt::print("  surface{}: {} corners, {} curve, {} face vertices, {} pinned ({}); {} boundary "
                  "vertices off it, largest distance {:.3g} of its diagonal\n",
-                 a.flags.surface.empty() ? "" : " " + a.flags.surface, sd["corners"].get<long>(),
-                 sd["curve_vertices"].get<long>(), sd["face_vertices"].get<long>(),
-                 sd["pinned"].get<long>(),
+                 a.flags.surface.empty() ? "" : " " + a.flags.surface, sd.corners,
+                 sd.curve_vertices, sd.face_vertices, sd.pinned,
                  surface_inputs.pinned_from.empty() ? "none given" : surface_inputs.pinned_from,
-                 sd["boundary_vertices_off_surface"].get<long>(),
-                 sd["max_surface_distance_diagonal"].get<double>());
+                 r.surface->boundary_vertices_off_surface,
+                 r.surface->max_surface_distance_diagonal);
     }
     fmt::print("  {:.2f} s\n", r.seconds);
   }

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "drivers/command.h"
+#include "report/report_json.h"
 #include "drivers/output_check.h"
 #include "mesh/io/mesh_io.h"
 #include "metrics/mesh_quality.h"
@@ -177,7 +178,7 @@ void setup(CLI::App& root) {
 
     const std::string name = std::filesystem::path(args->mesh).filename().string();
     if (args->format == "json") {
-      nlohmann::json j = s.to_json();
+      nlohmann::json j = to_json(s);
       j["mesh"] = args->mesh;
       j["vertices"] = r.kind == MeshKind::hex ? r.hex.num_vertices() : r.quad.num_vertices();
       j["warnings"] = r.warnings;
@@ -185,7 +186,7 @@ void setup(CLI::App& root) {
       if (!args->cells.empty()) j["cells"] = args->cells;
       if (args->list()) {
         nlohmann::json a = nlohmann::json::array();
-        for (const ElementQuality& e : list) a.push_back(e.to_json());
+        for (const ElementQuality& e : list) a.push_back(to_json(e));
         j["worst_elements"] = a;
         j["worst_elements_selection"] = {
             {"worst", args->worst > 0 ? nlohmann::json(args->worst) : nlohmann::json(nullptr)},

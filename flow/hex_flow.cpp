@@ -44,7 +44,21 @@ void HexFlowOptions::validate() const {
   }
 }
 
-nlohmann::json HexFlowReport::to_json() const { return data; }
+std::string HexFlowReport::brief_report() const {
+  auto moves = [](const char* name, const MoveCounts& m) {
+    return std::string("  ") + name + " moves: " + std::to_string(m.kept) + " kept, " +
+           std::to_string(m.shortened) + " shortened, " + std::to_string(m.dropped) + " dropped\n";
+  };
+  std::string s = "hex flow: " + std::to_string(hexes) + " hexes, " + std::to_string(vertices) +
+                  " vertices (" + std::to_string(boundary_vertices) + " on the boundary)\n";
+  s += "  steps: " + std::to_string(normal_steps_done) + " normal, " +
+       std::to_string(tangent_steps_done) + " tangent, " + std::to_string(interior_steps_done) +
+       " interior\n";
+  s += moves("normal", normal_moves) + moves("tangent", tangent_moves) + moves("interior", interior_moves);
+  s += "  inverted: " + std::to_string(inverted_before) + " -> " + std::to_string(inverted_after) + "\n";
+  s += "  before: " + quality_before.brief_report() + "\n  after:  " + quality_after.brief_report() + "\n";
+  return s;
+}
 
 namespace {
 
@@ -125,8 +139,8 @@ struct HexFlowRun::State {
   MoveCounts normal_moves, tangent_moves, interior_moves;
   double step_dt = 0;  // time step of the next normal step
   int normal_done = 0, tangent_done = 0, interior_done = 0, full_done = 0;
-  nlohmann::json normal_log = nlohmann::json::array(), tangent_log = nlohmann::json::array(),
-                 interior_log = nlohmann::json::array();
+  std::vector<HexNormalStep> normal_log;
+  std::vector<MoveCounts> tangent_log, interior_log;
 
   State(HexMesh& m, const HexFlowOptions& o) : mesh(m), options(o) {}
 
@@ -235,10 +249,11 @@ void HexFlowRun::normal_step() {
       s.smart);
   s.normal_moves += m;
   ++s.normal_done;
-  nlohmann::json row = m.to_json();
-  row["dt"] = s.step_dt;
-  row["solver_iterations"] = info.solver_iterations;
-  row["solver_converged"] = info.solver_converged;
+  HexNormalStep row;
+  row.moves = m;
+  row.dt = s.step_dt;
+  row.solver_iterations = info.solver_iterations;
+  row.solver_converged = info.solver_converged;
   // Adaptive time step (automatic dt only): doubled after each step, up to 4 dt; every move stays
   // under smart acceptance, so a larger step is shortened or dropped where the hexes refuse it.
   if (!(s.options.surface.dt > 0)) s.step_dt = std::min(4 * s.dt, 2 * s.step_dt);
@@ -274,13 +289,13 @@ void HexFlowRun::full_step() {
         },
         s.smart, [&](int v, const Vec3& c) { return projector.project(to_surface[v], c); });
     s.tangent_moves += m;
-    s.tangent_log.push_back(m.to_json());
+    s.tangent_log.push_back(m);
     ++s.tangent_done;
   }
   if (s.full_done < s.options.interior_steps) {
     const MoveCounts m = interior_relaxation_step(s.mesh, s.interior_colours, s.relax);
     s.interior_moves += m;
-    s.interior_log.push_back(m.to_json());
+    s.interior_log.push_back(m);
     ++s.interior_done;
   }
   ++s.full_done;
@@ -310,33 +325,33 @@ HexFlowReport HexFlowRun::finish() {
       max_distance = std::max(max_distance, s.reference_projector->distance(mesh.point(v)));
 
   HexFlowReport r;
-  auto& d = r.data;
-  d["vertices"] = mesh.num_vertices();
-  d["hexes"] = mesh.num_hexes();
-  d["boundary_vertices"] = topo.boundary_vertices.size();
-  d["interior_vertices"] = s.interior.size();
-  d["colours"] = s.interior_colours.rows();
-  d["features"] = features_json(s.features);
-  d["dt"] = s.dt;
-  d["steps"] = {{"normal", s.normal_done}, {"tangent", s.tangent_done},
-                {"interior", s.interior_done}};
-  d["normal_steps"] = s.normal_log;
-  d["tangent_steps"] = s.tangent_log;
-  d["interior_steps"] = s.interior_log;
-  d["moves"] = {{"normal", s.normal_moves.to_json()},
-                {"tangent", s.tangent_moves.to_json()},
-                {"interior", s.interior_moves.to_json()}};
-  d["volume_before"] = s.volume_before;
-  d["volume_after"] = volume_after;
-  d["volume_change_relative"] =
+  r.vertices = mesh.num_vertices();
+  r.hexes = mesh.num_hexes();
+  r.boundary_vertices = topo.boundary_vertices.size();
+  r.interior_vertices = s.interior.size();
+  r.colours = s.interior_colours.rows();
+  r.features = feature_counts(s.features);
+  r.dt = s.dt;
+  r.normal_steps_done = s.normal_done;
+  r.tangent_steps_done = s.tangent_done;
+  r.interior_steps_done = s.interior_done;
+  r.normal_steps = s.normal_log;
+  r.tangent_steps = s.tangent_log;
+  r.interior_steps = s.interior_log;
+  r.normal_moves = s.normal_moves;
+  r.tangent_moves = s.tangent_moves;
+  r.interior_moves = s.interior_moves;
+  r.volume_before = s.volume_before;
+  r.volume_after = volume_after;
+  r.volume_change_relative =
       s.volume_before != 0 ? (volume_after - s.volume_before) / s.volume_before : 0.0;
-  d["max_distance_to_input"] = max_distance;
-  d["bounding_box_diagonal"] = s.reference_projector ? s.reference_projector->diagonal() : 0.0;
-  d["inverted_before"] = s.before.inverted;
-  d["inverted_after"] = after.inverted;
-  d["quality_before"] = s.before.to_json();
-  d["quality_after"] = after.to_json();
-  d["seconds"] =
+  r.max_distance_to_input = max_distance;
+  r.bounding_box_diagonal = s.reference_projector ? s.reference_projector->diagonal() : 0.0;
+  r.inverted_before = s.before.inverted;
+  r.inverted_after = after.inverted;
+  r.quality_before = s.before;
+  r.quality_after = after;
+  r.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t0).count();
   return r;
 }

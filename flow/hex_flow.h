@@ -23,13 +23,16 @@
 // Lengths in the mesh's unit; the enclosed volume is that of the boundary surface (cubic units).
 #pragma once
 #include <memory>
+#include <string>
+#include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "flow/smart_move.h"
 #include "flow/surface_flow.h"
+#include "flow/tangent_relaxation.h"
 #include "mesh/errors.h"
 #include "mesh/hex_mesh.h"
 #include "mesh/surface_domain.h"
+#include "metrics/mesh_quality.h"
 
 namespace hexflow {
 
@@ -75,18 +78,33 @@ struct HexFlowOptions {
   void validate() const;       // throws OptionsError (also for the domain's angles, above)
 };
 
+// One normal (surface diffusion) step of the boundary: the smart moves, the time step used
+// (length^4) and the linear solve's iterations and convergence.
+struct HexNormalStep {
+  MoveCounts moves;
+  double dt = 0;
+  int solver_iterations = 0;
+  bool solver_converged = true;
+};
+
 struct HexFlowReport {
-  nlohmann::json to_json() const;
-  // Keys: vertices, hexes, boundary_vertices, interior_vertices, colours (of the interior
-  // colouring), features {feature_edges, curves, curve_vertices, corner_vertices}, dt (diffusion
-  // time step, length^4; 0 without denoise), steps {normal, tangent, interior},
-  // normal_steps / tangent_steps / interior_steps (one {kept, shortened, dropped, largest_move}
-  // per step; normal ones also solver_iterations, solver_converged), moves {normal, tangent,
-  // interior} (totals), volume_before, volume_after, volume_change_relative (enclosed by the
-  // boundary surface), max_distance_to_input (boundary vertices to the input boundary surface),
-  // bounding_box_diagonal, inverted_before, inverted_after, quality_before, quality_after
-  // (QualitySummary::to_json), seconds.
-  nlohmann::json data;
+  std::size_t vertices = 0, hexes = 0, boundary_vertices = 0, interior_vertices = 0;
+  std::size_t colours = 0;       // colours of the interior vertices' colouring
+  FeatureCounts features;        // of the boundary
+  double dt = 0;                 // diffusion base time step (length^4); 0 without denoise
+  int normal_steps_done = 0, tangent_steps_done = 0, interior_steps_done = 0;
+  std::vector<HexNormalStep> normal_steps;
+  std::vector<MoveCounts> tangent_steps, interior_steps;  // one per step
+  MoveCounts normal_moves, tangent_moves, interior_moves;  // totals
+  // Enclosed by the boundary surface (cubic units).
+  double volume_before = 0, volume_after = 0, volume_change_relative = 0;
+  double max_distance_to_input = 0;  // boundary vertices to the input boundary surface
+  double bounding_box_diagonal = 0;
+  std::size_t inverted_before = 0, inverted_after = 0;
+  QualitySummary quality_before, quality_after;
+  double seconds = 0;
+  // A few lines: counts, steps, moves per kind, inverted and quality before and after.
+  std::string brief_report() const;
 };
 
 // The whole run described above.

@@ -23,11 +23,6 @@ MoveCounts& MoveCounts::operator+=(const MoveCounts& o) {
   return *this;
 }
 
-nlohmann::json MoveCounts::to_json() const {
-  return {{"kept", kept}, {"shortened", shortened}, {"dropped", dropped},
-          {"largest_move", largest_move}};
-}
-
 bool smart_accepts(const LocalQuality& before, const LocalQuality& after,
                    bool check_condition) {
   if (after.inverted > before.inverted) return false;

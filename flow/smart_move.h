@@ -21,8 +21,6 @@
 #include <functional>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "mesh/hex_mesh.h"
 #include "metrics/local_quality.h"
 
@@ -44,7 +42,6 @@ struct MoveCounts {
   double largest_move = 0;    // longest accepted displacement (length unit)
   MoveCounts& operator+=(const MoveCounts& o);
   std::size_t attempted() const { return kept + shortened + dropped; }
-  nlohmann::json to_json() const;
 };
 
 enum class MoveOutcome { kept, shortened, dropped, none };

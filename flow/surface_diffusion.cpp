@@ -12,16 +12,6 @@
 
 namespace hexflow {
 
-nlohmann::json SurfaceDiffusionStep::to_json() const {
-  return {{"dt", dt},
-          {"volume", volume},
-          {"area", area},
-          {"largest_move", largest_move},
-          {"solver_iterations", solver_iterations},
-          {"solver_error", solver_error},
-          {"solver_converged", solver_converged}};
-}
-
 void SurfaceDiffusionSolverOptions::validate() const {
   if (!(tolerance > 0 && tolerance < 1))
     throw OptionsError("surface diffusion: solver tolerance must be in (0, 1), got " +
@@ -265,11 +255,6 @@ FoldRepair& FoldRepair::operator+=(const FoldRepair& o) {
   unfolded += o.unfolded;
   folded_after = o.folded_after;
   return *this;
-}
-
-nlohmann::json FoldRepair::to_json() const {
-  return {{"folding_quads", folding_quads}, {"halved", halved}, {"held", held},
-          {"unfolded", unfolded}, {"folded_after", folded_after}};
 }
 
 namespace {

@@ -22,8 +22,6 @@
 #include <memory>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "flow/laplace_beltrami.h"
 #include "mesh/features.h"
 #include "mesh/quad_mesh.h"
@@ -39,7 +37,6 @@ struct SurfaceDiffusionStep {
   int solver_iterations = 0;
   double solver_error = 0;  // relative residual |b - M delta| / |b| reported by BiCGSTAB
   bool solver_converged = true;
-  nlohmann::json to_json() const;
 };
 
 struct SurfaceDiffusionSolverOptions {
@@ -73,7 +70,6 @@ struct FoldRepair {
   std::size_t unfolded = 0;       // quads folded before the step and not after it
   std::size_t folded_after = 0;   // quads folded after the step (never more than before)
   FoldRepair& operator+=(const FoldRepair& o);
-  nlohmann::json to_json() const;
 };
 
 // Runs steps on one surface, keeping the sparsity patterns (built once, linear in the mesh size)

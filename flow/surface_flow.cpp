@@ -41,7 +41,30 @@ FeatureOptions SurfaceFlowOptions::feature_options() const {
   return fo;
 }
 
-nlohmann::json SurfaceFlowReport::to_json() const { return data; }
+const char* to_string(NormalStop stop) {
+  switch (stop) {
+    case NormalStop::off: return "off";
+    case NormalStop::steps: return "steps";
+    case NormalStop::converged: return "converged";
+    case NormalStop::solver_failed: return "solver failed";
+  }
+  return "off";
+}
+
+std::string SurfaceFlowReport::brief_report() const {
+  std::size_t kept = moves.kept, shortened = moves.shortened, dropped = moves.dropped;
+  std::string s = "surface flow: " + std::to_string(vertices) + " vertices, " +
+                  std::to_string(quads) + " quads" + (closed ? " (closed)" : "") + "\n";
+  s += "  normal steps: " + std::to_string(normal_steps.size()) + " (" + to_string(normal_stop_reason) +
+       "), tangent sweeps: " + std::to_string(tangent_steps.size()) + " (" +
+       to_string(tangent_stop_reason) + ")\n";
+  s += "  tangent moves: " + std::to_string(kept) + " kept, " + std::to_string(shortened) +
+       " shortened, " + std::to_string(dropped) + " dropped\n";
+  s += "  folded quads: " + std::to_string(inverted_before) + " -> " + std::to_string(inverted_after) +
+       ", relative volume change " + std::to_string(volume_change_relative) + "\n";
+  s += "  before: " + quality_before.brief_report() + "\n  after:  " + quality_after.brief_report() + "\n";
+  return s;
+}
 
 namespace {
 
@@ -110,29 +133,27 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   const QuadMesh input(mesh.points(), mesh.quads());
   const std::vector<Vec3> input_normals = quad_reference_normals(input);
   SurfaceFlowReport report;
-  nlohmann::json& out = report.data;
-  out["vertices"] = mesh.num_vertices();
-  out["quads"] = mesh.num_quads();
-  out["closed"] = topo.closed();
-  out["quality_before"] = summarize(quad_mesh_quality(mesh)).to_json();
+  report.vertices = mesh.num_vertices();
+  report.quads = mesh.num_quads();
+  report.closed = topo.closed();
+  report.quality_before = summarize(quad_mesh_quality(mesh));
   const double volume_before = enclosed_volume(mesh);
-  out["volume_before"] = volume_before;
-  out["area_before"] = surface_area(mesh);
-  const std::size_t folded_before = count_folded(mesh, input_normals);
-  out["inverted_before"] = folded_before;
+  report.volume_before = volume_before;
+  report.area_before = surface_area(mesh);
+  report.inverted_before = count_folded(mesh, input_normals);
   const double h = mean_edge_length(mesh);
   const double dt = options.dt > 0 ? options.dt : 0.5 * h * h * h * h;
-  out["mean_edge_length"] = h;
-  out["dt"] = dt;
+  report.mean_edge_length = h;
+  report.dt = dt;
 
   // 1. Surface diffusion (docs/METHOD.md §4), only when asked.
-  nlohmann::json normal_steps = nlohmann::json::array();
-  std::string normal_stop = "off";
+  std::vector<SurfaceNormalStep>& normal_steps = report.normal_steps;
+  NormalStop normal_stop = NormalStop::off;
   std::size_t denoise_fixed = 0;
   Features input_features;  // detected on the input when the diffusion runs, reused below
   const FeatureOptions fo = options.feature_options();
   if (options.denoise && options.normal_steps > 0) {
-    normal_stop = "steps";
+    normal_stop = NormalStop::steps;
     // Features stay sharp: the input's feature curves of >= denoise_min_feature_edges edges and
     // their end corners (with the boundary) are held, and their curvature is kept out of the
     // smooth parts' flow (insulate_fixed); without the insulation a held cube edge bends the
@@ -177,15 +198,16 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
           diffusion.step_guarded(mesh, step_dt, input_normals, options.max_halvings, &r);
       if (!info.solver_converged && info.largest_move == 0) {
         mesh.points() = saved;
-        normal_stop = "solver failed";
+        normal_stop = NormalStop::solver_failed;
         break;
       }
       repairs += r;
       if (adaptive)
         step_dt = 100 * (r.halved + r.held) <= mesh.num_vertices() ? std::min(4 * dt, 2 * step_dt)
                                                                    : std::max(dt / 8, step_dt / 2);
-      nlohmann::json row = info.to_json();
-      row["repair"] = r.to_json();
+      SurfaceNormalStep row;
+      row.diffusion = info;
+      row.repair = r;
       if (!sharp_lines.empty()) {
         const std::vector<Vec3> x0 = mesh.points();
         const std::vector<Vec3> to = smoothed_curve_positions(mesh, sharp_lines, curve_movable);
@@ -193,31 +215,31 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
         double moved = 0;
         for (std::size_t v = 0; v < x0.size(); ++v)
           moved = std::max(moved, (mesh.point(static_cast<int>(v)) - x0[v]).norm());
-        row["largest_curve_move"] = moved;
+        row.largest_curve_move = moved;
       }
       normal_steps.push_back(row);
       if (options.progress) options.progress("denoise", s + 1, options.normal_steps);
       if (info.largest_move <= options.stop_tolerance * h) {
-        normal_stop = "converged";
+        normal_stop = NormalStop::converged;
         break;
       }
     }
-    out["normal_repair"] = repairs.to_json();
-    out["curve_repair"] = curve_repairs.to_json();
-    out["smoothed_curves"] = sharp_lines.size();
+    report.normal_ran = true;
+    report.normal_repair = repairs;
+    report.curve_repair = curve_repairs;
+    report.smoothed_curves = sharp_lines.size();
   }
-  out["normal_steps"] = normal_steps;
-  out["normal_stop_reason"] = normal_stop;
-  out["denoise_fixed_vertices"] = denoise_fixed;
+  report.normal_stop_reason = normal_stop;
+  report.denoise_fixed_vertices = denoise_fixed;
 
   // 2. Tangent movement (docs/METHOD.md §5) on the (denoised) surface, which becomes the reference.
   const bool denoised = !normal_steps.empty();
   const QuadMesh reference = denoised ? QuadMesh(mesh.points(), mesh.quads()) : input;
   const Features features = detect_features(reference, fo);
   const SurfaceProjector projector(reference, features);
-  out["features"] = features_json(features);
+  report.features = feature_counts(features);
   TangentRelaxationReport tr;
-  tr.stop_reason = "off";
+  tr.stop_reason = TangentStop::off;
   if (options.tangent && options.tangent_steps > 0) {
     TangentRelaxationOptions to;
     to.steps = options.tangent_steps;
@@ -255,21 +277,19 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
       volume_offset += d;
     }
   }
-  out["volume_offset"] = volume_offset;
-  nlohmann::json tangent_steps = nlohmann::json::array();
-  for (const auto& s : tr.sweeps) tangent_steps.push_back(s.to_json());
-  out["tangent_steps"] = tangent_steps;
-  out["tangent_stop_reason"] = tr.stop_reason;
-  out["moves"] = tr.moves.to_json();
+  report.volume_offset = volume_offset;
+  for (const auto& s : tr.sweeps) report.tangent_steps.push_back(s.moves);
+  report.tangent_stop_reason = tr.stop_reason;
+  report.moves = tr.moves;
 
   // 3. What changed.
-  out["quality_after"] = summarize(quad_mesh_quality(mesh)).to_json();
+  report.quality_after = summarize(quad_mesh_quality(mesh));
   const double volume_after = enclosed_volume(mesh);
-  out["volume_after"] = volume_after;
-  out["volume_change_relative"] =
+  report.volume_after = volume_after;
+  report.volume_change_relative =
       volume_before != 0 ? (volume_after - volume_before) / std::abs(volume_before) : 0.0;
-  out["area_after"] = surface_area(mesh);
-  out["inverted_after"] = count_folded(mesh, input_normals);
+  report.area_after = surface_area(mesh);
+  report.inverted_after = count_folded(mesh, input_normals);
   double dist;
   if (denoised) {
     const SurfaceProjector input_projector(input, input_features);
@@ -280,9 +300,9 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   Vec3 lo, hi;
   bounding_box(input.points(), lo, hi);
   const double diag = (hi - lo).norm();
-  out["max_distance_to_input"] = dist;
-  out["bounding_box_diagonal"] = diag;
-  out["max_distance_to_input_relative"] = diag > 0 ? dist / diag : 0.0;
+  report.max_distance_to_input = dist;
+  report.bounding_box_diagonal = diag;
+  report.max_distance_to_input_relative = diag > 0 ? dist / diag : 0.0;
   return report;
 }
 

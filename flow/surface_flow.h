@@ -22,35 +22,23 @@
 //     vertices along their normals, fold-guarded): the discrete steps and the tangent movement
 //     on flat triangles each change it by a few 1e-4.
 //
-// Report (SurfaceFlowReport::to_json(), all lengths in the mesh's unit):
-//   vertices, quads, closed (volumes are meaningful for closed surfaces only),
-//   quality_before, quality_after      metrics' summarize(quad_mesh_quality()).to_json(),
-//   volume_before, volume_after, volume_change_relative, area_before, area_after,
-//   inverted_before, inverted_after    quads folded against the input surface's orientation,
-//   dt, mean_edge_length,
-//   normal_steps    [{dt, volume, area, largest_move, solver_iterations, solver_error, ...,
-//                   repair {folding_quads, halved, held, unfolded, folded_after},
-//                   largest_curve_move}],
-//   normal_stop_reason  "steps", "converged", "solver failed", "off",
-//   normal_repair, curve_repair  the repairs over all steps (diffusion, curve smoothing), as above,
-//   smoothed_curves  sharp curves smoothed in the normal steps, volume_offset (length; with
-//                   denoise on a closed surface, the common normal offset that restored the volume),
-//   denoise_fixed_vertices  vertices the normal steps held (boundary, non-manifold, and the
-//                   input's feature-curve and corner vertices, see denoise_min_feature_edges;
-//                   0 without --denoise),
-//   tangent_steps   [{kept, shortened, dropped, largest_move}], tangent_stop_reason,
-//   moves           {kept, shortened, dropped, largest_move} over all tangent sweeps,
-//   features        {feature_edges, curves, curve_vertices, corner_vertices},
-//   max_distance_to_input, max_distance_to_input_relative (to the input's bounding-box
-//   diagonal), bounding_box_diagonal.
+// Report (SurfaceFlowReport below; all lengths in the mesh's unit): counts, quality before and
+// after (metrics' summarize(quad_mesh_quality())), volume (closed surfaces only meaningful) and
+// area before and after, folded quads (against the input surface's orientation) before and
+// after, one record per normal step and per tangent sweep, the stop reasons, the features, and
+// the largest distance of the result from the input surface.
 #pragma once
 #include <functional>
 #include <string>
 
-#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
 
+#include "flow/surface_diffusion.h"
+#include "flow/tangent_relaxation.h"
 #include "mesh/features.h"
 #include "mesh/quad_mesh.h"
+#include "metrics/mesh_quality.h"
 
 namespace hexflow {
 
@@ -80,9 +68,49 @@ struct SurfaceFlowOptions {
   FeatureOptions feature_options() const;
 };
 
+// Why the normal movement (surface diffusion) stopped: not asked for (no denoise or no normal
+// steps), all its steps ran, a step's largest move fell below stop_tolerance, or the linear solve
+// failed (that step undone).
+enum class NormalStop { off, steps, converged, solver_failed };
+const char* to_string(NormalStop stop);  // "off", "steps", "converged", "solver failed"
+
+// One normal step: the diffusion step, its fold repairs and, when held sharp curves were
+// smoothed along themselves after it, the largest move of that smoothing (length).
+struct SurfaceNormalStep {
+  SurfaceDiffusionStep diffusion;
+  FoldRepair repair;
+  std::optional<double> largest_curve_move;
+};
+
 struct SurfaceFlowReport {
-  nlohmann::json to_json() const;
-  nlohmann::json data;  // filled by the implementation (per-step volume, area, largest move...)
+  std::size_t vertices = 0, quads = 0;
+  bool closed = false;                 // volumes are meaningful for closed surfaces only
+  QualitySummary quality_before, quality_after;
+  double volume_before = 0, volume_after = 0, volume_change_relative = 0;
+  double area_before = 0, area_after = 0;
+  std::size_t inverted_before = 0, inverted_after = 0;  // folded against the input's orientation
+  double dt = 0;                       // the diffusion's base time step (length^4)
+  double mean_edge_length = 0;
+  std::vector<SurfaceNormalStep> normal_steps;
+  NormalStop normal_stop_reason = NormalStop::off;
+  // Set when the normal movement ran (denoise with normal steps): the repairs over all steps
+  // (diffusion, curve smoothing) and the number of sharp curves smoothed.
+  bool normal_ran = false;
+  FoldRepair normal_repair, curve_repair;
+  std::size_t smoothed_curves = 0;
+  // With denoise on a closed surface, the common normal offset that restored the volume.
+  double volume_offset = 0;
+  // Vertices the normal steps held (boundary, non-manifold, the input's feature curves and
+  // corners, see denoise_min_feature_edges); 0 without denoise.
+  std::size_t denoise_fixed_vertices = 0;
+  std::vector<MoveCounts> tangent_steps;  // one per tangent sweep
+  TangentStop tangent_stop_reason = TangentStop::off;
+  MoveCounts moves;                    // all tangent sweeps together
+  FeatureCounts features;              // of the surface the tangent movement keeps
+  double max_distance_to_input = 0, max_distance_to_input_relative = 0;  // relative: to the
+  double bounding_box_diagonal = 0;                                     // input's diagonal
+  // A few lines: counts, steps and why they stopped, moves, quality and volume change.
+  std::string brief_report() const;
 };
 
 SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options);

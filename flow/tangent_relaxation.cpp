@@ -141,11 +141,23 @@ std::vector<Vec3> tangent_targets(const QuadMesh& s, const Features& f,
   return out;
 }
 
-nlohmann::json features_json(const Features& f) {
-  return {{"feature_edges", f.num_feature_edges()},
-          {"curves", f.num_curves},
-          {"curve_vertices", f.count(kCurve)},
-          {"corner_vertices", f.count(kCorner)}};
+FeatureCounts feature_counts(const Features& f) {
+  FeatureCounts c;
+  c.feature_edges = f.num_feature_edges();
+  c.curves = f.num_curves;
+  c.curve_vertices = f.count(kCurve);
+  c.corner_vertices = f.count(kCorner);
+  return c;
+}
+
+const char* to_string(TangentStop stop) {
+  switch (stop) {
+    case TangentStop::steps: return "steps";
+    case TangentStop::converged: return "converged";
+    case TangentStop::no_steps: return "no steps";
+    case TangentStop::off: return "off";
+  }
+  return "steps";
 }
 
 Csr colour_quad_vertices(const QuadMesh& s) {
@@ -164,12 +176,6 @@ void TangentRelaxationOptions::validate() const {
     throw OptionsError("tangent stop tolerance must be >= 0, got " + std::to_string(stop_tolerance));
 }
 
-nlohmann::json TangentRelaxationReport::to_json() const {
-  nlohmann::json steps = nlohmann::json::array();
-  for (const auto& s : sweeps) steps.push_back(s.to_json());
-  return {{"sweeps", steps}, {"moves", moves.to_json()}, {"stop_reason", stop_reason}};
-}
-
 TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const SurfaceProjector& projector,
                                       const TangentRelaxationOptions& options) {
   options.validate();
@@ -177,7 +183,7 @@ TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const Surf
     throw MeshError("tangent relaxation: features of " + std::to_string(f.vertex_kind.size()) +
                     " vertices for a surface of " + std::to_string(s.num_vertices()));
   TangentRelaxationReport report;
-  report.stop_reason = options.steps == 0 ? "no steps" : "steps";
+  report.stop_reason = options.steps == 0 ? TangentStop::no_steps : TangentStop::steps;
   s.topology();
   const Csr colours = colour_quad_vertices(s);
   // Inversion is judged against the input surface's orientation.
@@ -252,7 +258,7 @@ TangentRelaxationReport relax_tangent(QuadMesh& s, const Features& f, const Surf
     report.sweeps.push_back(ts);
     if (options.progress) options.progress(sweep + 1, options.steps);
     if (largest <= options.stop_tolerance * h) {
-      report.stop_reason = "converged";
+      report.stop_reason = TangentStop::converged;
       break;
     }
   }

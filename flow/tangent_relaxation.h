@@ -27,8 +27,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "flow/smart_move.h"
 #include "mesh/features.h"
 #include "mesh/quad_mesh.h"
@@ -69,8 +67,14 @@ Vec3 tangent_target(const QuadMesh& surface, const Features& features,
 std::vector<Vec3> tangent_targets(const QuadMesh& surface, const Features& features,
                                   const SurfaceProjector& projector, double step);
 
-// The report's "features" object: {feature_edges, curves, curve_vertices, corner_vertices}.
-nlohmann::json features_json(const Features& features);
+// How many feature edges, curves, curve vertices and corner vertices `features` has (the flow
+// reports' features).
+struct FeatureCounts {
+  std::size_t feature_edges = 0;
+  int curves = 0;
+  std::size_t curve_vertices = 0, corner_vertices = 0;
+};
+FeatureCounts feature_counts(const Features& features);
 
 // Greedy colouring of the vertices such that two vertices of one quad get different colours;
 // row c lists the vertices of colour c. Connectivity only.
@@ -93,14 +97,17 @@ struct TangentRelaxationOptions {
 
 struct TangentSweep {
   MoveCounts moves;
-  nlohmann::json to_json() const { return moves.to_json(); }
 };
+
+// Why the tangent movement stopped: all its steps ran, a sweep's largest move fell below
+// stop_tolerance, it had no steps, or it was not asked for (a caller's "off").
+enum class TangentStop { steps, converged, no_steps, off };
+const char* to_string(TangentStop stop);  // "steps", "converged", "no steps", "off"
 
 struct TangentRelaxationReport {
   std::vector<TangentSweep> sweeps;
   MoveCounts moves;          // all sweeps together
-  std::string stop_reason;   // "steps", "converged" (stop_tolerance) or "no steps"
-  nlohmann::json to_json() const;
+  TangentStop stop_reason = TangentStop::steps;
 };
 
 // Runs options.steps sweeps on `surface` (positions change, connectivity not).

@@ -2,4 +2,4 @@
 # the library target HexFlow::improve, above flow and optimize.
 file(GLOB HEXFLOW_IMPROVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 hexflow_module(improve SOURCES ${HEXFLOW_IMPROVE_SOURCES}
-  PUBLIC HexFlow::mesh HexFlow::metrics HexFlow::flow HexFlow::optimize nlohmann_json::nlohmann_json)
+  PUBLIC HexFlow::mesh HexFlow::metrics HexFlow::flow HexFlow::optimize)

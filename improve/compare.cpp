@@ -7,34 +7,8 @@ namespace hexflow {
 
 const char* const kCompareModes[4] = {"original", "optimize", "flow", "combined"};
 
-nlohmann::json CompareRow::to_json() const {
-  nlohmann::json row = quality.to_json();
-  row["seconds"] = seconds;
-  row["status"] = status;
-  if (mode != kCompareModes[0]) {
-    row[measure + "_change"] = measure_change;
-    nlohmann::json st = nlohmann::json::array();
-    for (const PipelineStage& s : stages) {
-      const nlohmann::json after = s.after.to_json();
-      st.push_back({{"name", s.name},
-                    {"status", s.status},
-                    {"seconds", s.seconds},
-                    {"inverted_fixed", s.inverted_fixed},
-                    {"bad_fixed", s.bad_fixed},
-                    {"scaled_jacobian_worst", after["scaled_jacobian"]["worst"]},
-                    {"inverted_after", after["inverted"]}});
-    }
-    row["stages"] = std::move(st);
-    if (surface.is_object()) {
-      row["max_surface_distance_diagonal"] = surface.value("max_surface_distance_diagonal", 0.0);
-      row["boundary_vertices_off_surface"] = surface.value("boundary_vertices_off_surface", 0);
-    }
-  }
-  nlohmann::json w = nlohmann::json::array();
-  for (const ElementQuality& e : worst) w.push_back(e.to_json());
-  row["worst_elements"] = std::move(w);
-  if (!selected.empty()) row["selected"] = selected;
-  return row;
+std::string CompareRow::status_text() const {
+  return status == StageStatus::failed ? "failed: " + error : to_string(status);
 }
 
 namespace {
@@ -60,12 +34,15 @@ void compare_impl(const Mesh& input, const CompareOptions& options,
       if (o.mode == PipelineMode::optimize && rep.failed.empty()) {
         optimized.points = m.points();
         optimized.seconds = rep.seconds;
-        if (!rep.stages.empty()) optimized.report = rep.stages[0].detail;
+        if (!rep.stages.empty()) optimized.report = rep.stages[0].optimize;
         have_optimized = true;
       }
       r.quality = rep.after;
       r.surface = std::move(rep.surface);
-      if (!rep.failed.empty()) r.status = rep.failed;
+      if (!rep.failed.empty()) {
+        r.status = StageStatus::failed;
+        r.error = rep.failed;
+      }
       r.selected = rep.selected;
       r.measure = rep.measure;
       r.measure_change = rep.measure_before != 0 ? (rep.measure_after - rep.measure_before) /

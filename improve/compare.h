@@ -9,9 +9,8 @@
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <optional>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "improve/pipeline.h"
 #include "metrics/worst_elements.h"
@@ -25,19 +24,15 @@ struct CompareRow {
   std::string mode;              // one of kCompareModes
   QualitySummary quality;        // of the mode's result
   double seconds = 0;            // combined: includes the reused optimisation's seconds
-  std::string status = "ok";     // "ok" or "failed: <message>" (the mesh is then the input)
+  StageStatus status = StageStatus::ok;  // ok or failed (the mesh is then the input)
+  std::string error;             // failed: the message
   std::string selected;          // combined: the selected candidate (PipelineReport::selected)
   std::string measure = "volume";  // "volume", or "area" for open quad surfaces
   double measure_change = 0;     // relative change of the measure (0 for original)
   std::vector<PipelineStage> stages;  // the pipeline's stages (empty for original)
-  nlohmann::json surface;        // PipelineReport::surface (hex meshes), or null
+  std::optional<SurfaceDomainReport> surface;  // PipelineReport::surface (hex meshes)
   std::vector<ElementQuality> worst;  // the worst_listed worst elements (worst_elements order)
-  // The row of table.json (without "mesh", the file the CLI writes): QualitySummary::to_json,
-  // seconds, status, worst_elements, selected (when not empty); the modes other than original
-  // also <measure>_change and stages (name, status, seconds, inverted_fixed, bad_fixed,
-  // scaled_jacobian_worst, inverted_after), and for hex meshes max_surface_distance_diagonal
-  // and boundary_vertices_off_surface.
-  nlohmann::json to_json() const;
+  std::string status_text() const;  // "ok" or "failed: <error>"
 };
 
 struct CompareOptions {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <map>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "mesh/errors.h"
@@ -72,19 +73,16 @@ bool better_result(const QualitySummary& a, const QualitySummary& b, const Quali
   return better(a, b);
 }
 
-nlohmann::json run_flow(HexMesh& m, const PipelineOptions& o, const HexFlowOptions& f) {
-  (void)o;
-  return flow_hex(m, f).to_json();
+// Each stage's work records its own report in the stage.
+void run_flow(HexMesh& m, const HexFlowOptions& f, PipelineStage& s) { s.hex_flow = flow_hex(m, f); }
+void run_flow(QuadMesh& m, const HexFlowOptions& f, PipelineStage& s) {
+  s.surface_flow = flow_surface(m, f.surface);
 }
-nlohmann::json run_flow(QuadMesh& m, const PipelineOptions& o, const HexFlowOptions& f) {
-  (void)o;
-  return flow_surface(m, f.surface).to_json();
+void run_optimize(HexMesh& m, const OptimizeOptions& opt, PipelineStage& s) {
+  s.optimize = optimize_hex(m, opt);
 }
-nlohmann::json run_optimize(HexMesh& m, const OptimizeOptions& opt) {
-  return optimize_hex(m, opt).to_json();
-}
-nlohmann::json run_optimize(QuadMesh& m, const OptimizeOptions& opt) {
-  return optimize_quads(m, opt).to_json();
+void run_optimize(QuadMesh& m, const OptimizeOptions& opt, PipelineStage& s) {
+  s.optimize = optimize_quads(m, opt);
 }
 
 HexFlowOptions flow_options(const PipelineOptions& o) {
@@ -124,12 +122,8 @@ std::vector<UnfixableElement> left_inverted(const Mesh& mesh, const std::vector<
   const auto q = qualities(mesh);
   std::map<int, UnfixableElement> known;
   for (const PipelineStage& s : stages) {
-    if (s.name != "optimize") continue;
-    const auto u = s.detail.find("unfixable");
-    if (u == s.detail.end() || !u->is_array()) continue;
-    for (const auto& e : *u)
-      known[e.value("element", -1)] = {e.value("element", -1), e.value("corner", -1),
-                                       e.value("reason", "")};
+    if (s.name != "optimize" || !s.optimize) continue;
+    for (const UnfixableElement& e : s.optimize->unfixable) known[e.element] = e;
   }
   const char* kind = element_nodes(mesh) == 8 ? "hex " : "quad ";
   const auto& boundary = mesh.topology().is_boundary_vertex;
@@ -214,8 +208,10 @@ std::unique_ptr<SurfaceDomain> make_domain(const QuadMesh&, const PipelineOption
 
 // Where the boundary ended: the domain's counts, boundary_vertices_off_surface (farther than
 // max(surface_tolerance, 1e-9 of the diagonal)), max_surface_distance_diagonal.
-nlohmann::json surface_report(const HexMesh& m, const SurfaceDomain* d, const OptimizeOptions& o) {
-  nlohmann::json j = surface_domain_json(*d);
+std::optional<SurfaceDomainReport> surface_report(const HexMesh& m, const SurfaceDomain* d,
+                                                  const OptimizeOptions& o) {
+  SurfaceDomainReport j;
+  j.domain = surface_domain_counts(*d);
   const double tol = std::max(o.surface_tolerance, 1e-9 * d->diagonal());
   double worst = 0;
   long off = 0;
@@ -224,12 +220,13 @@ nlohmann::json surface_report(const HexMesh& m, const SurfaceDomain* d, const Op
     worst = std::max(worst, x);
     off += x > tol;
   }
-  j["boundary_vertices_off_surface"] = off;
-  j["max_surface_distance_diagonal"] = d->diagonal() > 0 ? worst / d->diagonal() : 0.0;
+  j.boundary_vertices_off_surface = off;
+  j.max_surface_distance_diagonal = d->diagonal() > 0 ? worst / d->diagonal() : 0.0;
   return j;
 }
-nlohmann::json surface_report(const QuadMesh&, const SurfaceDomain*, const OptimizeOptions&) {
-  return nullptr;
+std::optional<SurfaceDomainReport> surface_report(const QuadMesh&, const SurfaceDomain*,
+                                                  const OptimizeOptions&) {
+  return std::nullopt;
 }
 
 template <class Mesh>
@@ -262,12 +259,13 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
     if (options.progress) options.progress(name, 0, 0);
     const auto t0 = Clock::now();
     try {
-      s.detail = work();
+      work(s);
     } catch (const OptionsError&) {
       throw;
     } catch (const Error& e) {
       mesh.points() = saved;
-      s.status = std::string("failed: ") + e.what();
+      s.status = StageStatus::failed;
+      s.error = e.what();
     }
     s.seconds = since(t0);
     const auto q = qualities(mesh);
@@ -280,17 +278,17 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
 
   if (options.mode == PipelineMode::flow) {
     const HexFlowOptions f = flow_options(options);
-    PipelineStage& s = stage("flow", [&] { return run_flow(mesh, options, f); });
-    if (s.status != "ok") rep.failed = s.status;
+    PipelineStage& s = stage("flow", [&](PipelineStage& st) { run_flow(mesh, f, st); });
+    if (s.status != StageStatus::ok) rep.failed = s.error;
   } else if (options.mode == PipelineMode::optimize) {
     const OptimizeOptions p = optimize_options(options);
-    PipelineStage& s = stage("optimize", [&] { return run_optimize(mesh, p); });
-    if (s.status != "ok") rep.failed = s.status;
+    PipelineStage& s = stage("optimize", [&](PipelineStage& st) { run_optimize(mesh, p, st); });
+    if (s.status != StageStatus::ok) rep.failed = s.error;
   } else {
     std::vector<Candidate<Mesh>> cands;
     // 1. flow on the whole mesh
     const HexFlowOptions f = flow_options(options);
-    stage("flow", [&] { return run_flow(mesh, options, f); });
+    stage("flow", [&](PipelineStage& st) { run_flow(mesh, f, st); });
     Candidate<Mesh> flowed{"flow", mesh.points(), rep.stages.back().after};
     // 2. one optimisation, from the flow's result unless the flow made the mesh worse than the
     //    input (more inverted; as many and a lower worst element; or an average it may not
@@ -298,8 +296,8 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
     const bool from_input = better_result(rep.before, flowed.summary, rep.before);
     if (from_input) mesh.points() = input;
     const OptimizeOptions p = optimize_options(options);
-    PipelineStage& opt = stage("optimize", [&] { return run_optimize(mesh, p); });
-    opt.detail["start"] = from_input ? "input" : "flow";
+    PipelineStage& opt = stage("optimize", [&](PipelineStage& st) { run_optimize(mesh, p, st); });
+    opt.start = from_input ? OptimizeStart::input : OptimizeStart::flow;
     const std::string optimised = from_input ? "optimize" : "flow+optimize";
     cands.push_back({optimised, mesh.points(), opt.after});
     cands.push_back(std::move(flowed));
@@ -318,13 +316,13 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
       s.after = summarize(q);
       s.inverted_fixed = static_cast<long long>(rep.before.inverted) - static_cast<long long>(s.after.inverted);
       s.bad_fixed = static_cast<long long>(rep.bad_before) - static_cast<long long>(count_bad(q, options.optimize));
-      s.detail = pre.report;
-      s.detail["reused"] = "the optimize mode's result on the same input and options";
+      s.optimize = pre.report;
+      s.reused = true;
       rep.stages.push_back(std::move(s));
       cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
     } else if (options.fallback && !from_input) {
       mesh.points() = input;
-      stage("fallback", [&] { return run_optimize(mesh, p); });
+      stage("fallback", [&](PipelineStage& st) { run_optimize(mesh, p, st); });
       cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
     }
     cands.push_back({"input", input, rep.before});
@@ -334,14 +332,14 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
       if (better_result(cands[i].summary, cands[best].summary, rep.before)) best = i;
     mesh.points() = cands[best].points;
     rep.selected = cands[best].name;
-    if (rep.stages.back().name == "fallback" && rep.stages.back().status == "ok")
-      rep.stages.back().status = rep.selected == "optimize" ? "kept" : "discarded";
+    if (rep.stages.back().name == "fallback" && rep.stages.back().status == StageStatus::ok)
+      rep.stages.back().status = rep.selected == "optimize" ? StageStatus::kept : StageStatus::discarded;
     // 5. final smart pass
     if (options.final_pass_steps > 0) {
       const HexFlowOptions sp = smart_pass_options(options);
       const QualitySummary sel = cands[best].summary;
-      PipelineStage& s = stage("smart", [&] { return run_flow(mesh, options, sp); });
-      if (s.status == "ok") {
+      PipelineStage& s = stage("smart", [&](PipelineStage& st) { run_flow(mesh, sp, st); });
+      if (s.status == StageStatus::ok) {
         // Kept when not worse by the criterion and, when the selected mesh has no inverted
         // element, without trading its average away (a slightly higher worst element bought
         // with a lower average is no gain then: the optimiser's average stage has already
@@ -350,9 +348,9 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
             (sel.inverted == 0 &&
              s.after.scaled_jacobian.average < sel.scaled_jacobian.average - kSmartAverageLoss)) {
           mesh.points() = cands[best].points;
-          s.status = "discarded";
+          s.status = StageStatus::discarded;
         } else {
-          s.status = "kept";
+          s.status = StageStatus::kept;
           rep.selected += "+smart";
         }
       }
@@ -409,40 +407,37 @@ void PipelineOptions::validate() const {
                        "must be >= 0, got " + std::to_string(final_pass_steps));
 }
 
-nlohmann::json PipelineReport::to_json() const {
-  nlohmann::json j;
-  j["element"] = element;
-  j["mode"] = to_string(mode);
-  j["quality_before"] = before.to_json();
-  j["quality_after"] = after.to_json();
-  j["bad_before"] = bad_before;
-  j["bad_after"] = bad_after;
-  j[measure + "_before"] = measure_before;
-  j[measure + "_after"] = measure_after;
-  j[measure + "_change"] =
-      measure_before != 0 ? (measure_after - measure_before) / std::abs(measure_before) : 0.0;
-  nlohmann::json st = nlohmann::json::array();
-  for (const PipelineStage& s : stages) {
-    nlohmann::json e;
-    e["name"] = s.name;
-    e["status"] = s.status;
-    e["seconds"] = s.seconds;
-    e["inverted_fixed"] = s.inverted_fixed;
-    e["bad_fixed"] = s.bad_fixed;
-    e["quality_after"] = s.after.to_json();
-    e["report"] = s.detail;
-    st.push_back(std::move(e));
+const char* to_string(StageStatus status) {
+  switch (status) {
+    case StageStatus::ok: return "ok";
+    case StageStatus::kept: return "kept";
+    case StageStatus::discarded: return "discarded";
+    case StageStatus::failed: return "failed";
   }
-  j["stages"] = std::move(st);
-  if (!surface.is_null()) j["surface_domain"] = surface;
-  if (!selected.empty()) j["selected"] = selected;
-  if (!failed.empty()) j["failed"] = failed;
-  nlohmann::json li = nlohmann::json::array();
-  for (const UnfixableElement& e : left_inverted)
-    li.push_back({{"element", e.element}, {"corner", e.corner}, {"reason", e.reason}});
-  j["left_inverted"] = std::move(li);
-  j["seconds"] = seconds;
-  return j;
+  return "ok";
+}
+
+std::string PipelineStage::status_text() const {
+  return status == StageStatus::failed ? "failed: " + error : to_string(status);
+}
+
+double PipelineReport::measure_change() const {
+  return measure_before != 0 ? (measure_after - measure_before) / std::abs(measure_before) : 0.0;
+}
+
+std::string PipelineReport::brief_report() const {
+  std::string s = "pipeline (" + to_string(mode) + ", " + element + ")";
+  if (!selected.empty()) s += ": selected " + selected;
+  if (!failed.empty()) s += ": failed: " + failed;
+  s += "\n  before: " + before.brief_report() + "\n  after:  " + after.brief_report() + "\n";
+  for (const PipelineStage& st : stages) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.2f s", st.seconds);
+    s += "  " + st.name + ": " + st.status_text() + ", " + buf + ", inverted fixed " +
+         std::to_string(st.inverted_fixed) + ", bad fixed " + std::to_string(st.bad_fixed) + "\n";
+  }
+  s += "  left inverted: " + std::to_string(left_inverted.size()) + "\n";
+  return s;
 }
 
 PipelineReport run_pipeline(HexMesh& mesh, const PipelineOptions& options) {

@@ -28,13 +28,12 @@
 // kAverageLoss is written only when it has fewer inverted elements than the input.
 // Modes `flow` and `optimize` run that one stage alone (for comparison runs); they do not select.
 //
-// The report gives for every stage: seconds, quality after it (QualitySummary::to_json), the
-// elements it fixed (inverted and bad elements before minus after), and the stage's own report.
+// The report gives for every stage: seconds, quality after it, the elements it fixed (inverted
+// and bad elements before minus after), and the stage's own typed report.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "flow/hex_flow.h"
 #include "flow/surface_flow.h"
@@ -65,7 +64,7 @@ PipelineMode parse_pipeline_mode(const std::string& name);
 struct PrecomputedFallback {
   std::vector<Vec3> points;
   double seconds = 0;
-  nlohmann::json report;
+  std::optional<OptimizeReport> report;  // none when that run failed
 };
 
 struct PipelineOptions {
@@ -90,14 +89,40 @@ struct PipelineOptions {
   void validate() const;      // throws OptionsError
 };
 
+// What became of a stage: it ran ("ok"); a candidate stage (fallback, smart) was kept or
+// discarded by the selection; or it threw (its error in PipelineStage::error, the mesh restored).
+enum class StageStatus { ok, kept, discarded, failed };
+const char* to_string(StageStatus status);  // "ok", "kept", "discarded", "failed"
+
+// Where the optimisation of combined mode started from (docs/METHOD.md §12).
+enum class OptimizeStart { none, input, flow };  // none: not a combined run's optimize stage
+
 struct PipelineStage {
   std::string name;            // "flow", "optimize", "fallback", "smart"
-  std::string status = "ok";   // "ok", "kept", "discarded", "failed: <message>"
+  StageStatus status = StageStatus::ok;
+  std::string error;           // status failed: the error's message
   double seconds = 0;
   QualitySummary after;        // quality after the stage
   long long inverted_fixed = 0;  // inverted elements before the stage minus after
   long long bad_fixed = 0;       // bad elements (inverted, degenerate, below thresholds)
-  nlohmann::json detail;       // the stage's own report (flow / optimize to_json())
+  // The stage's own report (none when it failed): flow and smart on a hex mesh give hex_flow,
+  // on a quad surface surface_flow; optimize and fallback give optimize.
+  std::optional<HexFlowReport> hex_flow;
+  std::optional<SurfaceFlowReport> surface_flow;
+  std::optional<OptimizeReport> optimize;
+  OptimizeStart start = OptimizeStart::none;  // combined's optimize stage
+  bool reused = false;  // fallback: the optimize mode's result on the same input and options
+  // "ok", "kept", "discarded" or "failed: <error>"
+  std::string status_text() const;
+};
+
+// Where a hex mesh's boundary ended: the surface domain's counts, the boundary vertices
+// farther than max(surface_tolerance, 1e-9 of the diagonal) from it and the largest distance
+// relative to the surface's diagonal.
+struct SurfaceDomainReport {
+  SurfaceDomainCounts domain;
+  long boundary_vertices_off_surface = 0;
+  double max_surface_distance_diagonal = 0;
 };
 
 struct PipelineReport {
@@ -111,16 +136,16 @@ struct PipelineReport {
   std::vector<PipelineStage> stages;
   std::string selected;  // combined: which candidate is the result ("input", "flow",
                          // "flow+optimize", "optimize"), plus "+smart" when the pass was kept
-  std::string failed;    // single modes: non-empty when the stage failed (mesh unchanged)
-  // Hex meshes: the surface domain's counts (surface_domain_json of optimize/surface_constraint.h)
-  // and where the result's boundary is: boundary_vertices_off_surface,
-  // max_surface_distance_diagonal (the largest distance relative to the surface's diagonal).
-  nlohmann::json surface;
+  std::string failed;    // single modes: the failed stage's error message (mesh unchanged)
+  std::optional<SurfaceDomainReport> surface;  // hex meshes
   // Modes combined and optimize: every element of the result that is still inverted, with
   // the reason (the optimiser's own diagnosis when it has one).
   std::vector<UnfixableElement> left_inverted;
   double seconds = 0;
-  nlohmann::json to_json() const;
+  // Relative change of the measure (0 when the measure before is 0).
+  double measure_change() const;
+  // A few lines: mode, selection, quality before and after, one line per stage.
+  std::string brief_report() const;
 };
 
 PipelineReport run_pipeline(HexMesh& mesh, const PipelineOptions& options);

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <type_traits>
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -332,24 +333,6 @@ constexpr MetricSpec kQuadSpec[3] = {{true, {0.3, 1.0}, {-1.0, 1.0}},
                                      {false, {1.0, 4.0}, {1.0, 5.0}},
                                      {false, {0.0, 0.5}, {0.0, 2.0}}};
 
-nlohmann::json stats_json(const MetricStats& s, const MetricSpec& spec) {
-  nlohmann::json j;
-  j["best"] = s.best;
-  j["average"] = s.average;
-  j["worst"] = s.worst;
-  j["worst_valid"] = s.worst_valid;
-  j["average_valid"] = s.average_valid;
-  j["stddev"] = s.stddev;
-  j["stddev_valid"] = s.stddev_valid;
-  j["valid_over"] = "elements neither inverted nor degenerate";
-  j["average_over"] = "non-degenerate elements";
-  j["acceptable_range"] = {spec.acceptable.lo, spec.acceptable.hi};
-  j["acceptable_share"] = s.acceptable;
-  j["histogram"] = {{"lo", s.hist_lo}, {"hi", s.hist_hi}, {"counts", s.histogram},
-                    {"over", "non-degenerate elements, values outside clamped to the end bins"}};
-  return j;
-}
-
 }  // namespace
 
 QualitySummary summarize(const std::vector<HexQuality>& q) {
@@ -359,17 +342,18 @@ QualitySummary summarize(const std::vector<QuadQuality>& q) {
   return summarize_impl(q, "quad", kQuadSpec);
 }
 
-nlohmann::json QualitySummary::to_json() const {
+MetricRange acceptable_range(const std::string& element, Metric metric) {
   const auto& spec = element == "quad" ? kQuadSpec : kHexSpec;
-  nlohmann::json j;
-  j["element"] = element;
-  j["elements"] = elements;
-  j["inverted"] = inverted;
-  j["degenerate"] = degenerate;
-  j["scaled_jacobian"] = stats_json(scaled_jacobian, spec[0]);
-  j["condition"] = stats_json(condition, spec[1]);
-  j["oddy"] = stats_json(oddy, spec[2]);
-  return j;
+  const MetricSpec& m = spec[static_cast<int>(metric)];
+  return {m.acceptable.lo, m.acceptable.hi};
+}
+
+std::string QualitySummary::brief_report() const {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%zu %s, %zu inverted, %zu degenerate, scaled Jacobian %.4g / %.4g / %.4g",
+                elements, element == "quad" ? "quads" : "hexes", inverted, degenerate,
+                scaled_jacobian.best, scaled_jacobian.average, scaled_jacobian.worst);
+  return buf;
 }
 
 namespace {

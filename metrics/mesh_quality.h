@@ -5,7 +5,7 @@
 //
 // Conventions of the summary:
 //   best / worst  scaled Jacobian: max / min; condition and Oddy: min / max.
-//   average       over the non-degenerate elements only (JSON "average_over").
+//   average       over the non-degenerate elements only (the report's "average_over").
 //   best          over the non-degenerate elements only.
 //   worst         over all elements; a degenerate element enters with scaled Jacobian
 //                 min(value, 0) (Verdict's 1e30 for a zero-length edge is not "good") and with
@@ -19,7 +19,7 @@
 //                 never are), the ranges of the Verdict manual: hex SJ [0.5,1], condition
 //                 [1,8], Oddy [0,0.5]; quad SJ [0.3,1], condition [1,4], Oddy [0,0.5].
 #pragma once
-#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "mesh/hex_mesh.h"
@@ -83,8 +83,17 @@ struct QualitySummary {
   std::string element = "hex";  // "hex" or "quad"
   std::size_t elements = 0, inverted = 0, degenerate = 0;
   MetricStats scaled_jacobian, condition, oddy;
-  nlohmann::json to_json() const;
+  // One line: "<elements> <element>es, <inverted> inverted, scaled Jacobian best/average/worst".
+  std::string brief_report() const;
 };
+
+enum class Metric { scaled_jacobian, condition, oddy };
+// The acceptable range [lo, hi] of a metric for element "hex" or "quad" (Verdict's manual, as
+// above): MetricStats::acceptable is the share of elements inside it.
+struct MetricRange {
+  double lo = 0, hi = 0;
+};
+MetricRange acceptable_range(const std::string& element, Metric metric);
 
 // The bin (0 .. bins-1) of v among `bins` equal bins over [lo, hi] (lo < hi): values below lo
 // (and NaN) go to the first bin, values above hi, however large, to the last.

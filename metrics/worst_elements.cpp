@@ -48,17 +48,6 @@ std::vector<ElementQuality> select_worst(const Mesh& mesh, const Cells& cells, c
 
 }  // namespace
 
-nlohmann::json ElementQuality::to_json() const {
-  return {{"id", id},
-          {"id_1based", id + 1},
-          {"centroid", {centroid.x(), centroid.y(), centroid.z()}},
-          {"scaled_jacobian", scaled_jacobian},
-          {"condition", condition},
-          {"oddy", oddy},
-          {"inverted", inverted},
-          {"degenerate", degenerate}};
-}
-
 std::vector<ElementQuality> worst_elements(const HexMesh& mesh, const std::vector<HexQuality>& q,
                                            const WorstSelection& select) {
   return select_worst(mesh, mesh.hexes(), q, select);

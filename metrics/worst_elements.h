@@ -9,8 +9,6 @@
 #include <limits>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "mesh/hex_mesh.h"
 #include "mesh/quad_mesh.h"
 #include "metrics/hex_quality.h"
@@ -29,7 +27,6 @@ struct ElementQuality {
   Vec3 centroid = Vec3::Zero();  // mean of the element's corners
   double scaled_jacobian = 0, condition = 0, oddy = 0;
   bool inverted = false, degenerate = false;
-  nlohmann::json to_json() const;  // keys id, id_1based, centroid, scaled_jacobian, ...
 };
 
 // q: the mesh's qualities (hex_mesh_quality / quad_mesh_quality), one per element.

@@ -49,30 +49,42 @@ void OptimizeOptions::validate() const {
                            option_value_text(feature_angle_deg));
 }
 
-nlohmann::json OptimizeReport::to_json() const {
-  nlohmann::json j = data.is_object() ? data : nlohmann::json::object();
-  j["element"] = element;
-  j["before"] = before;
-  j["after"] = after;
-  j["inverted_before"] = inverted_before;
-  j["inverted_after"] = inverted_after;
-  j["worst_scaled_jacobian_before"] = worst_scaled_jacobian_before;
-  j["worst_scaled_jacobian_after"] = worst_scaled_jacobian_after;
-  j["worst_condition_before"] = worst_condition_before;
-  j["worst_condition_after"] = worst_condition_after;
-  j["rounds"] = rounds;
-  j["patches_solved"] = patches_solved;
-  j["patches_accepted"] = patches_accepted;
-  j["vertices_moved"] = vertices_moved;
-  j["seconds"] = seconds;
-  j["stop_reason"] = stop_reason;
-  j["max_surface_distance"] = max_surface_distance;
-  j["max_surface_distance_relative"] = max_surface_distance_relative;
-  nlohmann::json u = nlohmann::json::array();
-  for (const UnfixableElement& e : unfixable)
-    u.push_back({{"element", e.element}, {"corner", e.corner}, {"reason", e.reason}});
-  j["unfixable"] = u;
-  return j;
+const char* to_string(OptimizeStop stop) {
+  switch (stop) {
+    case OptimizeStop::converged: return "converged";
+    case OptimizeStop::no_improvement: return "no_improvement";
+    case OptimizeStop::max_rounds: return "max_rounds";
+    case OptimizeStop::max_seconds: return "max_seconds";
+    case OptimizeStop::nothing_to_do: return "nothing to do";
+  }
+  return "converged";
+}
+
+const char* to_string(MaxMinStop stop) {
+  switch (stop) {
+    case MaxMinStop::no_improvement: return "no_improvement";
+    case MaxMinStop::target: return "target";
+    case MaxMinStop::optimal: return "optimal";
+    case MaxMinStop::average: return "average";
+    case MaxMinStop::max_rounds: return "max_rounds";
+    case MaxMinStop::max_seconds: return "max_seconds";
+  }
+  return "no_improvement";
+}
+
+const char* to_string(AverageRun::Objective objective) {
+  return objective == AverageRun::Objective::condition ? "condition" : "scaled_jacobian";
+}
+
+std::string OptimizeReport::brief_report() const {
+  std::string s = "optimize (" + element + "): " + to_string(stop_reason) + " after " +
+                  std::to_string(rounds) + " rounds, " + std::to_string(patches_accepted) + " of " +
+                  std::to_string(patches_solved) + " patches kept, " +
+                  std::to_string(vertices_moved) + " vertices moved\n";
+  s += "  inverted: " + std::to_string(inverted_before) + " -> " + std::to_string(inverted_after) +
+       ", unfixable: " + std::to_string(unfixable.size()) + "\n";
+  s += "  before: " + before.brief_report() + "\n  after:  " + after.brief_report() + "\n";
+  return s;
 }
 
 namespace {
@@ -239,7 +251,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   auto is_bad = [&](const ElementJudgement& j) { return options.bad(j.broken, j.sj, j.cond); };
   std::vector<int> stalled_at(ne, -1);
   int rings = options.rings;
-  report.stop_reason = "converged";
+  report.stop_reason = OptimizeStop::converged;
   std::vector<ElementJudgement> judged(ne);
   // Global state after each round, over the elements that can change (not frozen, not
   // unfixable): a round that improves none of these ends the shape work.
@@ -276,11 +288,11 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   for (int global_pass = 0;; ++global_pass) {
   while (true) {
     if (round >= options.max_rounds) {
-      report.stop_reason = "max_rounds";
+      report.stop_reason = OptimizeStop::max_rounds;
       break;
     }
     if (seconds_since(t0) >= options.max_seconds) {
-      report.stop_reason = "max_seconds";
+      report.stop_reason = OptimizeStop::max_seconds;
       break;
     }
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -309,7 +321,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
         broken_only = true;
         if (!broken_left()) {
           if (reopen_shape()) continue;
-          report.stop_reason = "no_improvement";
+          report.stop_reason = OptimizeStop::no_improvement;
           break;
         }
       }
@@ -326,15 +338,15 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     }
     if (!any_candidate) {
       if (broken_only && reopen_shape()) continue;
-      if (report.rounds == 0) report.stop_reason = "nothing to do";
-      else if (broken_only) report.stop_reason = "no_improvement";
+      if (report.rounds == 0) report.stop_reason = OptimizeStop::nothing_to_do;
+      else if (broken_only) report.stop_reason = OptimizeStop::no_improvement;
       break;
     }
     if (seeds.empty()) {
       // Every candidate failed with the current rings: larger patches, for broken ones only.
       if (rings >= options.max_rings || !broken_left()) {
         if (reopen_shape()) continue;
-        report.stop_reason = "no_improvement";
+        report.stop_reason = OptimizeStop::no_improvement;
         break;
       }
       ++rings;
@@ -398,7 +410,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // those folds back in the energy; if that removes folds, the local rounds run again from
   // there (once).
   if (given_up == 0 || !options.untangle || global_pass >= 1 ||
-      report.stop_reason == "max_rounds" || report.stop_reason == "max_seconds")
+      report.stop_reason == OptimizeStop::max_rounds || report.stop_reason == OptimizeStop::max_seconds)
     break;
   for (long e = 0; e < ne; ++e)
     if (gave_up[e]) skip[e] = gave_up[e] = 0;
@@ -414,8 +426,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   const PatchOutcome go = solve_patch(view, whole, points, skip, gs);
   ++report.patches_solved;
   report.patches_accepted += go.accepted;
-  report.data["global_untangle_broken_before_" + std::to_string(global_pass)] = go.broken_before;
-  report.data["global_untangle_broken_after_" + std::to_string(global_pass)] = go.broken_after;
+  report.global_untangle.push_back({global_pass, go.broken_before, go.broken_after});
   if (!go.accepted || go.broken_after >= go.broken_before) {
     // Nothing gained: the given-up folds are judged as before.
     for (long e = 0; e < ne; ++e)
@@ -430,11 +441,11 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   shape_reopened = false;
   rings = options.rings;
   std::fill(stalled_at.begin(), stalled_at.end(), -1);
-  report.stop_reason = "converged";
+  report.stop_reason = OptimizeStop::converged;
   }
-  const bool ended_by_itself = report.stop_reason == "converged" ||
-                               report.stop_reason == "no_improvement" ||
-                               report.stop_reason == "nothing to do";
+  const bool ended_by_itself = report.stop_reason == OptimizeStop::converged ||
+                               report.stop_reason == OptimizeStop::no_improvement ||
+                               report.stop_reason == OptimizeStop::nothing_to_do;
   if (!options.shape || !options.max_min || !ended_by_itself) return;
 
   // Max-min stage (docs/METHOD.md §9): the thresholds were where to start; now the worst
@@ -447,7 +458,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // worst by less than kMinGain switches to the guard alone (docs/METHOD.md §9), and one more
   // such round grows the rings by one (up to rings + 2) and switches back; then the
   // stage ends ("no_improvement"). Also ends at target_scaled_jacobian ("target"), at a worst
-  // of 1 ("optimal"), max_rounds, max_seconds (report.data["max_min_stop"]).
+  // of 1 ("optimal"), max_rounds, max_seconds (OptimizeReport::max_min_stop).
   constexpr double kBand = 0.02, kRaise = 0.05, kMinGain = 1e-4;
   // The average scaled Jacobian is not traded for the worst: a patch's average may fall by at
   // most kPatchAverageLoss, the mesh's by at most kAverageLoss over the whole stage (a round
@@ -479,27 +490,29 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   };
   judge_all();
   const double mm_average = average_sj();
-  report.data["max_min_worst_before"] = worst_valid(nullptr);
+  report.max_min_worst_before = worst_valid(nullptr);
   int mm_rounds = 0;
-  std::string mm_stop = "no_improvement";
+  MaxMinStop mm_stop = MaxMinStop::no_improvement;
   while (true) {
     if (round >= options.max_rounds) {
-      mm_stop = report.stop_reason = "max_rounds";
+      report.stop_reason = OptimizeStop::max_rounds;
+      mm_stop = MaxMinStop::max_rounds;
       break;
     }
     if (seconds_since(t0) >= options.max_seconds) {
-      mm_stop = report.stop_reason = "max_seconds";
+      report.stop_reason = OptimizeStop::max_seconds;
+      mm_stop = MaxMinStop::max_seconds;
       break;
     }
     double kworst = 0;
     const double worst = worst_valid(&kworst);
     if (!std::isfinite(worst)) break;
     if (worst >= options.target_scaled_jacobian) {
-      mm_stop = "target";
+      mm_stop = MaxMinStop::target;
       break;
     }
     if (worst >= 1 - 1e-12) {  // every element is a parallelepiped of right angles
-      mm_stop = "optimal";
+      mm_stop = MaxMinStop::optimal;
       break;
     }
     std::vector<int> seeds;
@@ -541,7 +554,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     if (average_sj() < mm_average - kAverageLoss) {  // the round spent more than the budget
       points = round_start;
       judge_all();
-      mm_stop = "average";
+      mm_stop = MaxMinStop::average;
       break;
     }
     if (worst_valid(nullptr) < worst + kMinGain) {
@@ -560,7 +573,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // connected region, no size cap, all threads), the guard's floor raised kRaise above the
   // region's worst: the continuation of a target scaled Jacobian over the whole band.
   constexpr double kGlobalBand = 0.1;
-  while (mm_stop == "no_improvement") {
+  while (mm_stop == MaxMinStop::no_improvement) {
     if (round >= options.max_rounds || seconds_since(t0) >= options.max_seconds) break;
     double kworst = 0;
     const double worst = worst_valid(&kworst);
@@ -606,13 +619,13 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     if (average_sj() < mm_average - kAverageLoss) {
       points = round_start;
       judge_all();
-      mm_stop = "average";
+      mm_stop = MaxMinStop::average;
       break;
     }
     if (worst_valid(nullptr) < worst + kMinGain) break;
   }
-  report.data["max_min_rounds"] = mm_rounds;
-  report.data["max_min_stop"] = mm_stop;
+  report.max_min_rounds = mm_rounds;
+  report.max_min_stop = mm_stop;
 }
 
 // Broken (inverted, degenerate) elements of the view.
@@ -636,10 +649,9 @@ void run_passes(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // rise in the first.
   const double first_factor = std::isfinite(options.max_seconds) ? 1.0 : 4.0;
   run_rounds(view, points, vertex_elements, options, report, t0, first_factor);
-  const int mm_rounds = report.data.value("max_min_rounds", 0);
+  const int mm_rounds = report.max_min_rounds.value_or(0);
   if (!options.shape || !options.max_min || mm_rounds == 0 ||
-      report.data.value("max_min_stop", std::string()) == "target" ||
-      report.data.value("max_min_stop", std::string()) == "optimal")
+      report.max_min_stop == MaxMinStop::target || report.max_min_stop == MaxMinStop::optimal)
     return;
   // Not while broken elements are left: the second pass would repeat every untangling attempt
   // that failed in the first (on the bunny, 45 inverted of which 17 stay, it doubled a run of
@@ -656,20 +668,19 @@ void run_passes(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   }
   report.unfixable = std::move(unfixable);
   report.rounds += rounds;
-  report.data["max_min_rounds"] = mm_rounds + report.data.value("max_min_rounds", 0);
-  report.data["passes"] = 2;
+  report.max_min_rounds = mm_rounds + report.max_min_rounds.value_or(0);
+  report.passes = 2;
 }
 
 void fill_summary(OptimizeReport& r, const QualitySummary& s, bool before) {
-  const nlohmann::json j = s.to_json();
   const double worst_cond = s.condition.worst_valid;
   if (before) {
-    r.before = j;
+    r.before = s;
     r.inverted_before = s.inverted;
     r.worst_scaled_jacobian_before = s.scaled_jacobian.worst;
     r.worst_condition_before = worst_cond;
   } else {
-    r.after = j;
+    r.after = s;
     r.inverted_after = s.inverted;
     r.worst_scaled_jacobian_after = s.scaled_jacobian.worst;
     r.worst_condition_after = worst_cond;
@@ -754,7 +765,7 @@ void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom
 void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
                    const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
   if (!options.shape || !options.average) return;
-  if (report.stop_reason == "max_rounds" || report.stop_reason == "max_seconds") return;
+  if (report.stop_reason == OptimizeStop::max_rounds || report.stop_reason == OptimizeStop::max_seconds) return;
   const double left = options.max_seconds - seconds_since(t0);
   if (!(left > 0)) return;
   std::vector<char> movable(points.size(), 0);
@@ -773,7 +784,7 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   // Two objectives, each kept only by the average rule: the squared condition numbers (the
   // mean-ratio family of Mesquite's shape improver; on paving meshes the larger gain), then
   // the scaled Jacobians themselves (where the first trades scaled Jacobian for condition).
-  nlohmann::json runs = nlohmann::json::array();
+  std::vector<AverageRun> runs;
   for (const double p : {2.0, optimize_detail::kSjAverageP}) {
     settings.seconds = options.max_seconds - seconds_since(t0);
     if (!(settings.seconds > 0)) break;
@@ -781,11 +792,10 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
     const PatchOutcome o = solve_patch(view, whole, points, skip, settings);
     ++report.patches_solved;
     report.patches_accepted += o.accepted;
-    runs.push_back({{"objective", p == 2.0 ? "condition" : "scaled_jacobian"},
-                    {"accepted", o.accepted},
-                    {"vertices_moved", o.moved}});
+    runs.push_back({p == 2.0 ? AverageRun::Objective::condition : AverageRun::Objective::scaled_jacobian,
+                    o.accepted, o.moved});
   }
-  report.data["average_stage"] = std::move(runs);
+  report.average_stage = std::move(runs);
 }
 
 }  // namespace
@@ -826,10 +836,10 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     surface = std::make_unique<SurfaceConstraint>(*domain);
     for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s)
       freedom[topo.surface_to_mesh[s]] = surface->freedom(static_cast<int>(s));
-    report.data["feature_curve_vertices"] = surface->num_feature_vertices();
-    report.data["feature_corner_vertices"] = surface->num_corner_vertices();
+    report.feature_curve_vertices = surface->num_feature_vertices();
+    report.feature_corner_vertices = surface->num_corner_vertices();
   }
-  report.data["surface_domain"] = surface_domain_json(*domain);
+  report.surface_domain = surface_domain_counts(*domain);
   ElementMeshView view;
   view.nodes = 8;
   view.element_vertices = &ev;
@@ -861,7 +871,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
       ho.shape = false;  // only what untangles: a region it cannot untangle stays as it was
       OptimizeReport hr;
       run_rounds(hv, mesh.points(), topo.vertex_hexes, ho, hr, t0, 1.0);
-      report.data["held_boundary_rounds"] = hr.rounds;
+      report.held_boundary_rounds = hr.rounds;
       report.patches_solved += hr.patches_solved;
       report.patches_accepted += hr.patches_accepted;
     }
@@ -872,7 +882,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) ++report.vertices_moved;
   // Only when the run ended by itself: a run cut short leaves folds it could still fix.
-  if (report.stop_reason == "no_improvement" || report.stop_reason == "converged")
+  if (report.stop_reason == OptimizeStop::no_improvement || report.stop_reason == OptimizeStop::converged)
     diagnose_left_inverted(mesh, freedom, !options.fixed_boundary, report);
   // Vertices lifted off the surface by a soft-surface untangling go back within the tolerance
   // wherever that breaks nothing.
@@ -891,7 +901,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
       ++moved_boundary;
       dmax = std::max(dmax, d);
     }
-    report.data["boundary_vertices_moved"] = moved_boundary;
+    report.boundary_vertices_moved = moved_boundary;
     for (const Quad& q : topo.surface_quads) {
       bool moved = false;
       Vec3 centre = Vec3::Zero();
@@ -917,8 +927,8 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     dall = std::max(dall, d);
     off_all += d > on_surface;
   }
-  report.data["boundary_vertices_off_surface"] = off_all;
-  report.data["max_surface_distance_diagonal"] = domain->diagonal() > 0 ? dall / domain->diagonal() : 0.0;
+  report.boundary_vertices_off_surface = off_all;
+  report.max_surface_distance_diagonal = domain->diagonal() > 0 ? dall / domain->diagonal() : 0.0;
   fill_summary(report, summarize(hex_mesh_quality(mesh)), false);
   report.seconds = seconds_since(t0);
   return report;
@@ -945,8 +955,8 @@ OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
     identity[v] = static_cast<int>(v);
     if (topo.vertex_quads.size(v) > 0) freedom[v] = surface.freedom(static_cast<int>(v));
   }
-  report.data["feature_curve_vertices"] = surface.num_feature_vertices();
-  report.data["feature_corner_vertices"] = surface.num_corner_vertices();
+  report.feature_curve_vertices = surface.num_feature_vertices();
+  report.feature_corner_vertices = surface.num_corner_vertices();
   ElementMeshView view;
   view.nodes = 4;
   view.element_vertices = &ev;

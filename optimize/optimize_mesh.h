@@ -51,14 +51,14 @@
 #pragma once
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "mesh/hex_mesh.h"
 #include "mesh/quad_mesh.h"
 #include "mesh/surface_domain.h"
+#include "metrics/mesh_quality.h"
 
 namespace hexflow {
 
@@ -119,9 +119,48 @@ struct UnfixableElement {
   std::string reason;
 };
 
+// Why the optimisation stopped: no bad element left that can be fixed; a round improved
+// nothing; max_rounds; max_seconds; no bad element at the start.
+enum class OptimizeStop { converged, no_improvement, max_rounds, max_seconds, nothing_to_do };
+// "converged", "no_improvement", "max_rounds", "max_seconds", "nothing to do"
+const char* to_string(OptimizeStop stop);
+
+// Why the max-min stage (docs/METHOD.md §9) stopped: no move raised the worst, the target was
+// reached, the worst is 1, a round lost too much average scaled Jacobian, or the run's limits.
+enum class MaxMinStop { no_improvement, target, optimal, average, max_rounds, max_seconds };
+// "no_improvement", "target", "optimal", "average", "max_rounds", "max_seconds"
+const char* to_string(MaxMinStop stop);
+
+// The surface domain's vertex counts (docs/METHOD.md §10) and settings.
+struct SurfaceDomainCounts {
+  std::size_t corners = 0, curve_vertices = 0, face_vertices = 0, pinned = 0,
+              interior_vertices = 0;
+  std::size_t reference_corners = 0, reference_curves = 0;
+  bool target = false;         // a target surface (--surface) was given
+  double feature_angle = 0;    // degrees
+  double diagonal = 0;         // of the surface's bounding box (mesh units)
+};
+SurfaceDomainCounts surface_domain_counts(const SurfaceDomain& domain);
+
+// The whole-mesh untangling of given-up folds (pass: 0 in each run of the rounds): broken
+// (inverted, degenerate) elements before and after.
+struct GlobalUntangle {
+  int pass = 0;
+  int broken_before = 0, broken_after = 0;
+};
+
+// One solve of the average stage (docs/METHOD.md §9.4).
+struct AverageRun {
+  enum class Objective { condition, scaled_jacobian };
+  Objective objective = Objective::condition;
+  bool accepted = false;
+  int vertices_moved = 0;
+};
+const char* to_string(AverageRun::Objective objective);  // "condition", "scaled_jacobian"
+
 struct OptimizeReport {
   std::string element = "hex";  // "hex" or "quad"
-  nlohmann::json before, after;  // QualitySummary::to_json() of the whole mesh
+  QualitySummary before, after;  // of the whole mesh
   std::size_t inverted_before = 0, inverted_after = 0;
   double worst_scaled_jacobian_before = 0, worst_scaled_jacobian_after = 0;
   double worst_condition_before = 0, worst_condition_after = 0;  // over non-inverted elements
@@ -129,16 +168,33 @@ struct OptimizeReport {
   std::size_t patches_solved = 0, patches_accepted = 0;
   std::size_t vertices_moved = 0;
   double seconds = 0;
-  std::string stop_reason;  // "converged" (no bad element left that can be fixed),
-                            // "no_improvement", "max_rounds", "max_seconds", "nothing to do"
+  OptimizeStop stop_reason = OptimizeStop::converged;
   std::vector<UnfixableElement> unfixable;
   // Largest distance of a moved boundary vertex from the surface (mesh units) and the same
-  // relative to the mean edge length. data also holds the domain's counts (surface_domain) and
+  // relative to the mean edge length.
+  double max_surface_distance = 0, max_surface_distance_relative = 0;
+
+  // What the stages did; empty where a stage did not run.
+  std::vector<GlobalUntangle> global_untangle;   // in the order they ran
+  std::optional<double> max_min_worst_before;    // worst valid scaled Jacobian at its start
+  std::optional<int> max_min_rounds;             // over both passes
+  std::optional<MaxMinStop> max_min_stop;        // of the last pass
+  std::optional<int> passes;                     // 2 when the second pass ran
+  std::optional<std::vector<AverageRun>> average_stage;
+  std::optional<int> held_boundary_rounds;       // hex: the untangling with the boundary held
+  // Vertices on feature curves and feature corners of the surface constraint (sliding
+  // boundary; quads always).
+  std::optional<int> feature_curve_vertices, feature_corner_vertices;
+  // Hex meshes: the domain's counts, the moved boundary vertices, and where the boundary is:
   // boundary_vertices_off_surface (farther than max(surface_tolerance, 1e-9 of the surface's
   // diagonal)) and max_surface_distance_diagonal (relative to that diagonal).
-  double max_surface_distance = 0, max_surface_distance_relative = 0;
-  nlohmann::json to_json() const;
-  nlohmann::json data;  // extra entries merged into to_json()
+  std::optional<SurfaceDomainCounts> surface_domain;
+  std::optional<long> boundary_vertices_moved;
+  std::optional<long> boundary_vertices_off_surface;
+  std::optional<double> max_surface_distance_diagonal;
+
+  // A few lines: stop reason, rounds and patches, inverted and worst values before and after.
+  std::string brief_report() const;
 };
 
 OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options);

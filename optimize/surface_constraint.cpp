@@ -1,5 +1,7 @@
 #include "optimize/surface_constraint.h"
 
+#include "optimize/optimize_mesh.h"
+
 #include "mesh/closest_point_detail.h"
 #include "mesh/features.h"
 #include "optimize/optimize_patches.h"
@@ -246,17 +248,19 @@ double SurfaceConstraint::distance(int v, const Vec3& x) const {
 
 namespace hexflow {
 
-nlohmann::json surface_domain_json(const SurfaceDomain& d) {
-  return {{"corners", d.count(Freedom::corner)},
-          {"curve_vertices", d.count(Freedom::curve)},
-          {"face_vertices", d.count(Freedom::face)},
-          {"pinned", d.count(Freedom::pinned)},
-          {"interior_vertices", d.count(Freedom::interior)},
-          {"reference_corners", d.reference_corners()},
-          {"reference_curves", d.reference_curves()},
-          {"target", d.has_target()},
-          {"feature_angle", d.feature_angle_deg()},
-          {"diagonal", d.diagonal()}};
+SurfaceDomainCounts surface_domain_counts(const SurfaceDomain& d) {
+  SurfaceDomainCounts c;
+  c.corners = d.count(Freedom::corner);
+  c.curve_vertices = d.count(Freedom::curve);
+  c.face_vertices = d.count(Freedom::face);
+  c.pinned = d.count(Freedom::pinned);
+  c.interior_vertices = d.count(Freedom::interior);
+  c.reference_corners = d.reference_corners();
+  c.reference_curves = d.reference_curves();
+  c.target = d.has_target();
+  c.feature_angle = d.feature_angle_deg();
+  c.diagonal = d.diagonal();
+  return c;
 }
 
 std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& points,

@@ -11,7 +11,6 @@
 #pragma once
 #include <memory>
 
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "mesh/quad_mesh.h"
@@ -71,11 +70,6 @@ class SurfaceConstraint {
 
 struct ElementMeshView;
 
-// The domain's counts for reports: corners, curve_vertices, face_vertices, pinned,
-// interior_vertices (mesh vertices of each freedom), reference_corners, reference_curves (the
-// features of the surface projected onto), target (a --surface file or the mesh's own boundary),
-// feature_angle, diagonal.
-nlohmann::json surface_domain_json(const SurfaceDomain& domain);
 
 // Puts every boundary vertex (view.surface_index >= 0, dofs < 3) that is farther than
 // `tolerance` from where project() puts it (a fixed vertex: its corner or pinned position) there, one vertex at a time in id order, wherever that adds no

@@ -5,7 +5,7 @@
 pybind11_add_module(hexflow_python NO_EXTRAS
   src/module.cpp src/arrays.cpp src/options.cpp src/json_py.cpp)
 target_include_directories(hexflow_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(hexflow_python PRIVATE HexFlow::improve HexFlow::mesh HexFlow::metrics
+target_link_libraries(hexflow_python PRIVATE HexFlow::improve HexFlow::report HexFlow::mesh HexFlow::metrics
   nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 target_compile_options(hexflow_python PRIVATE -Wall -Wextra)
 set(HEXFLOW_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR} CACHE INTERNAL "build/python: holds the package hexflow")

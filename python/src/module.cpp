@@ -24,6 +24,7 @@
 #include "mesh/validate.h"
 #include "metrics/mesh_quality.h"
 #include "options.h"
+#include "report/report_json.h"
 
 namespace py = pybind11;
 using namespace hexflow;
@@ -145,7 +146,7 @@ struct ImproveReport : PipelineReport {
   py::dict to_dict() const {
     py::dict d;
     d["options"] = options;
-    for (auto kv : py::reinterpret_steal<py::dict>(to_python(to_json()).release())) d[kv.first] = kv.second;
+    for (auto kv : py::reinterpret_steal<py::dict>(to_python(hexflow::to_json(static_cast<const PipelineReport&>(*this))).release())) d[kv.first] = kv.second;
     d["warnings"] = warnings;
     d["flipped"] = !cells.is_none();
     return d;
@@ -290,12 +291,12 @@ py::list compare(py::handle points_obj, py::handle cells_obj, const py::dict& kw
     d["mode"] = r.mode;
     d["quality"] = r.quality;
     d["seconds"] = r.seconds;
-    d["status"] = r.status;
+    d["status"] = r.status_text();
     d["selected"] = r.selected;
     d["measure"] = r.measure;
     d["measure_change"] = r.measure_change;
     d["stages"] = r.stages;
-    d["json"] = to_python(r.to_json());
+    d["json"] = to_python(to_json(r));
     d["points"] = points_array(std::move(m.points));
     d["cells"] = m.hex_cells.empty() ? quality_array(std::move(m.quad_cells))
                                      : quality_array(std::move(m.hex_cells));
@@ -407,11 +408,6 @@ py::list options() {
 
 // ---- classes ----
 
-template <class T>
-std::string to_json_text(const T& x) {
-  return x.to_json().dump();
-}
-
 void bind_classes(py::module_& m) {
   py::class_<MetricStats>(m, "MetricStats",
                           "One metric over a mesh (scaled Jacobian, condition number or Oddy).")
@@ -451,7 +447,7 @@ void bind_classes(py::module_& m) {
       .def_readonly("scaled_jacobian", &QualitySummary::scaled_jacobian, "MetricStats")
       .def_readonly("condition", &QualitySummary::condition, "MetricStats")
       .def_readonly("oddy", &QualitySummary::oddy, "MetricStats")
-      .def("to_dict", [](const QualitySummary& s) { return to_python(s.to_json()); },
+      .def("to_dict", [](const QualitySummary& s) { return to_python(to_json(s)); },
            "The summary as `hexflow quality --format json` gives it (without timing).")
       .def("__repr__", [](const QualitySummary& s) {
         return "QualitySummary(element='" + s.element + "', elements=" + std::to_string(s.elements) +
@@ -461,7 +457,7 @@ void bind_classes(py::module_& m) {
 
   py::class_<PipelineStage>(m, "Stage", "One stage of the pipeline (flow, optimize, fallback, smart).")
       .def_readonly("name", &PipelineStage::name, "'flow', 'optimize', 'fallback' or 'smart'")
-      .def_readonly("status", &PipelineStage::status,
+      .def_property_readonly("status", &PipelineStage::status_text,
                     "'ok', 'kept', 'discarded' or 'failed: <message>'")
       .def_readonly("seconds", &PipelineStage::seconds)
       .def_readonly("after", &PipelineStage::after, "QualitySummary after the stage")
@@ -469,10 +465,10 @@ void bind_classes(py::module_& m) {
                     "inverted elements before the stage minus after")
       .def_readonly("bad_fixed", &PipelineStage::bad_fixed,
                     "bad elements (inverted, degenerate, below the thresholds) before minus after")
-      .def_property_readonly("detail", [](const PipelineStage& s) { return to_python(s.detail); },
+      .def_property_readonly("detail", [](const PipelineStage& s) { return to_python(stage_report_json(s)); },
                              "the stage's own report (dict)")
       .def("__repr__", [](const PipelineStage& s) {
-        return "Stage(name='" + s.name + "', status='" + s.status + "')";
+        return "Stage(name='" + s.name + "', status='" + s.status_text() + "')";
       });
 
   py::class_<ImproveReport>(
@@ -491,7 +487,10 @@ void bind_classes(py::module_& m) {
       .def_readonly("stages", &ImproveReport::stages, "list of Stage")
       .def_readonly("selected", &ImproveReport::selected,
                     "combined: 'input', 'flow', 'flow+optimize' or 'optimize' (+ '+smart')")
-      .def_readonly("failed", &ImproveReport::failed, "single modes: why the stage failed")
+      .def_property_readonly(
+          "failed",
+          [](const ImproveReport& r) { return r.failed.empty() ? std::string() : "failed: " + r.failed; },
+          "single modes: why the stage failed")
       .def_readonly("seconds", &ImproveReport::seconds)
       .def_readonly("options", &ImproveReport::options, "the options used ({keyword: value})")
       .def_readonly("warnings", &ImproveReport::warnings, "the input checks' warnings")

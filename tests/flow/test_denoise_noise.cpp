@@ -107,17 +107,17 @@ TEST_CASE("denoise on a 3,456-quad cube-sphere with 2 % noise (seeds 1 and 3): a
     const Stats before = radius_stats(m.points());
     SurfaceFlowOptions o;
     o.denoise = true;
-    const nlohmann::json j = flow_surface(m, o).to_json();
+    const SurfaceFlowReport j = flow_surface(m, o);
     const Stats after = radius_stats(m.points());
     INFO("spread " << before.sd << " -> " << after.sd << ", volume change "
-                   << j["volume_change_relative"].get<double>() << ", moves " << j["moves"].dump());
-    CHECK(j["normal_steps"].size() == 20);
-    CHECK(j["normal_stop_reason"] == "steps");
+                   << j.volume_change_relative << ", moves " << j.moves.kept << " kept, " << j.moves.shortened << " shortened, " << j.moves.dropped << " dropped");
+    CHECK(j.normal_steps.size() == 20);
+    CHECK(j.normal_stop_reason == NormalStop::steps);
     CHECK(before.sd / after.sd >= 8);
-    CHECK(std::abs(j["volume_change_relative"].get<double>()) < 5e-4);
+    CHECK(std::abs(j.volume_change_relative) < 5e-4);
     CHECK(std::abs(after.mean / before.mean - 1) < 1e-3);
-    CHECK(j["inverted_after"].get<std::size_t>() == 0);
-    CHECK(j["quality_after"]["inverted"].get<std::size_t>() == 0);
+    CHECK(j.inverted_after == 0);
+    CHECK(j.quality_after.inverted == 0);
   }
 }
 
@@ -127,13 +127,13 @@ TEST_CASE("the tangent moves on a denoised noisy sphere are mostly kept: kept + 
   QuadMesh m = noisy_sphere(1);
   SurfaceFlowOptions o;
   o.denoise = true;
-  const nlohmann::json j = flow_surface(m, o).to_json();
-  const auto kept = j["moves"]["kept"].get<double>(), shortened = j["moves"]["shortened"].get<double>(),
-             dropped = j["moves"]["dropped"].get<double>();
-  INFO("moves " << j["moves"].dump());
+  const SurfaceFlowReport j = flow_surface(m, o);
+  const auto kept = static_cast<double>(j.moves.kept), shortened = static_cast<double>(j.moves.shortened),
+             dropped = static_cast<double>(j.moves.dropped);
+  INFO("moves " << j.moves.kept << " kept, " << j.moves.shortened << " shortened, " << j.moves.dropped << " dropped");
   CHECK(kept + shortened >= 2 * dropped);
-  CHECK(j["quality_after"]["scaled_jacobian"]["worst"].get<double>() >=
-        j["quality_before"]["scaled_jacobian"]["worst"].get<double>());
+  CHECK(j.quality_after.scaled_jacobian.worst >=
+        j.quality_before.scaled_jacobian.worst);
 }
 
 TEST_CASE("a quad nearly folded in the input does not stop the normal steps: all 20 run, the fold "
@@ -147,13 +147,13 @@ TEST_CASE("a quad nearly folded in the input does not stop the normal steps: all
   SurfaceFlowOptions o;
   o.denoise = true;
   o.tangent = false;
-  const nlohmann::json j = flow_surface(m, o).to_json();
-  INFO("repair " << j["normal_repair"].dump());
-  CHECK(j["normal_steps"].size() == 20);
-  CHECK(j["normal_stop_reason"] == "steps");
-  CHECK(j["normal_repair"]["folding_quads"].get<std::size_t>() >= 1);
-  CHECK(j["inverted_after"].get<std::size_t>() <= j["inverted_before"].get<std::size_t>());
-  CHECK(j["normal_repair"]["folded_after"].get<std::size_t>() == 0);
+  const SurfaceFlowReport j = flow_surface(m, o);
+  INFO("repair " << j.normal_repair.folding_quads << " folding, " << j.normal_repair.halved << " halved, " << j.normal_repair.held << " held");
+  CHECK(j.normal_steps.size() == 20);
+  CHECK(j.normal_stop_reason == NormalStop::steps);
+  CHECK(j.normal_repair.folding_quads >= 1);
+  CHECK(j.inverted_after <= j.inverted_before);
+  CHECK(j.normal_repair.folded_after == 0);
 }
 
 TEST_CASE("denoise on a unit cube with 1 % noise (seeds 2 and 3): face flatness spread falls >= 5x, "
@@ -167,11 +167,11 @@ TEST_CASE("denoise on a unit cube with 1 % noise (seeds 2 and 3): face flatness 
     const double f0 = flatness(m, clean), e0 = edge_deviation(m, clean);
     SurfaceFlowOptions o;
     o.denoise = true;
-    const nlohmann::json j = flow_surface(m, o).to_json();
+    const SurfaceFlowReport j = flow_surface(m, o);
     const double f1 = flatness(m, clean), e1 = edge_deviation(m, clean);
     INFO("flatness " << f0 << " -> " << f1 << ", edge deviation " << e0 << " -> " << e1);
-    CHECK(j["features"]["curves"] == 12);
-    CHECK(j["features"]["corner_vertices"] == 8);
+    CHECK(j.features.curves == 12);
+    CHECK(j.features.corner_vertices == 8);
     CHECK(f0 / f1 >= 5);
     CHECK(e1 <= 0.012);
     // Dihedral angles across the cube edges.
@@ -185,7 +185,7 @@ TEST_CASE("denoise on a unit cube with 1 % noise (seeds 2 and 3): face flatness 
     }
     INFO("largest dihedral deviation from 90 degrees " << worst);
     CHECK(worst <= 7);
-    CHECK(j["inverted_after"].get<std::size_t>() == 0);
+    CHECK(j.inverted_after == 0);
   }
 }
 
@@ -202,10 +202,10 @@ TEST_CASE("hex flow --denoise on an O-grid ball with 1 % boundary noise (seed 3)
   const double s0 = spread(mesh);
   HexFlowOptions o;
   o.surface.denoise = true;
-  const nlohmann::json j = flow_hex(mesh, o).to_json();
-  INFO("spread " << s0 << " -> " << spread(mesh) << ", volume change " << j["volume_change_relative"].get<double>());
+  const HexFlowReport j = flow_hex(mesh, o);
+  INFO("spread " << s0 << " -> " << spread(mesh) << ", volume change " << j.volume_change_relative);
   CHECK(s0 / spread(mesh) >= 6);
-  CHECK(std::abs(j["volume_change_relative"].get<double>()) < 1e-3);
-  CHECK(j["inverted_after"].get<std::size_t>() == 0);
+  CHECK(std::abs(j.volume_change_relative) < 1e-3);
+  CHECK(j.inverted_after == 0);
   CHECK(summarize(hex_mesh_quality(mesh)).inverted == 0);
 }

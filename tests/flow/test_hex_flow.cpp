@@ -82,8 +82,8 @@ TEST_CASE("hex flow (test 1): a 20^3 grid with interior moved by 30% of the spac
   CHECK(after.condition.worst < 1.1);
   CHECK(after.inverted == 0);
   CHECK(box_drift(input, mesh, lo, hi) < 1e-9);
-  CHECK(report.data["inverted_after"] == 0);
-  CHECK(report.data["moves"]["interior"]["kept"].get<std::size_t>() > 0);
+  CHECK(report.inverted_after == 0);
+  CHECK(report.interior_moves.kept > 0);
 }
 
 TEST_CASE("hex flow (test 2): an O-grid ball with 1% boundary normal noise, --denoise: volume "
@@ -102,8 +102,8 @@ TEST_CASE("hex flow (test 2): an O-grid ball with 1% boundary normal noise, --de
   CHECK(std::abs(enclosed_volume(mesh.boundary_surface()) / volume - 1) < 0.005);
   CHECK(radius_spread(mesh) < spread / 3);  // measured: about 5x
   CHECK(quality(mesh).inverted <= inverted);
-  CHECK(report.data["steps"]["normal"] == 20);
-  CHECK(report.data["moves"]["normal"]["kept"].get<std::size_t>() > 0);
+  CHECK(report.normal_steps_done == 20);
+  CHECK(report.normal_moves.kept > 0);
 }
 
 TEST_CASE("hex flow (test 3): a box with boundary noise keeps its feature edges and corners "
@@ -142,7 +142,7 @@ TEST_CASE("hex flow (test 3): a box with boundary noise keeps its feature edges 
   CHECK(after.scaled_jacobian.average > before.scaled_jacobian.average);
   CHECK(after.scaled_jacobian.worst >= before.scaled_jacobian.worst);
   CHECK(after.inverted <= before.inverted);
-  CHECK(report.data["moves"]["tangent"]["kept"].get<std::size_t>() > 0);
+  CHECK(report.tangent_moves.kept > 0);
 }
 
 TEST_CASE("hex flow: smart acceptance never raises a vertex's inverted count and lowers its worst "

@@ -76,16 +76,16 @@ TEST_CASE("surface flow --denoise on a noisy sphere (r = 1, 2 % noise): radius s
   SurfaceFlowOptions o;
   o.denoise = true;
   const SurfaceFlowReport rep = flow_surface(m, o);
-  const nlohmann::json j = rep.to_json();
+  const SurfaceFlowReport& j = rep;
   const RadiusStats after = radius_stats(m);
   INFO("radius sd " << before.sd << " -> " << after.sd << ", mean " << after.mean);
   CHECK(before.sd / after.sd >= 4);
   CHECK(std::abs(enclosed_volume(m) - v0) < 1e-3 * std::abs(v0));
   CHECK(std::abs(after.mean - 1) < 5e-3);
-  CHECK(j["inverted_after"].get<std::size_t>() == 0);
-  CHECK(j["quality_after"]["inverted"].get<std::size_t>() == 0);
-  CHECK(j["normal_steps"].size() == 20);
-  CHECK(std::abs(j["volume_change_relative"].get<double>()) < 1e-3);
+  CHECK(j.inverted_after == 0);
+  CHECK(j.quality_after.inverted == 0);
+  CHECK(j.normal_steps.size() == 20);
+  CHECK(std::abs(j.volume_change_relative) < 1e-3);
 }
 
 // A smooth bump (width 6 h) decays slowly at the default step h^4/2 (fourth-order flow: the rate

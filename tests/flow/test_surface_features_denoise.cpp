@@ -118,9 +118,9 @@ TEST_CASE("denoise on a noisy cube (12x12 per face, 1 % face noise) holds its 14
   SurfaceFlowOptions o;
   o.denoise = true;
   o.tangent = false;
-  const nlohmann::json j = flow_surface(m, o).to_json();
-  CHECK(j["denoise_fixed_vertices"].get<std::size_t>() == 12 * (kN - 1) + 8);
-  CHECK(j["normal_steps"].size() == 20);
+  const SurfaceFlowReport j = flow_surface(m, o);
+  CHECK(j.denoise_fixed_vertices == 12 * (kN - 1) + 8);
+  CHECK(j.normal_steps.size() == 20);
   double worst = 0;
   int held = 0;
   for (std::size_t v = 0; v < m.num_vertices(); ++v)
@@ -141,7 +141,7 @@ TEST_CASE("denoise with tangent steps on a noisy cube keeps edge vertices within
   const PlaneStats before = face_plane_stats(m, clean);
   SurfaceFlowOptions o;
   o.denoise = true;
-  const nlohmann::json j = flow_surface(m, o).to_json();
+  const SurfaceFlowReport j = flow_surface(m, o);
   const PlaneStats after = face_plane_stats(m, clean);
   double edge = 0, corner = 0;
   for (std::size_t v = 0; v < m.num_vertices(); ++v) {
@@ -154,6 +154,6 @@ TEST_CASE("denoise with tangent steps on a noisy cube keeps edge vertices within
   CHECK(edge <= 1e-9);
   CHECK(corner == 0);
   CHECK(before.sd / after.sd >= 3);
-  CHECK(j["inverted_after"].get<std::size_t>() == 0);
-  CHECK(j["quality_after"]["inverted"].get<std::size_t>() == 0);
+  CHECK(j.inverted_after == 0);
+  CHECK(j.quality_after.inverted == 0);
 }

@@ -145,11 +145,11 @@ TEST_CASE("tangent flow on a tangentially perturbed cube: average scaled Jacobia
   const std::vector<Vec3> start = m.points();
   const QualitySummary before = summarize(quad_mesh_quality(m));
   const SurfaceFlowReport rep = flow_surface(m, SurfaceFlowOptions{});
-  const nlohmann::json j = rep.to_json();
+  const SurfaceFlowReport& j = rep;
   const QualitySummary after = summarize(quad_mesh_quality(m));
   INFO("SJ average " << before.scaled_jacobian.average << " -> " << after.scaled_jacobian.average
                      << ", worst condition " << before.condition.worst << " -> "
-                     << after.condition.worst << ", moves " << j["moves"].dump());
+                     << after.condition.worst << ", moves " << j.moves.kept << " kept, " << j.moves.shortened << " shortened, " << j.moves.dropped << " dropped");
   CHECK(after.scaled_jacobian.average > before.scaled_jacobian.average);
   CHECK(after.condition.worst < before.condition.worst);
   CHECK(after.inverted == 0);
@@ -164,8 +164,8 @@ TEST_CASE("tangent flow on a tangentially perturbed cube: average scaled Jacobia
   }
   INFO("largest distance from the cube " << worst);
   CHECK(worst <= 1e-9 * diag);
-  CHECK(j["max_distance_to_input"].get<double>() <= 1e-9 * diag);
-  CHECK(j["moves"]["kept"].get<std::size_t>() > 0);
+  CHECK(j.max_distance_to_input <= 1e-9 * diag);
+  CHECK(j.moves.kept > 0);
 }
 
 // The paper's Fig. 6: relocating every vertex to its plain mass centre (normal and tangent parts)

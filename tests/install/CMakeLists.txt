@@ -6,13 +6,12 @@ add_test(NAME install.prefix
     install ${HEXFLOW_TEST_PREFIX} ${PROJECT_BINARY_DIR})
 set_tests_properties(install.prefix PROPERTIES FIXTURES_SETUP hexflow_installed RUN_SERIAL TRUE)
 
-# No installed header reaches Ceres, OpenMesh or CLI11, or a header that is not installed.
-# nlohmann/json is still allowed (metrics, flow, optimize and improve report as JSON); the test
-# lists the headers that include it. Set ALLOW_NLOHMANN to OFF once the reports are typed.
-add_test(NAME install.no_installed_header_includes_ceres_openmesh_cli11
+# No installed header reaches Ceres, OpenMesh, CLI11 or nlohmann/json (the reports are typed;
+# their JSON lives in report/, which is not installed), or a header that is not installed.
+add_test(NAME install.no_installed_header_includes_ceres_openmesh_cli11_nlohmann
   COMMAND ${CMAKE_COMMAND} -DPREFIX=${HEXFLOW_TEST_PREFIX} "-DINTERNAL=${HEXFLOW_INTERNAL_HEADERS}"
-    -DALLOW_NLOHMANN=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/check_installed_headers.cmake)
-set_tests_properties(install.no_installed_header_includes_ceres_openmesh_cli11 PROPERTIES
+    -DALLOW_NLOHMANN=OFF -P ${CMAKE_CURRENT_SOURCE_DIR}/check_installed_headers.cmake)
+set_tests_properties(install.no_installed_header_includes_ceres_openmesh_cli11_nlohmann PROPERTIES
   FIXTURES_REQUIRED hexflow_installed)
 
 # A downstream project: every installed header compiles alone, and a 30-line program that reads,

@@ -56,10 +56,8 @@ TEST_CASE("a perfect 3x3x3 grid summarises to SJ 1, condition 1, Oddy 0 everywhe
   // Scaled Jacobian 1 falls into the last of the 20 bins over [-1, 1].
   REQUIRE(s.scaled_jacobian.histogram.size() == 20);
   CHECK(s.scaled_jacobian.histogram.back() == 27);
-  const nlohmann::json j = s.to_json();
-  CHECK(j["elements"] == 27);
-  CHECK(j["scaled_jacobian"]["average_over"] == "non-degenerate elements");
-  CHECK(j["condition"]["best"].get<double>() == Approx(1.0));
+  CHECK(s.elements == 27);
+  CHECK(s.condition.best == Approx(1.0));
 }
 
 TEST_CASE("moving the centre vertex of a 2x2x2 grid past a corner inverts exactly the hexes whose corner determinant turns negative",
@@ -228,7 +226,21 @@ TEST_CASE("the summary of 75,000 hexes is identical on 1 and 2 threads and its a
   const QualitySummary a = summarize(q);
   omp_set_num_threads(2);
   const QualitySummary b = summarize(q);
-  CHECK(a.to_json() == b.to_json());
+  CHECK(a.elements == b.elements);
+  CHECK(a.inverted == b.inverted);
+  CHECK(a.degenerate == b.degenerate);
+  for (auto m : {&QualitySummary::scaled_jacobian, &QualitySummary::condition, &QualitySummary::oddy}) {
+    const MetricStats &x = a.*m, &y = b.*m;
+    CHECK(x.best == y.best);
+    CHECK(x.average == y.average);
+    CHECK(x.worst == y.worst);
+    CHECK(x.worst_valid == y.worst_valid);
+    CHECK(x.average_valid == y.average_valid);
+    CHECK(x.stddev == y.stddev);
+    CHECK(x.stddev_valid == y.stddev_valid);
+    CHECK(x.acceptable == y.acceptable);
+    CHECK(x.histogram == y.histogram);
+  }
   double sum = 0, worst = 1;
   std::size_t n = 0, inv = 0;
   for (const auto& x : q) {
@@ -335,7 +347,7 @@ TEST_CASE("the hex condition number's acceptable range is Verdict's 1 to 8: a 1x
   const QualitySummary b = summarize(hex_mesh_quality(make_grid(1, 1, 1, Vec3(0, 0, 0), Vec3(1, 1, 20))));
   CHECK(b.condition.worst > 8);
   CHECK(b.condition.acceptable == 0.0);
-  CHECK(b.to_json()["condition"]["acceptable_range"][1] == 8.0);
+  CHECK(acceptable_range(b.element, Metric::condition).hi == 8.0);
 }
 
 TEST_CASE("the raw-array quality pass gives every hex of a perturbed grid the same bits from int and from 64-bit vertex ids",

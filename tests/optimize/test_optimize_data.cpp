@@ -105,11 +105,11 @@ TEST_CASE("bunny, boundary fixed: the 44 inverted hexes with an all-boundary inv
     CHECK(u.reason.find("without --fixed-boundary") != std::string::npos);
   }
   CHECK(r.inverted_after == 44);
-  CHECK(r.to_json()["unfixable"].size() == 44);
+  CHECK(r.unfixable.size() == 44);
   // Measured: 2 rounds before the max-min stage, stop_reason no_improvement (the unfixable
   // seeds are never solved).
-  CHECK(r.stop_reason == "no_improvement");
-  CHECK(r.rounds - r.data.value("max_min_rounds", 0) <= 3);
+  CHECK(r.stop_reason == OptimizeStop::no_improvement);
+  CHECK(r.rounds - r.max_min_rounds.value_or(0) <= 3);
 }
 
 TEST_CASE("1000hex-block-internal-bias: worst condition 8.45 falls below 7.5, no hex inverts",
@@ -134,13 +134,14 @@ TEST_CASE("pave2.e, whole boundary sliding: the average stage raises the average
   const OptimizeReport b = optimize_hex(averaged, o);
   REQUIRE(a.inverted_after == 0);
   CHECK(b.inverted_after == 0);
-  const double avg_a = a.after["scaled_jacobian"]["average"].get<double>();
-  const double avg_b = b.after["scaled_jacobian"]["average"].get<double>();
+  const double avg_a = a.after.scaled_jacobian.average;
+  const double avg_b = b.after.scaled_jacobian.average;
   CHECK(avg_b > avg_a + 0.015);
   CHECK(avg_b > 0.945);  // 0.9484 measured
   CHECK(b.worst_scaled_jacobian_after >= a.worst_scaled_jacobian_after);
   CHECK(b.worst_condition_after <= a.worst_condition_after);
-  CHECK(b.data["average_stage"].size() == 2);
+  REQUIRE(b.average_stage);
+  CHECK(b.average_stage->size() == 2);
   // Everything before the stage is the same run: the stage alone moved the vertices.
   CHECK(b.rounds == a.rounds);
 }
@@ -154,8 +155,8 @@ TEST_CASE("cub_fru: worst condition 224.9 not higher, worst scaled Jacobian not 
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.worst_condition_before == Approx(224.9).margin(0.1));
   CHECK(r.worst_condition_after <= r.worst_condition_before);
-  CHECK(r.after["scaled_jacobian"]["average"].get<double>() >=
-        r.before["scaled_jacobian"]["average"].get<double>() - 0.005);
+  CHECK(r.after.scaled_jacobian.average >=
+        r.before.scaled_jacobian.average - 0.005);
   CHECK(r.worst_scaled_jacobian_after >= r.worst_scaled_jacobian_before);
   CHECK(inverted_hexes(m) == 0);
 }
@@ -179,7 +180,8 @@ TEST_CASE("bunny --surface-tolerance 1 --feature-angle 40: 45 inverted -> 0, bou
   CHECK(inverted_hexes(m) == 0);
   CHECK(r.worst_scaled_jacobian_after > 0);
   CHECK(r.max_surface_distance_relative < 0.6);
-  CHECK(r.to_json()["boundary_vertices_off_surface"].get<int>() <= 60);
+  REQUIRE(r.boundary_vertices_off_surface);
+  CHECK(*r.boundary_vertices_off_surface <= 60);
 }
 
 TEST_CASE("bunny --surface-tolerance 1 with features at 70 degrees: 45 inverted -> 0, boundary within 0.8 "
@@ -212,7 +214,7 @@ TEST_CASE("molecule, boundary fixed: 89 inverted -> at most 2, and every hex lef
   const OptimizeReport r = optimize_hex(m, o);
   CHECK(r.inverted_before == 89);
   CHECK(r.inverted_after <= 2);
-  CHECK(r.stop_reason == "no_improvement");
+  CHECK(r.stop_reason == OptimizeStop::no_improvement);
   const auto q = hex_mesh_quality(m);
   std::size_t listed = 0;
   for (const UnfixableElement& u : r.unfixable) {
@@ -237,5 +239,6 @@ TEST_CASE("molecule --surface-tolerance 1: 89 inverted -> 0, boundary within 0.3
   CHECK(r.inverted_after == 0);
   CHECK(r.worst_scaled_jacobian_after > 0);
   CHECK(r.max_surface_distance_relative < 0.3);
-  CHECK(r.to_json()["boundary_vertices_off_surface"].get<int>() <= 30);
+  REQUIRE(r.boundary_vertices_off_surface);
+  CHECK(*r.boundary_vertices_off_surface <= 30);
 }

@@ -110,7 +110,7 @@ TEST_CASE("stopping rules: a grid of cubes takes 0 rounds, pave2.e with a target
   HexMesh grid = make_grid(4, 4, 4, Vec3(0, 0, 0), Vec3(4, 4, 4));
   const OptimizeReport g = optimize_hex(grid, OptimizeOptions{});
   CHECK(g.rounds == 0);
-  CHECK(g.stop_reason == "nothing to do");
+  CHECK(g.stop_reason == OptimizeStop::nothing_to_do);
 
   HexMesh a = read_hex_mesh(data("pave2.e.vtk"));
   HexMesh b = a;
@@ -118,10 +118,10 @@ TEST_CASE("stopping rules: a grid of cubes takes 0 rounds, pave2.e with a target
   o.target_scaled_jacobian = 0.3;
   const OptimizeReport ra = optimize_hex(a, o);
   CHECK(ra.inverted_after == 0);
-  CHECK(ra.data.value("max_min_stop", "") == "target");
+  CHECK(ra.max_min_stop == MaxMinStop::target);
   CHECK(ra.worst_scaled_jacobian_after >= 0.3);
   const OptimizeReport rb = optimize_hex(b, OptimizeOptions{});
   CHECK(rb.inverted_after == 0);
-  CHECK(rb.data.value("max_min_stop", "") == "no_improvement");
+  CHECK(rb.max_min_stop == MaxMinStop::no_improvement);
   CHECK(rb.worst_scaled_jacobian_after >= ra.worst_scaled_jacobian_after);
 }
