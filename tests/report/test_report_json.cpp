@@ -1,6 +1,6 @@
 // The JSON serialisers of report/report_json.h: each typed result gives the documented keys
 // with the typed values, optional entries appear only when set, and the status and stop-reason
-// enums become the strings the CLI and Python have always written.
+// enums become the strings of the CLI's and the Python module's reports.
 #include <catch2/catch.hpp>
 
 #include <set>
@@ -301,4 +301,38 @@ TEST_CASE("a compare row lists stages only for the modes that run, with the stag
                                           {"scaled_jacobian_worst", -0.125}, {"inverted_after", 1}}));
   CHECK(j["boundary_vertices_off_surface"] == 4);
   CHECK(j.count("max_surface_distance_diagonal") == 1);
+}
+
+TEST_CASE("brief reports name the stop reason, the stages' status and the inverted counts",
+          "[report]") {
+  OptimizeReport o;
+  o.stop_reason = OptimizeStop::nothing_to_do;
+  o.inverted_before = 3;
+  o.inverted_after = 1;
+  const std::string ob = o.brief_report();
+  CHECK(ob.find("nothing to do") != std::string::npos);
+  CHECK(ob.find("inverted: 3 -> 1") != std::string::npos);
+
+  PipelineReport p;
+  p.mode = PipelineMode::optimize;
+  PipelineStage s;
+  s.name = "optimize";
+  s.status = StageStatus::failed;
+  s.error = "bad input";
+  p.stages = {s};
+  p.failed = s.error;
+  const std::string pb = p.brief_report();
+  CHECK(pb.find("pipeline (optimize, hex)") != std::string::npos);
+  CHECK(pb.find("optimize: failed: bad input") != std::string::npos);
+
+  SurfaceFlowReport f;
+  f.normal_stop_reason = NormalStop::converged;
+  f.tangent_stop_reason = TangentStop::steps;
+  const std::string fb = f.brief_report();
+  CHECK(fb.find("normal steps: 0 (converged)") != std::string::npos);
+  CHECK(fb.find("tangent sweeps: 0 (steps)") != std::string::npos);
+
+  HexFlowReport h;
+  h.interior_moves.kept = 7;
+  CHECK(h.brief_report().find("interior moves: 7 kept") != std::string::npos);
 }
