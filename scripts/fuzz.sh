@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes every mesh reader with libFuzzer (ASan + UBSan) for SECONDS each (default 60):
 #   scripts/fuzz.sh [SECONDS]
-# Configures a clang build in build-fuzz/ (CC=clang CXX=clang++, -DHEXFLOW_FUZZ=ON), builds the
+# Configures a clang build in build-fuzz/ (CC=clang CXX=clang++, -DHEXFLOW_FUZZ=ON, -Werror), builds the
 # harnesses of tests/fuzz/ and runs each on a copy of its seed corpus (tests/fuzz/corpus/<format>/,
 # grown in build-fuzz/corpus/<format>/ from run to run). Fails (exit 1) when a harness finds a
 # crash, a sanitizer report, a leak, a timeout or an out-of-memory input; the input is left in
@@ -14,7 +14,7 @@ FORMATS=${HEXFLOW_FUZZ_FORMATS:-"vtk vtu gmsh medit mfem off ply obj inp exodus"
 JOBS=${HEXFLOW_JOBS:-$(nproc)}
 B=build-fuzz
 
-CC=clang CXX=clang++ cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEXFLOW_FUZZ=ON \
+CC=clang CXX=clang++ cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEXFLOW_FUZZ=ON -DHEXFLOW_WERROR=ON \
   -DHEXFLOW_BUILD_TESTS=OFF -DHEXFLOW_BUILD_BENCH=OFF >/dev/null
 targets=()
 for f in $FORMATS; do targets+=("fuzz_$f"); done
