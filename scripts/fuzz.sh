@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Fuzzes every mesh reader with libFuzzer (ASan + UBSan) for SECONDS each (default 60):
 #   scripts/fuzz.sh [SECONDS]
-# Configures a clang build in build-fuzz/ (CC=clang CXX=clang++, -DHEXFLOW_FUZZ=ON, -Werror), builds the
-# harnesses of tests/fuzz/ and runs each on a copy of its seed corpus (tests/fuzz/corpus/<format>/,
+# Configures a clang build in build-fuzz/ (CC=clang CXX=clang++, -DHEXFLOW_FUZZ=ON, -Werror),
+# builds the harnesses of tests/fuzz/ and runs each on a copy of its seed corpus (tests/fuzz/corpus/<format>/,
 # grown in build-fuzz/corpus/<format>/ from run to run). Fails (exit 1) when a harness finds a
 # crash, a sanitizer report, a leak, a timeout or an out-of-memory input; the input is left in
 # build-fuzz/findings/<format>/ (replay it with build-fuzz/tests/fuzz/fuzz_<format> FILE).
