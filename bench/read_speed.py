@@ -9,16 +9,15 @@ in turn (so the load of the machine falls on all alike), it times:
   - VTK's vtkUnstructuredGridReader (wall seconds of Update());
   - meshio.read;
   - `hexflow quality MESH --format json`: the process's wall time, and its own read_seconds
-    and metrics_seconds; peak memory (ru_maxrss of the child);
+    and metrics_seconds; its peak memory (GNU time's maximum resident set);
   - VTK read + vtkMeshQuality for the three metrics of `hexflow quality` (scaled Jacobian,
     condition, Oddy), what a VTK user runs for the same table.
 It prints the best (smallest) time of each and the ratios. Needs python3-vtk9 and python3-meshio
-(Debian); it is run by hand, not by the tests.
+(Debian) and GNU time (/usr/bin/time); it is run by hand, not by the tests.
 """
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -56,13 +55,16 @@ def meshio_read(path):
 
 
 def hexflow_quality(exe, path):
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    """Wall seconds, read_seconds, metrics_seconds, elements and peak memory (KiB) of one run.
+    The peak is GNU time's %M: the child of this (large) Python process would count the pages
+    it shares with it before exec."""
     t0 = time.perf_counter()
-    out = subprocess.run([exe, "quality", path, "--format", "json"], check=True, capture_output=True, text=True)
+    out = subprocess.run(["/usr/bin/time", "-f", "peak_kib %M", exe, "quality", path, "--format", "json"],
+                         check=True, capture_output=True, text=True)
     wall = time.perf_counter() - t0
-    peak_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     j = json.loads(out.stdout)
-    return wall, j["timing"]["read_seconds"], j["timing"]["metrics_seconds"], j["elements"], max(peak_kb, before)
+    peak = int(out.stderr.strip().splitlines()[-1].split()[-1])
+    return wall, j["timing"]["read_seconds"], j["timing"]["metrics_seconds"], j["elements"], peak
 
 
 def main():
@@ -88,8 +90,7 @@ def main():
         for _ in range(a.repeats):
             keep("vtk_read", vtk_read(path)[0])
             keep("meshio_read", meshio_read(path))
-            wall, read_s, metrics_s, elements, peak = hexflow_quality(a.hexflow, path)
-            peak_kb = max(peak_kb, peak)
+            wall, read_s, metrics_s, elements, peak_kb = hexflow_quality(a.hexflow, path)
             keep("hexflow_wall", wall)
             keep("hexflow_read", read_s)
             keep("hexflow_metrics", metrics_s)
