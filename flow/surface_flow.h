@@ -37,13 +37,11 @@
 #include "flow/surface_diffusion.h"
 #include "flow/tangent_relaxation.h"
 #include "mesh/features.h"
+#include "mesh/progress.h"
 #include "mesh/quad_mesh.h"
 #include "metrics/mesh_quality.h"
 
 namespace hexflow {
-
-// Progress callback: stage name, step (1-based), total steps.
-using ProgressFn = std::function<void(const std::string& stage, int step, int total)>;
 
 struct SurfaceFlowOptions {
   bool denoise = false;            // --denoise: surface diffusion (normal movement) first

@@ -56,6 +56,7 @@
 #include <vector>
 
 #include "mesh/hex_mesh.h"
+#include "mesh/progress.h"
 #include "mesh/quad_mesh.h"
 #include "mesh/surface_domain.h"
 #include "metrics/mesh_quality.h"
@@ -99,7 +100,7 @@ struct OptimizeOptions {
   // average stage, docs/METHOD.md §9.4).
   bool average = true;
   int threads = 0;                   // OpenMP threads (0: OpenMP's default)
-  std::function<void(const std::string& stage, int step, int total)> progress;
+  ProgressFn progress;               // stage "optimize", step = round (mesh/progress.h)
   // Called after progress at every round with what is left among the elements that can still
   // change: inverted or degenerate ones, bad ones (those included) and the worst scaled
   // Jacobian. For progress displays; it never changes the result.
