@@ -459,7 +459,11 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // §9), and one more such round grows the rings by one (up to rings + 2) and switches back;
   // then the stage ends ("no_improvement"). Also ends at target_scaled_jacobian ("target"), at a
   // worst of 1 ("optimal"), max_rounds, max_seconds (OptimizeReport::max_min_stop).
-  constexpr double kBand = 0.02, kBandOfDefect = 0.5, kRaise = 0.05, kMinGain = 1e-4;
+  constexpr double kBand = 0.02, kRaise = 0.05, kMinGain = 1e-4;
+  // A band of seeds above the worst, at most half the distance left to 1.
+  auto narrowed_band = [](double band, double worst) {
+    return std::min(band, 0.5 * (1 - worst));
+  };
   // The average scaled Jacobian is not traded for the worst: a patch's average may fall by at
   // most kPatchAverageLoss, the mesh's by at most kAverageLoss over the whole stage (a round
   // that goes beyond it is undone and ends the stage: "average").
@@ -518,7 +522,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     // Near the optimum the band narrows with the distance left to 1: on a mesh whose worst is
     // 0.9999 a fixed band of 0.02 would seed every element, and each round would solve
     // patches over the whole mesh for gains of 1e-4 (docs/METHOD.md §9).
-    const double band = std::min(kBand, kBandOfDefect * (1 - worst));
+    const double band = narrowed_band(kBand, worst);
     std::vector<int> seeds;
     for (long e = 0; e < ne; ++e)
       if (!frozen[e] && !skip[e] && !judged[e].broken && judged[e].sj <= worst + band)
@@ -583,7 +587,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     const double worst = worst_valid(&kworst);
     if (!std::isfinite(worst) || worst >= options.target_scaled_jacobian || worst >= 1 - 1e-12)
       break;
-    const double band = std::min(kGlobalBand, kBandOfDefect * (1 - worst));  // as above
+    const double band = narrowed_band(kGlobalBand, worst);
     std::vector<int> seeds;
     for (long e = 0; e < ne; ++e)
       if (!frozen[e] && !skip[e] && !judged[e].broken && judged[e].sj <= worst + band)

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "io_test_util.h"
 #include "mesh/io/mesh_io.h"
@@ -19,6 +20,19 @@ std::string mesh_error(HexMesh m) {
   }
   return "";
 }
+// Two unit cubes of a 3x3x2 lattice (18 points, 4 of them unused) sharing only one edge: that
+// boundary edge is shared by four boundary faces.
+std::pair<std::vector<Vec3>, std::vector<Hex>> two_cubes_sharing_an_edge() {
+  std::vector<Vec3> p;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) p.emplace_back(i, j, k);
+  auto id = [](int i, int j, int k) { return k * 9 + j * 3 + i; };
+  std::vector<Hex> h = {{id(0, 0, 0), id(1, 0, 0), id(1, 1, 0), id(0, 1, 0), id(0, 0, 1), id(1, 0, 1), id(1, 1, 1), id(0, 1, 1)},
+                        {id(1, 1, 0), id(2, 1, 0), id(2, 2, 0), id(1, 2, 0), id(1, 1, 1), id(2, 1, 1), id(2, 2, 1), id(1, 2, 1)}};
+  return {p, h};
+}
+
 bool has(const std::vector<std::string>& w, const std::string& s) {
   for (const auto& x : w)
     if (x.find(s) != std::string::npos) return true;
@@ -91,14 +105,7 @@ TEST_CASE("Mesquite's hex_5_tangled reads with 89 positive and 36 tangled hexes 
 }
 
 TEST_CASE("non-manifold boundary edges are a warning listing their ids", "[validate]") {
-  // Two cubes sharing only one edge: the boundary edge is shared by four boundary faces.
-  std::vector<Vec3> p;
-  for (int k = 0; k < 2; ++k)
-    for (int j = 0; j < 3; ++j)
-      for (int i = 0; i < 3; ++i) p.emplace_back(i, j, k);
-  auto id = [](int i, int j, int k) { return k * 9 + j * 3 + i; };
-  std::vector<Hex> h = {{id(0, 0, 0), id(1, 0, 0), id(1, 1, 0), id(0, 1, 0), id(0, 0, 1), id(1, 0, 1), id(1, 1, 1), id(0, 1, 1)},
-                        {id(1, 1, 0), id(2, 1, 0), id(2, 2, 0), id(1, 2, 0), id(1, 1, 1), id(2, 1, 1), id(2, 2, 1), id(1, 2, 1)}};
+  const auto [p, h] = two_cubes_sharing_an_edge();
   HexMesh m(p, h);
   const ValidationReport r = validate(m);
   CHECK(r.nonmanifold_edges.size() == 1);
@@ -108,14 +115,8 @@ TEST_CASE("non-manifold boundary edges are a warning listing their ids", "[valid
 }
 
 TEST_CASE("topology = false skips the connectivity checks and builds no topology, the rest stays", "[validate]") {
-  // The two cubes sharing one edge, as above, plus a coincident vertex pair.
-  std::vector<Vec3> p;
-  for (int k = 0; k < 2; ++k)
-    for (int j = 0; j < 3; ++j)
-      for (int i = 0; i < 3; ++i) p.emplace_back(i, j, k);
-  auto id = [](int i, int j, int k) { return k * 9 + j * 3 + i; };
-  std::vector<Hex> h = {{id(0, 0, 0), id(1, 0, 0), id(1, 1, 0), id(0, 1, 0), id(0, 0, 1), id(1, 0, 1), id(1, 1, 1), id(0, 1, 1)},
-                        {id(1, 1, 0), id(2, 1, 0), id(2, 2, 0), id(1, 2, 0), id(1, 1, 1), id(2, 1, 1), id(2, 2, 1), id(1, 2, 1)}};
+  // The two cubes sharing one edge plus a coincident vertex pair.
+  auto [p, h] = two_cubes_sharing_an_edge();
   p.push_back(p[0]);
   h[0][0] = static_cast<int>(p.size()) - 1;  // vertex 0 stays, unused, at the same place as 18
   ValidationOptions o;
