@@ -32,17 +32,6 @@ struct GenerateArgs {
   bool n_given = false;
 };
 
-double mean_edge(const HexMesh& m) {
-  double s = 0;
-  std::size_t c = 0;
-  for (const Hex& h : m.hexes())
-    for (const auto& e : kHexEdges) {
-      s += (m.point(h[e[0]]) - m.point(h[e[1]])).norm();
-      ++c;
-    }
-  return c ? s / static_cast<double>(c) : 0.0;
-}
-
 // A write failure is the work's failure (exit 1), as in every command.
 template <class Mesh>
 void write_output(const std::string& path, const Mesh& m, const WriteOptions& wo) {
@@ -141,7 +130,7 @@ void run(const GenerateArgs& a) {
   if (a.kind == "grid" && a.twist != 0) twist_about_z(m, a.twist);
   const double noise = a.noise >= 0 ? a.noise : 0.0;
   if (noise > 0) {
-    if (noise_scale == 0) noise_scale = mean_edge(m);
+    if (noise_scale == 0) noise_scale = mean_edge_length(m);
     add_boundary_normal_noise(m, noise, noise_scale, a.seed + 1);
   }
   info["perturb"] = perturb;

@@ -192,12 +192,4 @@ Eigen::SparseMatrix<double, Eigen::RowMajor> LaplaceBeltrami::scalar_matrix() co
   return L;
 }
 
-double mean_edge_length(const QuadMesh& mesh) {
-  const QuadTopology& t = mesh.topology();
-  if (t.edges.empty()) return 0;
-  double s = 0;
-  for (const auto& e : t.edges) s += (mesh.point(e[1]) - mesh.point(e[0])).norm();
-  return s / static_cast<double>(t.edges.size());
-}
-
 }  // namespace hexflow

@@ -78,7 +78,4 @@ class LaplaceBeltrami {
   std::vector<Vec3> points_;
 };
 
-// Mean edge length of the surface (length unit), 0 for a mesh without quads.
-double mean_edge_length(const QuadMesh& mesh);
-
 }  // namespace hexflow

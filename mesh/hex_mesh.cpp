@@ -199,4 +199,19 @@ double hex_volume(const std::array<Vec3, 8>& p) {
   return vol;
 }
 
+double mean_edge_length(const std::vector<Vec3>& points, const HexTopology& topology) {
+  const Csr& nb = topology.vertex_vertices;
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t v = 0; v < nb.rows(); ++v)
+    for (int w : nb.row(v))
+      if (static_cast<std::size_t>(w) > v) {
+        sum += (points[w] - points[v]).norm();
+        ++count;
+      }
+  return count ? sum / static_cast<double>(count) : 0;
+}
+
+double mean_edge_length(const HexMesh& mesh) { return mean_edge_length(mesh.points(), mesh.topology()); }
+
 }  // namespace hexflow

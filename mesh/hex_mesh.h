@@ -93,4 +93,9 @@ std::array<Vec3, 8> hex_points(const HexMesh& mesh, int h);
 // inverted hex.
 double hex_volume(const std::array<Vec3, 8>& p);
 
+// Mean length of the mesh's edges, each edge counted once however many hexes share it (length
+// unit); 0 without edges. The second form measures `points` (one per vertex) over the topology.
+double mean_edge_length(const HexMesh& mesh);
+double mean_edge_length(const std::vector<Vec3>& points, const HexTopology& topology);
+
 }  // namespace hexflow

@@ -255,4 +255,13 @@ void bounding_box(const std::vector<Vec3>& points, Vec3& lo, Vec3& hi) {
   }
 }
 
+double mean_edge_length(const std::vector<Vec3>& points, const QuadTopology& topology) {
+  if (topology.edges.empty()) return 0;
+  double sum = 0;
+  for (const auto& e : topology.edges) sum += (points[e[1]] - points[e[0]]).norm();
+  return sum / static_cast<double>(topology.edges.size());
+}
+
+double mean_edge_length(const QuadMesh& mesh) { return mean_edge_length(mesh.points(), mesh.topology()); }
+
 }  // namespace hexflow

@@ -91,4 +91,9 @@ double surface_area(const QuadMesh& mesh);
 // Axis-aligned bounding box.
 void bounding_box(const std::vector<Vec3>& points, Vec3& lo, Vec3& hi);
 
+// Mean length of the surface's edges, each edge counted once (length unit); 0 without edges.
+// The second form measures `points` (one per vertex) over the topology's edges.
+double mean_edge_length(const QuadMesh& mesh);
+double mean_edge_length(const std::vector<Vec3>& points, const QuadTopology& topology);
+
 }  // namespace hexflow

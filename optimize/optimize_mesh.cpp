@@ -696,22 +696,6 @@ void fill_summary(OptimizeReport& r, const QualitySummary& s, bool before) {
   }
 }
 
-double mean_edge_length(const std::vector<Vec3>& pts, const std::vector<int>& ev, int nodes) {
-  double sum = 0;
-  long count = 0;
-  const std::size_t ne = ev.size() / nodes;
-  for (std::size_t e = 0; e < ne; ++e) {
-    const int* v = ev.data() + e * nodes;
-    const int m = nodes == 8 ? 12 : 4;
-    for (int k = 0; k < m; ++k) {
-      const int a = nodes == 8 ? kHexEdges[k][0] : k, b = nodes == 8 ? kHexEdges[k][1] : (k + 1) % 4;
-      sum += (pts[v[a]] - pts[v[b]]).norm();
-      ++count;
-    }
-  }
-  return count ? sum / count : 0;
-}
-
 // Inverted hexes that holding the boundary makes hopeless (added to report.unfixable, unless
 // already there): a corner with a Jacobian <= 0 whose frame has one movable vertex w, an edge
 // neighbour of the corner vertex c, with c and the other two fixed. Its Jacobian is affine in
@@ -901,7 +885,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     // Distance of the new boundary from the input surface: moved boundary vertices and the
     // centres of the boundary faces around them.
     double dmax = 0;
-    const double h_in = mean_edge_length(input, ev, 8);
+    const double h_in = mean_edge_length(input, topo);
     long moved_boundary = 0;
     for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s) {
       const int v = topo.surface_to_mesh[s];
@@ -984,7 +968,7 @@ OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
       dmax = std::max(dmax, surface.distance(static_cast<int>(v), mesh.points()[v]));
     }
   report.max_surface_distance = dmax;
-  const double h = mean_edge_length(input, ev, 4);
+  const double h = mean_edge_length(input, topo);
   report.max_surface_distance_relative = h > 0 ? dmax / h : 0;
   fill_summary(report, summarize(quad_mesh_quality(mesh)), false);
   report.seconds = seconds_since(t0);

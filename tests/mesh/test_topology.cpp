@@ -5,6 +5,7 @@
 #include <set>
 
 #include "io_test_util.h"
+#include "mesh/generators.h"
 #include "mesh/io/mesh_io.h"
 #include "mesh/openmesh_adapter.h"
 
@@ -185,4 +186,27 @@ TEST_CASE("an OpenMesh surface with a triangle is a MeshError naming the face wh
   } catch (const MeshError& e) {
     CHECK(std::string(e.what()) == "s.obj: face 1 has 3 vertices: quad surfaces hold quads only (a triangle)");
   }
+}
+
+// Two cells of 2 x 1 x 1 side by side along x: 8 x-edges of length 2, 6 y-edges and 6 z-edges of
+// length 1 when each edge counts once, so (16 + 6 + 6) / 20 = 1.4; counting each edge once per
+// hex it belongs to would give (4 * 2 + 8 * 1) / 12 = 1.333.
+TEST_CASE("mean_edge_length counts each edge once: 1.4 for two 2x1x1 hexes, 11/7 for two 2x1 quads, 0 when empty",
+          "[topology]") {
+  const HexMesh hm = make_grid(2, 1, 1, Vec3(0, 0, 0), Vec3(4, 1, 1));
+  CHECK(std::abs(mean_edge_length(hm) - 1.4) < 1e-15);
+  std::vector<Vec3> doubled = hm.points();
+  for (Vec3& p : doubled) p *= 2;
+  CHECK(std::abs(mean_edge_length(doubled, hm.topology()) - 2.8) < 1e-15);
+
+  // A strip of two quads: 4 edges of length 2 along x, 3 of length 1 across.
+  const QuadMesh qm({{0, 0, 0}, {2, 0, 0}, {4, 0, 0}, {0, 1, 0}, {2, 1, 0}, {4, 1, 0}},
+                    {{0, 1, 4, 3}, {1, 2, 5, 4}});
+  CHECK(std::abs(mean_edge_length(qm) - 11.0 / 7.0) < 1e-15);
+  std::vector<Vec3> halved = qm.points();
+  for (Vec3& p : halved) p *= 0.5;
+  CHECK(std::abs(mean_edge_length(halved, qm.topology()) - 11.0 / 14.0) < 1e-15);
+
+  CHECK(mean_edge_length(HexMesh()) == 0);
+  CHECK(mean_edge_length(QuadMesh()) == 0);
 }
