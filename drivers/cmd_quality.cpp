@@ -147,8 +147,12 @@ void setup(CLI::App& root) {
     std::vector<HexQuality> hq;
     std::vector<QuadQuality> qq;
     if (r.kind == MeshKind::hex) {
-      hq = hex_mesh_quality(r.hex);
-      s = summarize(hq);
+      if (args->list() || !args->cells.empty()) {
+        hq = hex_mesh_quality(r.hex);
+        s = summarize(hq);
+      } else {
+        s = hex_mesh_summary(r.hex);  // no record per hex is kept
+      }
     } else {
       qq = quad_mesh_quality(r.quad);
       s = summarize(qq);

@@ -36,21 +36,29 @@ template <std::size_t N>
 void check_elements(const std::vector<std::array<int, N>>& cells, std::size_t nv, const char* what,
                     const ValidationOptions& o) {
   if (cells.empty()) throw MeshError(prefix(o) + "no " + what + "es");
-  std::vector<int> start;  // bucket of vertex v: order[start[v] .. start[v + 1])
-  resize_huge(start, nv + 1);
-  for (std::size_t c = 0; c < cells.size(); ++c) {
+  // What is wrong with cell c alone ("" when nothing): an index out of range, a repeated vertex.
+  const auto problem = [&](std::size_t c) -> std::string {
     std::array<int, N> s = cells[c];
     for (int v : s)
       if (v < 0 || static_cast<std::size_t>(v) >= nv)
-        throw MeshError(prefix(o) + what + " " + std::to_string(c) + ": vertex index " + std::to_string(v) +
-                        " out of range (" + std::to_string(nv) + " vertices)");
+        return prefix(o) + what + " " + std::to_string(c) + ": vertex index " + std::to_string(v) +
+               " out of range (" + std::to_string(nv) + " vertices)";
     std::sort(s.begin(), s.end());
     for (std::size_t k = 1; k < N; ++k)
       if (s[k] == s[k - 1])
-        throw MeshError(prefix(o) + what + " " + std::to_string(c) + ": vertex " + std::to_string(s[k]) +
-                        " appears twice");
-    ++start[static_cast<std::size_t>(s[0]) + 1];
-  }
+        return prefix(o) + what + " " + std::to_string(c) + ": vertex " + std::to_string(s[k]) + " appears twice";
+    return {};
+  };
+  // Every cell in parallel; the message is that of the lowest bad id, whatever the thread count.
+  const auto ncells = static_cast<std::ptrdiff_t>(cells.size());
+  std::ptrdiff_t first_bad = ncells;
+#pragma omp parallel for schedule(static) reduction(min : first_bad) if (ncells > 20000)
+  for (std::ptrdiff_t c = 0; c < ncells; ++c)
+    if (!problem(static_cast<std::size_t>(c)).empty()) first_bad = std::min(first_bad, c);
+  if (first_bad < ncells) throw MeshError(problem(static_cast<std::size_t>(first_bad)));
+  std::vector<int> start;  // bucket of vertex v: order[start[v] .. start[v + 1])
+  resize_huge(start, nv + 1);
+  for (const auto& cell : cells) ++start[static_cast<std::size_t>(*std::min_element(cell.begin(), cell.end())) + 1];
   for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
   std::vector<int> order;
   resize_huge(order, cells.size());
@@ -214,7 +222,7 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
     r.warnings.push_back(prefix(o) + std::to_string(r.unused_vertices) + " vertices belong to no " +
                          (mesh.other_cells().empty() ? "hex" : "cell"));
 
-  warn_coincident(mesh.points(), "hexes", o, r);
+  if (o.topology) warn_coincident(mesh.points(), "hexes", o, r);
 
   r.orientation = hex_orientation(mesh);
   const OrientationCounts oc = r.orientation;  // as read (r.orientation is updated by a flip)

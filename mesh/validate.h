@@ -23,10 +23,11 @@ struct ValidationOptions {
   bool fix_orientation = false;
   // Name of the file, used in messages ("file: hex 12: ...").
   std::string source;
-  // Hex meshes: also check the connectivity (faces shared by three or more hexes, non-manifold
-  // boundary edges and vertices), which builds the mesh's topology (cached in the mesh, so a
-  // caller that uses it later pays nothing twice). False skips it, for a caller that only
-  // measures elements (`hexflow quality`). Quad surfaces are always checked.
+  // Hex meshes: also check the connectivity (points never merged: groups of coincident vertices;
+  // faces shared by three or more hexes, non-manifold boundary edges and vertices), which builds
+  // the mesh's topology (cached in the mesh, so a caller that uses it later pays nothing twice).
+  // False skips it, for a caller that only measures elements (`hexflow quality`). Quad surfaces
+  // are always checked.
   bool topology = true;
 };
 
@@ -47,7 +48,8 @@ struct ValidationReport {
   // is not one fan) and on no non-manifold edge. Mesh vertex ids.
   std::vector<int> nonmanifold_vertices;
   std::size_t unused_vertices = 0;
-  // Places where two or more vertices have exactly the same coordinates, and the vertices there.
+  // Places where two or more vertices have exactly the same coordinates, and the vertices there
+  // (hex meshes: 0 when ValidationOptions::topology is false, which skips that check).
   std::size_t coincident_vertex_groups = 0, coincident_vertices = 0;
 };
 

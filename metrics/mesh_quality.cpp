@@ -187,11 +187,15 @@ struct MetricSpec {
 constexpr int kBins = 20;
 
 // Partial statistics of a run of elements; runs of a fixed length (independent of the thread
-// count) are merged in order, so the summary is the same on any number of threads.
+// count) are merged in order, so the summary is the same on any number of threads. m2 is the sum
+// of squared deviations from the run's own mean (the runs' m2 are combined by Chan's formula in
+// merge), so a run is read once and the values need not be kept for a second pass.
+constexpr std::size_t kRun = 1 << 16;
 struct Part {
   std::size_t inverted = 0, degenerate = 0, n_ok = 0, n_valid = 0, count = 0;
   double worst[3] = {0, 0, 0}, best[3] = {0, 0, 0}, worst_valid[3] = {0, 0, 0};
   double sum[3] = {0, 0, 0}, sum_valid[3] = {0, 0, 0};
+  double m2[3] = {0, 0, 0}, m2_valid[3] = {0, 0, 0};
   bool any_best[3] = {false, false, false}, any_valid[3] = {false, false, false};
   std::size_t accept[3] = {0, 0, 0};
   std::size_t hist[3][kBins] = {};
@@ -228,11 +232,42 @@ void accumulate(const Q* qs, std::size_t n, const MetricSpec (&spec)[3], Part& p
     }
     ++p.count;
   }
+  // Squared deviations from this run's means (the run is still in cache).
+  double mean[3], mean_valid[3];
+  for (int m = 0; m < 3; ++m) {
+    mean[m] = p.n_ok ? p.sum[m] / static_cast<double>(p.n_ok) : 0.0;
+    mean_valid[m] = p.n_valid ? p.sum_valid[m] / static_cast<double>(p.n_valid) : 0.0;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Q& q = qs[i];
+    if (q.degenerate) continue;
+    const double v[3] = {q.scaled_jacobian, q.condition, q.oddy};
+    for (int m = 0; m < 3; ++m) {
+      const double d = v[m] - mean[m];
+      p.m2[m] += d * d;
+      if (!q.inverted) {
+        const double dv = v[m] - mean_valid[m];
+        p.m2_valid[m] += dv * dv;
+      }
+    }
+  }
+}
+
+// Chan, Golub and LeVeque's pairwise update: the sum of squared deviations of two groups joined,
+// from each group's count, sum and own sum of squared deviations.
+double joined_m2(std::size_t na, double sa, double m2a, std::size_t nb, double sb, double m2b) {
+  if (na == 0) return m2b;
+  if (nb == 0) return m2a;
+  const double a = static_cast<double>(na), b = static_cast<double>(nb);
+  const double d = sb / b - sa / a;
+  return m2a + m2b + d * d * (a * b / (a + b));
 }
 
 void merge(Part& a, const Part& b, const MetricSpec (&spec)[3]) {
   if (b.count == 0) return;
   for (int m = 0; m < 3; ++m) {
+    a.m2[m] = joined_m2(a.n_ok, a.sum[m], a.m2[m], b.n_ok, b.sum[m], b.m2[m]);
+    a.m2_valid[m] = joined_m2(a.n_valid, a.sum_valid[m], a.m2_valid[m], b.n_valid, b.sum_valid[m], b.m2_valid[m]);
     const bool hi = spec[m].higher_is_better;
     a.worst[m] = a.count == 0 ? b.worst[m] : worse_of(hi, a.worst[m], b.worst[m]);
     if (b.any_best[m]) a.best[m] = a.any_best[m] ? better_of(hi, a.best[m], b.best[m]) : b.best[m];
@@ -253,23 +288,15 @@ void merge(Part& a, const Part& b, const MetricSpec (&spec)[3]) {
   a.count += b.count;
 }
 
-template <class Q>
-QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
-                              const MetricSpec (&spec)[3]) {
-  constexpr std::size_t kRun = 1 << 16;
-  const std::size_t runs = (qs.size() + kRun - 1) / kRun;
-  std::vector<Part> parts(std::max<std::size_t>(runs, 1));
-#pragma omp parallel for schedule(static) if (runs > 1)
-  for (long r = 0; r < static_cast<long>(runs); ++r) {
-    const std::size_t b = static_cast<std::size_t>(r) * kRun;
-    accumulate(qs.data() + b, std::min(kRun, qs.size() - b), spec, parts[r]);
-  }
+// The summary from the parts of consecutive runs of kRun elements (merged in order).
+QualitySummary finish(const std::vector<Part>& parts, std::size_t elements, const char* element,
+                      const MetricSpec (&spec)[3]) {
   Part all;
   for (const Part& p : parts) merge(all, p, spec);
 
   QualitySummary s;
   s.element = element;
-  s.elements = qs.size();
+  s.elements = elements;
   s.inverted = all.inverted;
   s.degenerate = all.degenerate;
   MetricStats* stats[3] = {&s.scaled_jacobian, &s.condition, &s.oddy};
@@ -284,38 +311,26 @@ QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
     st.average = all.n_ok ? all.sum[m] / static_cast<double>(all.n_ok) : 0.0;
     st.average_valid = all.n_valid ? all.sum_valid[m] / static_cast<double>(all.n_valid) : 0.0;
     st.acceptable =
-        qs.empty() ? 0.0 : static_cast<double>(all.accept[m]) / static_cast<double>(qs.size());
+        elements == 0 ? 0.0 : static_cast<double>(all.accept[m]) / static_cast<double>(elements);
   }
-  // Second pass: squared deviations from the averages (the same runs, merged in order, so the
-  // result does not depend on the thread count).
-  std::vector<std::array<double, 6>> sq(parts.size(), std::array<double, 6>{});
-#pragma omp parallel for schedule(static) if (runs > 1)
-  for (long r = 0; r < static_cast<long>(runs); ++r) {
-    const std::size_t b = static_cast<std::size_t>(r) * kRun, e = std::min(qs.size(), b + kRun);
-    std::array<double, 6>& acc = sq[static_cast<std::size_t>(r)];
-    for (std::size_t i = b; i < e; ++i) {
-      const Q& q = qs[i];
-      if (q.degenerate) continue;
-      const double v[3] = {q.scaled_jacobian, q.condition, q.oddy};
-      for (int m = 0; m < 3; ++m) {
-        const double d = v[m] - stats[m]->average;
-        acc[m] += d * d;
-        if (!q.inverted) {
-          const double dv = v[m] - stats[m]->average_valid;
-          acc[3 + m] += dv * dv;
-        }
-      }
-    }
-  }
-  std::array<double, 6> total{};
-  for (const auto& a : sq)
-    for (int k = 0; k < 6; ++k) total[k] += a[k];
   for (int m = 0; m < 3; ++m) {
-    stats[m]->stddev = all.n_ok ? std::sqrt(total[m] / static_cast<double>(all.n_ok)) : 0.0;
-    stats[m]->stddev_valid =
-        all.n_valid ? std::sqrt(total[3 + m] / static_cast<double>(all.n_valid)) : 0.0;
+    stats[m]->stddev = all.n_ok ? std::sqrt(all.m2[m] / static_cast<double>(all.n_ok)) : 0.0;
+    stats[m]->stddev_valid = all.n_valid ? std::sqrt(all.m2_valid[m] / static_cast<double>(all.n_valid)) : 0.0;
   }
   return s;
+}
+
+template <class Q>
+QualitySummary summarize_impl(const std::vector<Q>& qs, const char* element,
+                              const MetricSpec (&spec)[3]) {
+  const std::size_t runs = (qs.size() + kRun - 1) / kRun;
+  std::vector<Part> parts(std::max<std::size_t>(runs, 1));
+#pragma omp parallel for schedule(static) if (runs > 1)
+  for (long r = 0; r < static_cast<long>(runs); ++r) {
+    const std::size_t b = static_cast<std::size_t>(r) * kRun;
+    accumulate(qs.data() + b, std::min(kRun, qs.size() - b), spec, parts[static_cast<std::size_t>(r)]);
+  }
+  return finish(parts, qs.size(), element, spec);
 }
 
 constexpr MetricSpec kHexSpec[3] = {{true, {0.5, 1.0}, {-1.0, 1.0}},
@@ -332,6 +347,25 @@ QualitySummary summarize(const std::vector<HexQuality>& q) {
 }
 QualitySummary summarize(const std::vector<QuadQuality>& q) {
   return summarize_impl(q, "quad", kQuadSpec);
+}
+
+QualitySummary hex_mesh_summary(const HexMesh& mesh) {
+  const std::size_t n = mesh.num_hexes();
+  const std::size_t runs = (n + kRun - 1) / kRun;
+  std::vector<Part> parts(std::max<std::size_t>(runs, 1));
+  const Vec3* points = mesh.points().data();
+  const Hex* hexes = mesh.hexes().data();
+#pragma omp parallel if (runs > 1)
+  {
+    std::vector<HexQuality> run(std::min(kRun, n));
+#pragma omp for schedule(static)
+    for (long r = 0; r < static_cast<long>(runs); ++r) {
+      const std::size_t b = static_cast<std::size_t>(r) * kRun, len = std::min(kRun, n - b);
+      hex_quality_range(points, hexes + b, len, run.data());
+      accumulate(run.data(), len, kHexSpec, parts[static_cast<std::size_t>(r)]);
+    }
+  }
+  return finish(parts, n, "hex", kHexSpec);
 }
 
 MetricRange acceptable_range(const std::string& element, Metric metric) {

@@ -101,6 +101,9 @@ int histogram_bin(double v, double lo, double hi, int bins);
 
 QualitySummary summarize(const std::vector<HexQuality>& q);
 QualitySummary summarize(const std::vector<QuadQuality>& q);
+// summarize(hex_mesh_quality(mesh)), bit for bit, without a record per hex: the hexes are
+// measured run by run into a buffer per thread (for a caller that needs only the summary).
+QualitySummary hex_mesh_summary(const HexMesh& mesh);
 
 // Per-cell fields for viewers (ParaView colours them directly): "scaled_jacobian", "condition",
 // "oddy" (Verdict's values), "inverted" and "degenerate" (1 or 0). Replaces fields of those names.

@@ -47,6 +47,100 @@ namespace hexflow::io {
 namespace {
 
 // The library keeps its options and last error in globals: one call at a time.
+// The Exodus II library, loaded at the first Exodus file rather than at start-up: it brings
+// netCDF, HDF5 and MPI with it (some 60 shared libraries, about 20 ms of loading for every run of
+// every command). Its functions are looked up once, by their names in exodusII.h, and checked
+// against the header's types (decltype).
+struct ExodusLibrary {
+  decltype(&ex_opts) opts = nullptr;
+  decltype(&ex_inquire_int) inquire_int = nullptr;
+  decltype(&ex_get_block) get_block = nullptr;
+  decltype(&ex_set_max_name_length) set_max_name_length = nullptr;
+  decltype(&ex_put_var) put_var = nullptr;
+  decltype(&ex_put_set_param) put_set_param = nullptr;
+  decltype(&ex_put_set) put_set = nullptr;
+  decltype(&ex_get_var) get_var = nullptr;
+  decltype(&ex_get_set_param) get_set_param = nullptr;
+  decltype(&ex_get_set) get_set = nullptr;
+  decltype(&ex_get_init) get_init = nullptr;
+  decltype(&ex_close) close = nullptr;
+  decltype(&ex_set_int64_status) set_int64_status = nullptr;
+  decltype(&ex_put_variable_param) put_variable_param = nullptr;
+  decltype(&ex_put_variable_names) put_variable_names = nullptr;
+  decltype(&ex_put_truth_table) put_truth_table = nullptr;
+  decltype(&ex_put_time) put_time = nullptr;
+  decltype(&ex_put_names) put_names = nullptr;
+  decltype(&ex_put_init) put_init = nullptr;
+  decltype(&ex_put_coord_names) put_coord_names = nullptr;
+  decltype(&ex_put_coord) put_coord = nullptr;
+  decltype(&ex_put_conn) put_conn = nullptr;
+  decltype(&ex_put_block) put_block = nullptr;
+  decltype(&ex_get_variable_param) get_variable_param = nullptr;
+  decltype(&ex_get_variable_names) get_variable_names = nullptr;
+  decltype(&ex_get_truth_table) get_truth_table = nullptr;
+  decltype(&ex_get_names) get_names = nullptr;
+  decltype(&ex_get_ids) get_ids = nullptr;
+  decltype(&ex_get_err) get_err = nullptr;
+  decltype(&ex_get_coord) get_coord = nullptr;
+  decltype(&ex_get_conn) get_conn = nullptr;
+  decltype(&ex_open_int) open_int = nullptr;
+  decltype(&ex_create_int) create_int = nullptr;
+  std::string error;  // why it could not be loaded ("" when loaded)
+};
+
+const ExodusLibrary& exodus_library() {
+  static const ExodusLibrary lib = [] {
+    ExodusLibrary e;
+    // RTLD_GLOBAL: netCDF's symbols, which Netcdf::get() looks up, come with it.
+    void* h = dlopen(HEXFLOW_EXODUS_SONAME, RTLD_NOW | RTLD_GLOBAL);
+    if (!h) {
+      const char* why = dlerror();
+      e.error = std::string("cannot load the Exodus II library ") + HEXFLOW_EXODUS_SONAME +
+                " (Debian package libexodusii5): " + (why ? why : "unknown error");
+      return e;
+    }
+    e.opts = reinterpret_cast<decltype(&ex_opts)>(dlsym(h, "ex_opts"));
+    e.inquire_int = reinterpret_cast<decltype(&ex_inquire_int)>(dlsym(h, "ex_inquire_int"));
+    e.get_block = reinterpret_cast<decltype(&ex_get_block)>(dlsym(h, "ex_get_block"));
+    e.set_max_name_length = reinterpret_cast<decltype(&ex_set_max_name_length)>(dlsym(h, "ex_set_max_name_length"));
+    e.put_var = reinterpret_cast<decltype(&ex_put_var)>(dlsym(h, "ex_put_var"));
+    e.put_set_param = reinterpret_cast<decltype(&ex_put_set_param)>(dlsym(h, "ex_put_set_param"));
+    e.put_set = reinterpret_cast<decltype(&ex_put_set)>(dlsym(h, "ex_put_set"));
+    e.get_var = reinterpret_cast<decltype(&ex_get_var)>(dlsym(h, "ex_get_var"));
+    e.get_set_param = reinterpret_cast<decltype(&ex_get_set_param)>(dlsym(h, "ex_get_set_param"));
+    e.get_set = reinterpret_cast<decltype(&ex_get_set)>(dlsym(h, "ex_get_set"));
+    e.get_init = reinterpret_cast<decltype(&ex_get_init)>(dlsym(h, "ex_get_init"));
+    e.close = reinterpret_cast<decltype(&ex_close)>(dlsym(h, "ex_close"));
+    e.set_int64_status = reinterpret_cast<decltype(&ex_set_int64_status)>(dlsym(h, "ex_set_int64_status"));
+    e.put_variable_param = reinterpret_cast<decltype(&ex_put_variable_param)>(dlsym(h, "ex_put_variable_param"));
+    e.put_variable_names = reinterpret_cast<decltype(&ex_put_variable_names)>(dlsym(h, "ex_put_variable_names"));
+    e.put_truth_table = reinterpret_cast<decltype(&ex_put_truth_table)>(dlsym(h, "ex_put_truth_table"));
+    e.put_time = reinterpret_cast<decltype(&ex_put_time)>(dlsym(h, "ex_put_time"));
+    e.put_names = reinterpret_cast<decltype(&ex_put_names)>(dlsym(h, "ex_put_names"));
+    e.put_init = reinterpret_cast<decltype(&ex_put_init)>(dlsym(h, "ex_put_init"));
+    e.put_coord_names = reinterpret_cast<decltype(&ex_put_coord_names)>(dlsym(h, "ex_put_coord_names"));
+    e.put_coord = reinterpret_cast<decltype(&ex_put_coord)>(dlsym(h, "ex_put_coord"));
+    e.put_conn = reinterpret_cast<decltype(&ex_put_conn)>(dlsym(h, "ex_put_conn"));
+    e.put_block = reinterpret_cast<decltype(&ex_put_block)>(dlsym(h, "ex_put_block"));
+    e.get_variable_param = reinterpret_cast<decltype(&ex_get_variable_param)>(dlsym(h, "ex_get_variable_param"));
+    e.get_variable_names = reinterpret_cast<decltype(&ex_get_variable_names)>(dlsym(h, "ex_get_variable_names"));
+    e.get_truth_table = reinterpret_cast<decltype(&ex_get_truth_table)>(dlsym(h, "ex_get_truth_table"));
+    e.get_names = reinterpret_cast<decltype(&ex_get_names)>(dlsym(h, "ex_get_names"));
+    e.get_ids = reinterpret_cast<decltype(&ex_get_ids)>(dlsym(h, "ex_get_ids"));
+    e.get_err = reinterpret_cast<decltype(&ex_get_err)>(dlsym(h, "ex_get_err"));
+    e.get_coord = reinterpret_cast<decltype(&ex_get_coord)>(dlsym(h, "ex_get_coord"));
+    e.get_conn = reinterpret_cast<decltype(&ex_get_conn)>(dlsym(h, "ex_get_conn"));
+    e.open_int = reinterpret_cast<decltype(&ex_open_int)>(dlsym(h, "ex_open_int"));
+    e.create_int = reinterpret_cast<decltype(&ex_create_int)>(dlsym(h, "ex_create_int"));
+    if (!(e.opts && e.inquire_int && e.get_block && e.set_max_name_length && e.put_var && e.put_set_param && e.put_set && e.get_var && e.get_set_param && e.get_set && e.get_init && e.close && e.set_int64_status && e.put_variable_param && e.put_variable_names && e.put_truth_table && e.put_time && e.put_names && e.put_init && e.put_coord_names && e.put_coord && e.put_conn && e.put_block && e.get_variable_param && e.get_variable_names && e.get_truth_table && e.get_names && e.get_ids && e.get_err && e.get_coord && e.get_conn && e.open_int && e.create_int))
+      e.error = std::string("the Exodus II library ") + HEXFLOW_EXODUS_SONAME + " lacks a function this build needs";
+    return e;
+  }();
+  return lib;
+}
+
+const ExodusLibrary& exo() { return exodus_library(); }
+
 std::mutex& exodus_mutex() {
   static std::mutex m;
   return m;
@@ -56,7 +150,7 @@ std::string library_error() {
   const char* msg = nullptr;
   const char* func = nullptr;
   int code = 0;
-  ex_get_err(&msg, &func, &code);
+  exo().get_err(&msg, &func, &code);
   std::string s;
   if (msg && *msg) s = msg;
   if (s.size() > 200) s.resize(200);
@@ -70,7 +164,7 @@ std::string library_error() {
 struct ExoFile {
   int id = -1;
   ~ExoFile() {
-    if (id >= 0) ex_close(id);
+    if (id >= 0) exo().close(id);
   }
 };
 
@@ -143,24 +237,24 @@ class Reader {
     float version = 0;
     int cpu_ws = 8, io_ws = 0;
     ExoFile f;
-    f.id = ex_open(path_.c_str(), EX_READ, &cpu_ws, &io_ws, &version);
+    f.id = exo().open_int(path_.c_str(), EX_READ, &cpu_ws, &io_ws, &version, EX_API_VERS_NODOT);
     if (f.id < 0) {
       const std::string e = library_error();
       fail("not an Exodus II file the library can open" + (e.empty() ? "" : " (" + e + ")"));
     }
     id_ = f.id;
-    check(ex_set_int64_status(id_, EX_ALL_INT64_API), "the integer size");
+    check(exo().set_int64_status(id_, EX_ALL_INT64_API), "the integer size");
     // Names: the file's own length, bounded.
-    const std::int64_t db_name = ex_inquire_int(id_, EX_INQ_DB_MAX_ALLOWED_NAME_LENGTH);
+    const std::int64_t db_name = exo().inquire_int(id_, EX_INQ_DB_MAX_ALLOWED_NAME_LENGTH);
     if (db_name < 0 || db_name > 4096) fail("name length " + std::to_string(db_name) + " out of range");
     name_len_ = static_cast<int>(std::max<std::int64_t>({db_name, 32, static_cast<std::int64_t>(names_)}));
-    ex_set_max_name_length(id_, name_len_);
+    exo().set_max_name_length(id_, name_len_);
 
     // The title is copied whole: a buffer of its length (bounded by the file, being in it).
     if (title_ > size_) fail("title longer than the file");
     std::vector<char> title(std::max<std::size_t>(title_, MAX_LINE_LENGTH) + 2, '\0');
     std::int64_t dim = 0, nn = 0, ne = 0, nblk = 0, nns = 0, nss = 0;
-    check(ex_get_init(id_, title.data(), &dim, &nn, &ne, &nblk, &nns, &nss), "the header (ex_get_init)");
+    check(exo().get_init(id_, title.data(), &dim, &nn, &ne, &nblk, &nns, &nss), "the header (ex_get_init)");
     if (dim < 1 || dim > 3) fail("dimension " + std::to_string(dim) + " (1, 2 or 3 expected)");
     bound(nn, 4 * static_cast<std::uint64_t>(dim), "node count");
     bound(ne, 4, "element count");
@@ -190,7 +284,7 @@ class Reader {
                                        std::vector<char>(static_cast<std::size_t>(name_len_) + 2, '\0'));
     std::vector<char*> ptr(static_cast<std::size_t>(n));
     for (std::size_t i = 0; i < ptr.size(); ++i) ptr[i] = buf[i].data();
-    if (ex_get_names(id_, type, ptr.data()) < 0) return out;  // names are optional
+    if (exo().get_names(id_, type, ptr.data()) < 0) return out;  // names are optional
     for (std::size_t i = 0; i < out.size(); ++i) {
       buf[i].back() = '\0';
       out[i] = buf[i].data();
@@ -201,7 +295,7 @@ class Reader {
 
   std::vector<std::int64_t> ids(ex_entity_type type, std::int64_t n, const char* what) {
     std::vector<std::int64_t> v(static_cast<std::size_t>(n));
-    if (n > 0) check(ex_get_ids(id_, type, v.data()), what);
+    if (n > 0) check(exo().get_ids(id_, type, v.data()), what);
     return v;
   }
 
@@ -209,7 +303,7 @@ class Reader {
     const auto n = static_cast<std::size_t>(nn_);
     std::vector<double> x(n, 0.0), y(n, 0.0), z(n, 0.0);
     if (n > 0)
-      check(ex_get_coord(id_, x.data(), dim >= 2 ? y.data() : nullptr, dim >= 3 ? z.data() : nullptr),
+      check(exo().get_coord(id_, x.data(), dim >= 2 ? y.data() : nullptr, dim >= 3 ? z.data() : nullptr),
             "the coordinates");
     m.points.resize(n);
     for (std::size_t i = 0; i < n; ++i) m.points[i] = Vec3(x[i], y[i], z[i]);
@@ -227,7 +321,7 @@ class Reader {
       char type[MAX_STR_LENGTH + 1] = {};
       std::int64_t count = 0, npe = 0, edges = 0, faces = 0, attrs = 0;
       const std::string what = "element block " + std::to_string(bid[b]);
-      check(ex_get_block(id_, EX_ELEM_BLOCK, bid[b], type, &count, &npe, &edges, &faces, &attrs), what);
+      check(exo().get_block(id_, EX_ELEM_BLOCK, bid[b], type, &count, &npe, &edges, &faces, &attrs), what);
       type[MAX_STR_LENGTH] = '\0';
       bound(count, 4, "element count of a block");
       if (static_cast<std::uint64_t>(count) > static_cast<std::uint64_t>(ne) - std::min<std::uint64_t>(m.num_cells(), static_cast<std::uint64_t>(ne)))
@@ -244,7 +338,7 @@ class Reader {
         total_conn += static_cast<std::uint64_t>(count) * static_cast<std::uint64_t>(npe);
         if (!count_fits(total_conn, 4, size_)) fail(count_too_large("connectivity size", total_conn, 4, size_));
         conn.assign(static_cast<std::size_t>(count * npe), 0);
-        check(ex_get_conn(id_, EX_ELEM_BLOCK, bid[b], conn.data(), nullptr, nullptr), what + " connectivity");
+        check(exo().get_conn(id_, EX_ELEM_BLOCK, bid[b], conn.data(), nullptr, nullptr), what + " connectivity");
         for (std::int64_t e = 0; e < count; ++e) {
           std::int64_t* v = conn.data() + e * npe;
           for (std::int64_t k = 0; k < npe; ++k) {
@@ -293,10 +387,10 @@ class Reader {
     for (std::size_t s = 0; s < sid.size(); ++s) {
       const std::string what = "node set " + std::to_string(sid[s]);
       std::int64_t count = 0, df = 0;
-      check(ex_get_set_param(id_, EX_NODE_SET, sid[s], &count, &df), what);
+      check(exo().get_set_param(id_, EX_NODE_SET, sid[s], &count, &df), what);
       bound(count, 4, "node set size");
       nodes.assign(static_cast<std::size_t>(count), 0);
-      if (count > 0) check(ex_get_set(id_, EX_NODE_SET, sid[s], nodes.data(), nullptr), what);
+      if (count > 0) check(exo().get_set(id_, EX_NODE_SET, sid[s], nodes.data(), nullptr), what);
       std::vector<double>& v = m.point_fields[set_field("nodeset", sid[s], sname[s])];
       v.assign(m.points.size(), 0.0);
       for (std::int64_t i : nodes) {
@@ -315,11 +409,11 @@ class Reader {
     for (std::size_t s = 0; s < sid.size(); ++s) {
       const std::string what = "side set " + std::to_string(sid[s]);
       std::int64_t count = 0, df = 0;
-      check(ex_get_set_param(id_, EX_SIDE_SET, sid[s], &count, &df), what);
+      check(exo().get_set_param(id_, EX_SIDE_SET, sid[s], &count, &df), what);
       bound(count, 8, "side set size");
       elems.assign(static_cast<std::size_t>(count), 0);
       sides.assign(static_cast<std::size_t>(count), 0);
-      if (count > 0) check(ex_get_set(id_, EX_SIDE_SET, sid[s], elems.data(), sides.data()), what);
+      if (count > 0) check(exo().get_set(id_, EX_SIDE_SET, sid[s], elems.data(), sides.data()), what);
       std::vector<double>& v = m.cell_fields[set_field("sideset", sid[s], sname[s])];
       v.assign(m.num_cells(), 0.0);
       for (std::size_t i = 0; i < elems.size(); ++i) {
@@ -336,20 +430,20 @@ class Reader {
   }
 
   void read_variables(RawMesh& m) {
-    const std::int64_t steps = ex_inquire_int(id_, EX_INQ_TIME);
+    const std::int64_t steps = exo().inquire_int(id_, EX_INQ_TIME);
     if (steps <= 0) return;
     if (steps > static_cast<std::int64_t>(size_)) fail("time step count " + std::to_string(steps) + " too large");
     const int step = static_cast<int>(std::min<std::int64_t>(steps, 2147483647));
     const auto var_names = [&](ex_entity_type type, int& n) {
       n = 0;
-      check(ex_get_variable_param(id_, type, &n), "the variable count");
+      check(exo().get_variable_param(id_, type, &n), "the variable count");
       bound(n, 4, "variable count");
       std::vector<std::vector<char>> buf(static_cast<std::size_t>(n),
                                          std::vector<char>(static_cast<std::size_t>(name_len_) + 2, '\0'));
       std::vector<char*> ptr(static_cast<std::size_t>(n));
       for (std::size_t i = 0; i < ptr.size(); ++i) ptr[i] = buf[i].data();
       std::vector<std::string> out;
-      if (n > 0) check(ex_get_variable_names(id_, type, n, ptr.data()), "the variable names");
+      if (n > 0) check(exo().get_variable_names(id_, type, n, ptr.data()), "the variable names");
       for (int i = 0; i < n; ++i) {
         buf[static_cast<std::size_t>(i)].back() = '\0';
         std::string s = buf[static_cast<std::size_t>(i)].data();
@@ -368,7 +462,7 @@ class Reader {
         continue;
       }
       std::vector<double> v(static_cast<std::size_t>(nn_), 0.0);
-      if (nn_ > 0) check(ex_get_var(id_, step, EX_NODAL, i + 1, 1, nn_, v.data()), "nodal variable '" + nodal[static_cast<std::size_t>(i)] + "'");
+      if (nn_ > 0) check(exo().get_var(id_, step, EX_NODAL, i + 1, 1, nn_, v.data()), "nodal variable '" + nodal[static_cast<std::size_t>(i)] + "'");
       m.point_fields[nodal[static_cast<std::size_t>(i)]] = std::move(v);
     }
     int evar = 0;
@@ -376,12 +470,12 @@ class Reader {
     if (evar == 0) return;
     const auto nc = static_cast<std::int64_t>(m.num_cells());
     bound(static_cast<std::int64_t>(evar) * std::max<std::int64_t>(nc, 1), 4, "element variable values");
-    const std::int64_t nblk = ex_inquire_int(id_, EX_INQ_ELEM_BLK);
+    const std::int64_t nblk = exo().inquire_int(id_, EX_INQ_ELEM_BLK);
     bound(nblk, 4, "element block count");
     const std::vector<std::int64_t> bid = ids(EX_ELEM_BLOCK, nblk, "the element block ids");
     bound(static_cast<std::int64_t>(evar) * std::max<std::int64_t>(nblk, 1), 4, "truth table size");
     std::vector<int> truth(static_cast<std::size_t>(evar) * bid.size(), 1);
-    if (!bid.empty() && ex_get_truth_table(id_, EX_ELEM_BLOCK, static_cast<int>(bid.size()), evar, truth.data()) < 0)
+    if (!bid.empty() && exo().get_truth_table(id_, EX_ELEM_BLOCK, static_cast<int>(bid.size()), evar, truth.data()) < 0)
       std::fill(truth.begin(), truth.end(), 1);
     std::vector<std::vector<double>*> fields;
     for (const std::string& name : elem) {
@@ -393,14 +487,14 @@ class Reader {
     for (std::size_t b = 0; b < bid.size(); ++b) {
       char type[MAX_STR_LENGTH + 1] = {};
       std::int64_t count = 0, npe = 0, edges = 0, faces = 0, attrs = 0;
-      check(ex_get_block(id_, EX_ELEM_BLOCK, bid[b], type, &count, &npe, &edges, &faces, &attrs), "an element block");
+      check(exo().get_block(id_, EX_ELEM_BLOCK, bid[b], type, &count, &npe, &edges, &faces, &attrs), "an element block");
       if (count < 0 || static_cast<std::uint64_t>(count) > m.num_cells() - first) fail("element block sizes changed while reading");
       for (int i = 0; i < evar && count > 0; ++i)
         if (skipped_.count("vals_elem_var" + std::to_string(i + 1) + "eb" + std::to_string(b + 1)))
           m.warnings.push_back(path_ + ": skipped element variable '" + elem[static_cast<std::size_t>(i)] +
                                "' on block " + std::to_string(bid[b]) + " (values of the wrong shape)");
         else if (truth[b * static_cast<std::size_t>(evar) + static_cast<std::size_t>(i)])
-          check(ex_get_var(id_, step, EX_ELEM_BLOCK, i + 1, bid[b], count, fields[static_cast<std::size_t>(i)]->data() + first),
+          check(exo().get_var(id_, step, EX_ELEM_BLOCK, i + 1, bid[b], count, fields[static_cast<std::size_t>(i)]->data() + first),
                 "element variable '" + elem[static_cast<std::size_t>(i)] + "'");
       first += static_cast<std::size_t>(count);
     }
@@ -521,7 +615,7 @@ class Writer {
       if (s.size() > 80) s.resize(80);
       ptr.push_back(&s[0]);
     }
-    check(ex_put_names(id_, type, ptr.data()), what);
+    check(exo().put_names(id_, type, ptr.data()), what);
   }
 
   void write_file(const std::string& tmp) {
@@ -599,14 +693,14 @@ class Writer {
     if (np > 2147483647 || m_.ncells > 2147483647) throw MeshError(path_ + ": too large for Exodus II (32-bit ids)");
     int cpu_ws = 8, io_ws = 8;
     ExoFile f;
-    f.id = ex_create(tmp.c_str(), EX_CLOBBER, &cpu_ws, &io_ws);
+    f.id = exo().create_int(tmp.c_str(), EX_CLOBBER, &cpu_ws, &io_ws, EX_API_VERS_NODOT);
     if (f.id < 0) {
       const std::string e = library_error();
       throw IoError(path_ + ": Exodus II: cannot create the file" + (e.empty() ? "" : " (" + e + ")"));
     }
     id_ = f.id;
-    ex_set_max_name_length(id_, 80);
-    check(ex_put_init(id_, "HexFlow mesh", 3, static_cast<std::int64_t>(np), static_cast<std::int64_t>(m_.ncells),
+    exo().set_max_name_length(id_, 80);
+    check(exo().put_init(id_, "HexFlow mesh", 3, static_cast<std::int64_t>(np), static_cast<std::int64_t>(m_.ncells),
                       static_cast<std::int64_t>(blocks_.size()), static_cast<std::int64_t>(nsets.size()),
                       static_cast<std::int64_t>(ssets.size())),
           "the header");
@@ -617,16 +711,16 @@ class Writer {
         y[i] = (*m_.points)[i].y();
         z[i] = (*m_.points)[i].z();
       }
-      check(ex_put_coord(id_, x.data(), y.data(), z.data()), "the coordinates");
+      check(exo().put_coord(id_, x.data(), y.data(), z.data()), "the coordinates");
       char xn[] = "x", yn[] = "y", zn[] = "z";
       char* cn[] = {xn, yn, zn};
-      check(ex_put_coord_names(id_, cn), "the coordinate names");
+      check(exo().put_coord_names(id_, cn), "the coordinate names");
     }
     std::vector<int> conn;
     std::vector<std::string> names;
     for (const Block& b : blocks_) {
       const int npe = vtk_cell_type_nodes(b.vtk);
-      check(ex_put_block(id_, EX_ELEM_BLOCK, b.id, exodus_type_of(b.vtk), static_cast<std::int64_t>(b.cells.size()),
+      check(exo().put_block(id_, EX_ELEM_BLOCK, b.id, exodus_type_of(b.vtk), static_cast<std::int64_t>(b.cells.size()),
                          npe, 0, 0, 0),
             "element block " + std::to_string(b.id));
       conn.clear();
@@ -636,31 +730,31 @@ class Writer {
                           " vertices for a " + exodus_type_of(b.vtk));
         for (int k = 0; k < npe; ++k) conn.push_back(node(c, k) + 1);
       }
-      check(ex_put_conn(id_, EX_ELEM_BLOCK, b.id, conn.data(), nullptr, nullptr),
+      check(exo().put_conn(id_, EX_ELEM_BLOCK, b.id, conn.data(), nullptr, nullptr),
             "the connectivity of element block " + std::to_string(b.id));
       names.push_back(b.name);
     }
     put_names(EX_ELEM_BLOCK, names, "the element block names");
     names.clear();
     for (const NodeSet& s : nsets) {
-      check(ex_put_set_param(id_, EX_NODE_SET, s.id, static_cast<std::int64_t>(s.nodes.size()), 0),
+      check(exo().put_set_param(id_, EX_NODE_SET, s.id, static_cast<std::int64_t>(s.nodes.size()), 0),
             "node set " + std::to_string(s.id));
       if (!s.nodes.empty())
-        check(ex_put_set(id_, EX_NODE_SET, s.id, s.nodes.data(), nullptr), "node set " + std::to_string(s.id));
+        check(exo().put_set(id_, EX_NODE_SET, s.id, s.nodes.data(), nullptr), "node set " + std::to_string(s.id));
       names.push_back(s.name);
     }
     put_names(EX_NODE_SET, names, "the node set names");
     names.clear();
     for (const SideSet& s : ssets) {
-      check(ex_put_set_param(id_, EX_SIDE_SET, s.id, static_cast<std::int64_t>(s.elems.size()), 0),
+      check(exo().put_set_param(id_, EX_SIDE_SET, s.id, static_cast<std::int64_t>(s.elems.size()), 0),
             "side set " + std::to_string(s.id));
       if (!s.elems.empty())
-        check(ex_put_set(id_, EX_SIDE_SET, s.id, s.elems.data(), s.sides.data()), "side set " + std::to_string(s.id));
+        check(exo().put_set(id_, EX_SIDE_SET, s.id, s.elems.data(), s.sides.data()), "side set " + std::to_string(s.id));
       names.push_back(s.name);
     }
     put_names(EX_SIDE_SET, names, "the side set names");
     if (!nodal.empty() || !elemental.empty()) write_variables(nodal, elemental);
-    check(ex_close(id_), "the file (closing)");
+    check(exo().close(id_), "the file (closing)");
     f.id = -1;
   }
 
@@ -671,21 +765,21 @@ class Writer {
       for (const auto& v : vars) copy.push_back(v.first.substr(0, 80));
       std::vector<char*> ptr;
       for (std::string& s : copy) ptr.push_back(&s[0]);
-      check(ex_put_variable_param(id_, type, static_cast<int>(vars.size())), "the variable count");
-      check(ex_put_variable_names(id_, type, static_cast<int>(vars.size()), ptr.data()), "the variable names");
+      check(exo().put_variable_param(id_, type, static_cast<int>(vars.size())), "the variable count");
+      check(exo().put_variable_names(id_, type, static_cast<int>(vars.size()), ptr.data()), "the variable names");
     };
     if (!nodal.empty()) put_names(EX_NODAL, nodal);
     if (!elemental.empty()) {
       put_names(EX_ELEM_BLOCK, elemental);
       std::vector<int> truth(blocks_.size() * elemental.size(), 1);
-      check(ex_put_truth_table(id_, EX_ELEM_BLOCK, static_cast<int>(blocks_.size()), static_cast<int>(elemental.size()),
+      check(exo().put_truth_table(id_, EX_ELEM_BLOCK, static_cast<int>(blocks_.size()), static_cast<int>(elemental.size()),
                                truth.data()),
             "the element variable table");
     }
     const double time = 0.0;
-    check(ex_put_time(id_, 1, &time), "the time step");
+    check(exo().put_time(id_, 1, &time), "the time step");
     for (std::size_t i = 0; i < nodal.size(); ++i)
-      check(ex_put_var(id_, 1, EX_NODAL, static_cast<int>(i + 1), 1, static_cast<std::int64_t>(nodal[i].second->size()),
+      check(exo().put_var(id_, 1, EX_NODAL, static_cast<int>(i + 1), 1, static_cast<std::int64_t>(nodal[i].second->size()),
                        nodal[i].second->data()),
             "nodal variable '" + nodal[i].first + "'");
     std::vector<double> vals;
@@ -693,7 +787,7 @@ class Writer {
       for (const Block& b : blocks_) {
         vals.clear();
         for (std::size_t c : b.cells) vals.push_back((*elemental[i].second)[c]);
-        check(ex_put_var(id_, 1, EX_ELEM_BLOCK, static_cast<int>(i + 1), b.id, static_cast<std::int64_t>(vals.size()),
+        check(exo().put_var(id_, 1, EX_ELEM_BLOCK, static_cast<int>(i + 1), b.id, static_cast<std::int64_t>(vals.size()),
                          vals.data()),
               "element variable '" + elemental[i].first + "'");
       }
@@ -972,14 +1066,16 @@ RawMesh read_exodus(const std::string& path, std::string_view data) {
   if (!classic && !hdf5) throw ParseError::in_file(path, "not an Exodus II file (no netCDF or HDF5 signature)");
   if (classic) NetcdfHeader(path, data).check();
   std::lock_guard<std::mutex> lock(exodus_mutex());
-  ex_opts(0);  // no messages on stderr, never exit
+  if (!exodus_library().error.empty()) throw IoError(path + ": " + exodus_library().error);
+  exo().opts(0);  // no messages on stderr, never exit
   const NetcdfCheck checked = check_netcdf(path);
   return Reader(path, data.size(), checked).read();
 }
 
 void write_exodus(const std::string& path, const MeshView& m, const WriteFlags& f) {
   std::lock_guard<std::mutex> lock(exodus_mutex());
-  ex_opts(0);
+  if (!exodus_library().error.empty()) throw IoError(path + ": " + exodus_library().error);
+  exo().opts(0);
   Writer(path, m, f).write();
 }
 

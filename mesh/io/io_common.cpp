@@ -117,10 +117,10 @@ bool Scanner::at_end() {
 
 std::string_view Scanner::token(const char* what) {
   skip_blanks();
-  tok_line_ = line_;
+  mark_token();
   if (p_ >= d_.size()) {
     // Name the last line that holds something, not the empty one after the final newline.
-    if (line_ > 1 && !d_.empty() && d_.back() == '\n') tok_line_ = line_ - 1;
+    if (current_line() > 1 && !d_.empty() && d_.back() == '\n') tok_line_ = line_ - 1;
     fail(std::string("unexpected end of file (expected ") + what + ")");
   }
   const std::size_t b = p_;
@@ -199,7 +199,7 @@ std::string_view Scanner::rest_of_line() {
   std::size_t end = e;
   while (end > b && is_blank(d_[end - 1])) --end;
   p_ = e < n ? e + 1 : e;
-  tok_line_ = line_;
+  mark_token();
   if (e < n) ++line_;
   return d_.substr(b, end - b);
 }
@@ -218,9 +218,20 @@ const unsigned char* Scanner::bytes(std::size_t n, const char* what) {
     fail_byte(p_, std::string("binary data cut short: ") + what + " needs " + std::to_string(n) +
                       " bytes, " + std::to_string(d_.size() - std::min(p_, d_.size())) + " left");
   const unsigned char* r = reinterpret_cast<const unsigned char*>(d_.data() + p_);
-  line_ += static_cast<long>(std::count(r, r + n, static_cast<unsigned char>('\n')));
+  if (n > 0) {
+    if (!skipped_.empty() && skipped_.back().second == p_) skipped_.back().second = p_ + n;
+    else skipped_.emplace_back(p_, p_ + n);
+  }
   p_ += n;
   return r;
+}
+
+long Scanner::newlines_skipped(std::size_t k) const {
+  long count = 0;
+  for (std::size_t i = 0; i < k && i < skipped_.size(); ++i)
+    count += static_cast<long>(std::count(d_.begin() + static_cast<std::ptrdiff_t>(skipped_[i].first),
+                                          d_.begin() + static_cast<std::ptrdiff_t>(skipped_[i].second), '\n'));
+  return count;
 }
 
 void append_double(std::string& out, double v) {
@@ -306,10 +317,15 @@ void decode_as(const unsigned char* p, std::size_t n, bool swap, Out* out) {
     std::memcpy(&r, &u, s);
     out[i] = static_cast<Out>(r);
   };
-  if (swap)
-    for (std::size_t i = 0; i < n; ++i) one(i, true);
-  else
-    for (std::size_t i = 0; i < n; ++i) one(i, false);
+  // Large blocks in parallel (each value is independent of the others).
+  const auto ni = static_cast<std::ptrdiff_t>(n);
+  if (swap) {
+#pragma omp parallel for schedule(static) if (ni > (1 << 20))
+    for (std::ptrdiff_t i = 0; i < ni; ++i) one(static_cast<std::size_t>(i), true);
+  } else {
+#pragma omp parallel for schedule(static) if (ni > (1 << 20))
+    for (std::ptrdiff_t i = 0; i < ni; ++i) one(static_cast<std::size_t>(i), false);
+  }
 }
 
 template <class Out>

@@ -6,6 +6,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "mesh/errors.h"
@@ -195,39 +196,57 @@ class Scanner {
   // check_count() against the bytes left: `count` items of `tokens` text tokens each, or (binary)
   // of `bytes` bytes each. ParseError at the line of the last token when they cannot fit.
   void check_tokens(std::int64_t count, std::uint64_t tokens, const char* what) const {
-    check_count(file_, tok_line_, count, text_item_bytes(tokens), bytes_left() + 1, what);
+    const std::uint64_t b = text_item_bytes(tokens);
+    check_count(file_, line_if_unfit(count, b, bytes_left() + 1), count, b, bytes_left() + 1, what);
   }
   // The binary form names the byte offset: "byte N: binary data cut short: ...".
   void check_bytes(std::int64_t count, std::uint64_t bytes, const char* what) const {
     if (count >= 0 && !count_fits(static_cast<std::uint64_t>(count), bytes, bytes_left()))
       fail_byte(p_, "binary data cut short: " +
                         count_too_large(what, static_cast<std::uint64_t>(count), bytes, bytes_left()));
-    check_count(file_, tok_line_, count, bytes, bytes_left(), what);
+    check_count(file_, line_if_unfit(count, bytes, bytes_left()), count, bytes, bytes_left(), what);
   }
 
-  long line() const { return tok_line_; }
+  // Line of the last token. Binary data passed by bytes() is not searched for newlines until a
+  // line number is asked for (an error message, mostly), so large binary blocks cost no scan.
+  long line() const { return tok_line_ + newlines_skipped(tok_skipped_); }
   std::size_t pos() const { return p_; }
   void set_pos(std::size_t p) { p_ = p; }
   // Moves to byte p, which is on line `line`.
   void seek(std::size_t p, long line) {
     p_ = p;
     line_ = tok_line_ = line;
+    skipped_.clear();
+    tok_skipped_ = 0;
   }
-  long current_line() const { return line_; }
+  // Line at the current position.
+  long current_line() const { return line_ + newlines_skipped(skipped_.size()); }
   const std::string& file() const { return file_; }
   std::string_view data() const { return d_; }
-  [[noreturn]] void fail(const std::string& msg) const { throw ParseError(file_, tok_line_, msg); }
+  [[noreturn]] void fail(const std::string& msg) const { throw ParseError(file_, line(), msg); }
   [[noreturn]] void fail_byte(std::size_t offset, const std::string& msg) const {
     throw ParseError::at_byte(file_, static_cast<std::int64_t>(offset), msg);
   }
 
  private:
   void skip_blanks();
+  // line() when check_count would fail (the message needs it), else 0: no newline search.
+  long line_if_unfit(std::int64_t count, std::uint64_t bytes, std::uint64_t left) const {
+    return count >= 0 && count_fits(static_cast<std::uint64_t>(count), bytes, left) ? 0 : line();
+  }
+  void mark_token() {
+    tok_line_ = line_;
+    tok_skipped_ = skipped_.size();
+  }
+  // Newlines in the first k ranges passed by bytes().
+  long newlines_skipped(std::size_t k) const;
   std::string_view d_;
   std::string file_;
   std::size_t p_ = 0;
-  long line_ = 1;      // line at p_
-  long tok_line_ = 1;  // line of the last token
+  long line_ = 1;      // line at p_, not counting the newlines in skipped_
+  long tok_line_ = 1;  // line of the last token, not counting those in its first tok_skipped_ ranges
+  std::vector<std::pair<std::size_t, std::size_t>> skipped_;  // [begin, end) passed by bytes()
+  std::size_t tok_skipped_ = 0;
 };
 
 // Number parsing of a token; false if the token is not entirely a number.

@@ -49,8 +49,15 @@ struct Reader {
     b.size = type_size(t);
     if (binary) s.skip_line();
     b.pos = s.pos();
-    b.line = s.current_line();
+    if (!binary) b.line = s.current_line();  // binary values are named by their byte
     return b;
+  }
+
+  // Binary: the n values of type t as the file's bytes (big-endian), not decoded.
+  const unsigned char* raw_values(DataType t, std::size_t n, const char* what, Block& b) {
+    b = begin_block(t);
+    check_fits(t, n, what);
+    return s.bytes(n * static_cast<std::size_t>(b.size), what);
   }
 
   // n values of type t into out[0..n), as double, int64 or int32 (an integer out of int32's
@@ -121,14 +128,71 @@ struct Reader {
   }
 };
 
-// A list of cells (CELLS or a POLYDATA section) as offsets into one connectivity array.
+inline std::int32_t load_be32(const unsigned char* p) {
+  return static_cast<std::int32_t>((std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
+                                   (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]});
+}
+
+// A list of cells (CELLS or a POLYDATA section) as offsets into one connectivity array, or, for
+// a binary classic list whose cells all have the same number of points, the file's own bytes
+// (nothing copied: a 1M-hex file's 36 MB list is decoded once, straight into the hexes).
 struct CellList {
   std::vector<std::int64_t> offsets{0};
   std::vector<std::int32_t> conn;  // point indices, checked against the point count
   Block conn_block;
   bool classic = true;  // conn_block holds counts too (classic layout)
   int implicit_type = 0;  // POLYDATA: 1 vertex, 3 line, 7 polygon, 6 strip
+  // The uniform binary form: `cells` cells of `uniform` points each, as big-endian int32
+  // [n, v1..vn, n, ...] at `be`; offsets and conn stay empty.
+  const unsigned char* be = nullptr;
+  std::size_t cells = 0;
+  std::int64_t uniform = 0;
+
+  std::size_t size() const { return be ? cells : offsets.size() - 1; }
+  std::int64_t count(std::size_t c) const { return be ? uniform : offsets[c + 1] - offsets[c]; }
+  // The point indices of cell c (for the uniform form decoded into `scratch`).
+  const std::int32_t* points(std::size_t c, std::vector<std::int32_t>& scratch) const {
+    if (!be) return conn.data() + offsets[c];
+    const unsigned char* p = be + 4 * (c * static_cast<std::size_t>(uniform + 1) + 1);
+    scratch.resize(static_cast<std::size_t>(uniform));
+    for (std::int64_t k = 0; k < uniform; ++k) scratch[static_cast<std::size_t>(k)] = load_be32(p + 4 * k);
+    return scratch.data();
+  }
 };
+
+// The uniform binary form of a classic list of `a` cells in `size` values at `be`: true when every
+// count is the first one and the counts tile the list exactly. Point indices are checked here;
+// anything else wrong is left to the general path, which names it.
+bool read_uniform_cells(Reader& r, CellList& cl, const unsigned char* be, std::size_t size, std::int64_t a,
+                        std::int64_t npoints, const char* what) {
+  if (a <= 0 || size == 0) return false;
+  const std::int64_t n = load_be32(be);
+  if (n < 0 || static_cast<std::uint64_t>(n + 1) * static_cast<std::uint64_t>(a) != size) return false;
+  const std::size_t stride = static_cast<std::size_t>(n + 1);
+  for (std::size_t c = 0; c < static_cast<std::size_t>(a); ++c)
+    if (load_be32(be + 4 * c * stride) != n) return false;
+  // Point indices in parallel; the message names the first bad one, whatever the thread count.
+  const auto values = static_cast<std::ptrdiff_t>(size);
+  std::ptrdiff_t first_bad = values;
+#pragma omp parallel for schedule(static) reduction(min : first_bad) if (values > (1 << 20))
+  for (std::ptrdiff_t i = 0; i < values; ++i) {
+    if (static_cast<std::size_t>(i) % stride == 0) continue;  // a count
+    const std::int32_t v = load_be32(be + 4 * static_cast<std::size_t>(i));
+    if ((v < 0 || v >= npoints) && i < first_bad) first_bad = i;
+  }
+  if (first_bad < values) {
+    const auto i = static_cast<std::size_t>(first_bad);
+    r.fail_value(cl.conn_block, i,
+                 std::string(what) + ": cell " + std::to_string(i / stride) + ": point index " +
+                     std::to_string(load_be32(be + 4 * i)) + " out of range (" + std::to_string(npoints) +
+                     " points)");
+  }
+  cl.be = be;
+  cl.cells = static_cast<std::size_t>(a);
+  cl.uniform = n;
+  cl.offsets.clear();
+  return true;
+}
 
 const char* cell_type_name(std::int64_t t) {
   return t < 0 || t > 255 ? nullptr : vtk_cell_type_name(static_cast<int>(t));
@@ -169,7 +233,14 @@ void read_cells(Reader& r, CellList& cl, std::int64_t npoints, const char* what)
     // The list [n, v1..vn, n, ...] is read into conn and compacted in place: the counts move
     // to offsets, and the write position never passes the read position.
     std::vector<std::int32_t>& raw = cl.conn;
-    cl.conn_block = r.values(DataType::i32, static_cast<std::size_t>(b), what, raw);
+    if (r.binary) {
+      const unsigned char* be = r.raw_values(DataType::i32, static_cast<std::size_t>(b), what, cl.conn_block);
+      if (read_uniform_cells(r, cl, be, static_cast<std::size_t>(b), a, npoints, what)) return;
+      resize_huge(raw, static_cast<std::size_t>(b));
+      for (std::size_t i = 0; i < raw.size(); ++i) raw[i] = load_be32(be + 4 * i);
+    } else {
+      cl.conn_block = r.values(DataType::i32, static_cast<std::size_t>(b), what, raw);
+    }
     cl.offsets.assign(1, 0);
     // Every cell takes at least one value (its count): `a` is bounded by the list read.
     reserve_huge(cl.offsets, std::min(static_cast<std::size_t>(a), raw.size()) + 1);
@@ -381,9 +452,15 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
         xyz = m.points.empty() ? nullptr : m.points.front().data();
         return xyz;
       });
-      for (std::size_t i = 0; i < 3 * nv; ++i)
-        if (!std::isfinite(xyz[i]))
-          r.fail_value(b, i, "point " + std::to_string(i / 3) + " has a non-finite coordinate");
+      const auto nx = static_cast<std::ptrdiff_t>(3 * nv);
+      std::ptrdiff_t first_bad = nx;
+#pragma omp parallel for schedule(static) reduction(min : first_bad) if (nx > (1 << 20))
+      for (std::ptrdiff_t i = 0; i < nx; ++i)
+        if (!std::isfinite(xyz[i]) && i < first_bad) first_bad = i;
+      if (first_bad < nx) {
+        const auto i = static_cast<std::size_t>(first_bad);
+        r.fail_value(b, i, "point " + std::to_string(i / 3) + " has a non-finite coordinate");
+      }
     } else if (key == "CELLS" && !polydata) {
       if (npoints < 0) s.fail("CELLS before POINTS");
       read_cells(r, cells, npoints, "CELLS");
@@ -428,17 +505,35 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
   if (!have_cells) s.fail("truncated file: no " + std::string(polydata ? "POLYGONS" : "CELLS") + " section");
 
   if (!polydata) {
-    const std::size_t nc = cells.offsets.size() - 1;
+    const std::size_t nc = cells.size();
+    std::vector<std::int32_t> scratch;
     if (!have_types) s.fail("truncated file: no CELL_TYPES section");
     if (types.size() != nc)
       s.fail("CELL_TYPES has " + std::to_string(types.size()) + " entries for " + std::to_string(nc) + " cells");
     const auto is_hex = [](std::int32_t t) { return t == 12 || t == 11; };
-    reserve_huge(m.hexes, static_cast<std::size_t>(std::count_if(types.begin(), types.end(), is_hex)));
-    m.cell_kind.reserve(nc);
-    for (std::size_t c = 0; c < nc; ++c) {
+    const auto hexes = static_cast<std::size_t>(std::count_if(types.begin(), types.end(), is_hex));
+    const bool all_hexes = cells.be && cells.uniform == 8 && nc > 0 &&
+                           static_cast<std::size_t>(std::count(types.begin(), types.end(), 12)) == nc;
+    if (all_hexes) {
+      // All VTK_HEXAHEDRON in the uniform binary form: decoded straight into the hexes, in parallel.
+      resize_huge(m.hexes, nc);
+      m.cell_kind.assign(nc, 0);
+      const auto n = static_cast<std::ptrdiff_t>(nc);
+#pragma omp parallel for schedule(static) if (n > (1 << 16))
+      for (std::ptrdiff_t c = 0; c < n; ++c) {
+        const unsigned char* p = cells.be + 4 * (9 * static_cast<std::size_t>(c) + 1);
+        Hex& h = m.hexes[static_cast<std::size_t>(c)];
+        for (int k = 0; k < 8; ++k) h[static_cast<std::size_t>(k)] = load_be32(p + 4 * k);
+      }
+    }
+    else {
+      reserve_huge(m.hexes, hexes);
+      m.cell_kind.reserve(nc);
+    }
+    for (std::size_t c = all_hexes ? nc : 0; c < nc; ++c) {
       const std::int64_t t = types[c];
-      const std::int64_t b = cells.offsets[c], n = cells.offsets[c + 1] - b;
-      const std::int32_t* v = cells.conn.data() + b;
+      const std::int64_t n = cells.count(c);
+      const std::int32_t* v = cells.points(c, scratch);
       auto need = [&](int k) {
         if (n != k)
           r.fail_value(types_block, c, "cell " + std::to_string(c) + " of type " + std::to_string(t) +
@@ -469,9 +564,10 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
     for (int t : order)
       for (const CellList& cl : poly) {
         if (cl.implicit_type != t) continue;
-        for (std::size_t c = 0; c + 1 < cl.offsets.size(); ++c) {
-          const std::int64_t b = cl.offsets[c], n = cl.offsets[c + 1] - b;
-          const std::int32_t* v = cl.conn.data() + b;
+        std::vector<std::int32_t> scratch;
+        for (std::size_t c = 0; c < cl.size(); ++c) {
+          const std::int64_t n = cl.count(c);
+          const std::int32_t* v = cl.points(c, scratch);
           if (t == 7 && n == 4) m.add_quad({int(v[0]), int(v[1]), int(v[2]), int(v[3])});
           else if (t == 7) m.add_other(n == 3 ? "triangle" : "polygon");
           else m.add_other(cell_type_name(t));

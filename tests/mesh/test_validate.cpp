@@ -114,7 +114,7 @@ TEST_CASE("non-manifold boundary edges are a warning listing their ids", "[valid
   CHECK(has(r.warnings, "4 vertices belong to no hex"));
 }
 
-TEST_CASE("topology = false skips the connectivity checks and builds no topology, the rest stays", "[validate]") {
+TEST_CASE("topology = false skips the connectivity checks (coincident points, non-manifold edges) and builds no topology, the rest stays", "[validate]") {
   // The two cubes sharing one edge plus a coincident vertex pair.
   auto [p, h] = two_cubes_sharing_an_edge();
   p.push_back(p[0]);
@@ -125,12 +125,14 @@ TEST_CASE("topology = false skips the connectivity checks and builds no topology
   const ValidationReport r = validate(m, o);
   CHECK(r.nonmanifold_edges.empty());
   CHECK_FALSE(has(r.warnings, "non-manifold"));
-  CHECK(r.coincident_vertex_groups == 1);
-  CHECK(r.coincident_vertices == 2);
+  CHECK(r.coincident_vertex_groups == 0);
+  CHECK_FALSE(has(r.warnings, "coincident"));
   CHECK(r.unused_vertices == 19 - 14);
   CHECK(r.orientation.positive == 2);
   HexMesh full(p, h);
   const ValidationReport f = validate(full);
+  CHECK(f.coincident_vertex_groups == 1);
+  CHECK(f.coincident_vertices == 2);
   CHECK(f.nonmanifold_edges.size() == 1);
   CHECK(has(f.warnings, "1 non-manifold boundary edges"));
 }
