@@ -173,8 +173,9 @@ int main(int argc, char** argv) {
   }
 
   fmt::print("\nO-grid ball (12^3 core, 4 shells, r = 1, 1 % boundary noise)\n{:>4} {:>8} {:>8} {:>6} {:>10} "
-             "{:>8} {:>7} {:>7} {:>7}\n",
-             "seed", "spread0", "spread1", "ratio", "dvol", "inverted", "nkept", "nshort", "ndrop");
+             "{:>8} {:>7} {:>7} {:>7} {:>13} {:>13}\n",
+             "seed", "spread0", "spread1", "ratio", "dvol", "inverted", "nkept", "nshort", "ndrop",
+             "sj worst0/1", "sj avg0/1");
   for (int seed = 1; seed <= std::min(seeds, 3); ++seed) {
     HexMesh mesh = make_ogrid_ball(12, 4, 1.0);
     add_boundary_normal_noise(mesh, 0.01, 1.0, seed);
@@ -184,13 +185,17 @@ int main(int argc, char** argv) {
       return radii(b).sd;
     };
     const double s0 = spread(mesh);
+    const HexMesh start = mesh;
     HexFlowOptions o;
     o.surface.denoise = true;
     const nlohmann::json j = to_json(flow_hex(mesh, o));
-    fmt::print("{:>4} {:>8.5f} {:>8.5f} {:>6.2f} {:>10.2e} {:>8} {:>7} {:>7} {:>7}\n", seed, s0, spread(mesh),
-               s0 / spread(mesh), j["volume_change_relative"].get<double>(), j["inverted_after"].get<int>(),
-               j["moves"]["normal"]["kept"].get<int>(), j["moves"]["normal"]["shortened"].get<int>(),
-               j["moves"]["normal"]["dropped"].get<int>());
+    const QualitySummary q0 = summarize(hex_mesh_quality(start)), q1 = summarize(hex_mesh_quality(mesh));
+    fmt::print("{:>4} {:>8.5f} {:>8.5f} {:>6.2f} {:>10.2e} {:>8} {:>7} {:>7} {:>7} {:>6.3f}/{:<6.3f} {:>6.3f}/{:<6.3f}\n",
+               seed, s0, spread(mesh), s0 / spread(mesh), j["volume_change_relative"].get<double>(),
+               j["inverted_after"].get<int>(), j["moves"]["normal"]["kept"].get<int>(),
+               j["moves"]["normal"]["shortened"].get<int>(), j["moves"]["normal"]["dropped"].get<int>(),
+               q0.scaled_jacobian.worst, q1.scaled_jacobian.worst, q0.scaled_jacobian.average,
+               q1.scaled_jacobian.average);
     std::fflush(stdout);
   }
 

@@ -1,5 +1,6 @@
 #include "flow/hex_flow.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <memory>
@@ -121,6 +122,10 @@ struct HexFlowRun::State {
   QualitySummary before;
   double volume_before = 0;
   SmartMoveOptions smart;
+  SmartMoveOptions normal_smart;  // the normal steps': smart, with the input's worst as floors
+  std::vector<char> normal_fixed;  // surface vertices the diffusion holds (features)
+  double volume_offset = 0;
+  MoveCounts volume_moves;
   std::vector<int> interior;
   Csr interior_colours, boundary_colours;
   bool move_boundary = false;
@@ -150,6 +155,45 @@ struct HexFlowRun::State {
   }
 };
 
+// At the end of a denoising run, on a closed boundary: the discrete normal steps change the
+// enclosed volume a little (surface diffusion itself keeps it) and the tangent steps, which keep
+// the boundary on the flat quads of the denoised surface, take some more inside a convex part
+// (a sagitta per edge: 0.4 % on a ball of 12 quads per cube face), so the free boundary vertices
+// move along their normals by one common offset that restores the input's volume (two passes,
+// as the area changes), each move under the normal steps' acceptance (docs/METHOD.md §4).
+void HexFlowRun::restore_volume() {
+  State& s = *s_;
+  if (!s.surface.topology().closed()) return;
+  const std::vector<int>& to_surface = s.mesh.topology().mesh_to_surface;
+  for (int pass = 0; pass < 2; ++pass) {
+    s.sync_surface();
+    const std::vector<Vec3> n = vertex_normals(s.surface);
+    std::vector<double> area(n.size(), 0.0);  // a quarter of each quad's area per corner
+    for (const Quad& q : s.surface.quads()) {
+      const double a = 0.125 * (s.surface.point(q[2]) - s.surface.point(q[0]))
+                                   .cross(s.surface.point(q[3]) - s.surface.point(q[1]))
+                                   .norm();
+      for (int k = 0; k < 4; ++k) area[static_cast<std::size_t>(q[k])] += a;
+    }
+    double free_area = 0;
+    for (std::size_t i = 0; i < n.size(); ++i)
+      if (!s.normal_fixed[i]) free_area += area[i];
+    if (!(free_area > 0)) return;
+    const double d = (s.volume_before - boundary_volume(s.mesh)) / free_area;
+    if (!std::isfinite(d) || d == 0) return;
+    s.volume_moves += smart_sweep(
+        s.mesh, s.boundary_colours,
+        [&](int v, Vec3& t) {
+          const auto i = static_cast<std::size_t>(to_surface[static_cast<std::size_t>(v)]);
+          if (s.normal_fixed[i]) return false;
+          t = s.mesh.point(v) + d * n[i];
+          return true;
+        },
+        s.normal_smart);
+    s.volume_offset += d;
+  }
+}
+
 HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
     : s_(std::make_unique<State>(mesh, options)) {
   options.validate();
@@ -163,6 +207,15 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
   s.smart.max_halvings = options.surface.max_halvings;
   s.smart.check_condition = options.check_condition;
   s.smart.validate();
+  // Denoising must move the noisy vertices, whose rings the noise itself may have shaped: a
+  // normal move may lower the worst of a ring without inverted hexes as long as it stays within
+  // the worst valid hex of the input (scaled Jacobian and condition), so the mesh's worst valid
+  // element never gets worse than the input's (docs/METHOD.md §11).
+  s.normal_smart = s.smart;
+  if (s.before.inverted + s.before.degenerate < s.before.elements) {
+    s.normal_smart.sj_floor = s.before.scaled_jacobian.worst_valid;
+    s.normal_smart.condition_ceiling = s.before.condition.worst_valid;
+  }
 
   s.interior = interior_vertices(mesh);
   const SurfaceDomain* domain = options.domain;
@@ -209,6 +262,7 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
       if (vertex_edges[i] >= 3 || (vertex_edges[i] >= 2 && s.features.vertex_kind[i] == kCorner))
         fixed[i] = 1;
     s.diffusion = std::make_unique<SurfaceDiffusion>(s.surface, fixed);
+    s.normal_fixed = fixed;
     s.dt = options.surface.dt > 0 ? options.surface.dt : default_diffusion_dt(s.surface);
     s.step_dt = s.dt;
   }
@@ -246,7 +300,7 @@ void HexFlowRun::normal_step() {
         t = s.targets[to_surface[v]];
         return true;
       },
-      s.smart);
+      s.normal_smart);
   s.normal_moves += m;
   ++s.normal_done;
   HexNormalStep row;
@@ -305,6 +359,7 @@ HexFlowReport HexFlowRun::finish() {
   State& s = *s_;
   HexMesh& mesh = s.mesh;
   const HexTopology& topo = mesh.topology();
+  if (s.normal_done > 0) restore_volume();
   // The guarantee: never NaN, never more inverted hexes than were read.
   const QualitySummary after = summarize(hex_mesh_quality(mesh));
   std::size_t bad = 0;
@@ -341,6 +396,8 @@ HexFlowReport HexFlowRun::finish() {
   r.normal_moves = s.normal_moves;
   r.tangent_moves = s.tangent_moves;
   r.interior_moves = s.interior_moves;
+  r.volume_offset = s.volume_offset;
+  r.volume_moves = s.volume_moves;
   r.volume_before = s.volume_before;
   r.volume_after = volume_after;
   r.volume_change_relative =

@@ -96,6 +96,10 @@ struct HexFlowReport {
   std::vector<HexNormalStep> normal_steps;
   std::vector<MoveCounts> tangent_steps, interior_steps;  // one per step
   MoveCounts normal_moves, tangent_moves, interior_moves;  // totals
+  // Denoising on a closed boundary: the common normal offset that restored the enclosed volume
+  // at the end (length unit; 0 without denoise) and the moves it made.
+  double volume_offset = 0;
+  MoveCounts volume_moves;
   // Enclosed by the boundary surface (cubic units).
   double volume_before = 0, volume_after = 0, volume_change_relative = 0;
   double max_distance_to_input = 0;  // boundary vertices to the input boundary surface
@@ -132,6 +136,7 @@ class HexFlowRun {
   void restore_input();  // puts the input positions back
 
  private:
+  void restore_volume();  // at the end of a denoising run (hex_flow.cpp)
   struct State;
   std::unique_ptr<State> s_;
 };

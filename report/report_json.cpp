@@ -155,7 +155,9 @@ nlohmann::json to_json(const HexFlowReport& r) {
   d["interior_steps"] = array_json(r.interior_steps);
   d["moves"] = {{"normal", to_json(r.normal_moves)},
                 {"tangent", to_json(r.tangent_moves)},
-                {"interior", to_json(r.interior_moves)}};
+                {"interior", to_json(r.interior_moves)},
+                {"volume", to_json(r.volume_moves)}};
+  d["volume_offset"] = r.volume_offset;
   d["volume_before"] = r.volume_before;
   d["volume_after"] = r.volume_after;
   d["volume_change_relative"] = r.volume_change_relative;

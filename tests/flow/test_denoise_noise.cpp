@@ -189,11 +189,15 @@ TEST_CASE("denoise on a unit cube with 1 % noise (seeds 2 and 3): face flatness 
   }
 }
 
-TEST_CASE("hex flow --denoise on an O-grid ball with 1 % boundary noise (seed 3): boundary spread "
-          "falls >= 6x, volume within 0.1 %, 0 inverted hexes",
+// Measured: 7.1x, 8.7x, 9.6x for seeds 1-3 (5.1x, 6.0x, 6.9x while a move could not lower its
+// ring's worst at all); volume within 4e-8 after its restoration; worst 0.577 -> 0.712-0.715.
+TEST_CASE("hex flow --denoise on an O-grid ball with 1 % boundary noise (seeds 1-3): boundary spread "
+          "falls >= 6x, volume within 1e-6, 0 inverted hexes, worst scaled Jacobian not below the input's",
           "[flow][hex][denoise]") {
+  const int seed = GENERATE(1, 2, 3);
   HexMesh mesh = make_ogrid_ball(12, 4, 1.0);
-  add_boundary_normal_noise(mesh, 0.01, 1.0, 3);
+  add_boundary_normal_noise(mesh, 0.01, 1.0, static_cast<std::uint64_t>(seed));
+  const double worst_before = summarize(hex_mesh_quality(mesh)).scaled_jacobian.worst;
   auto spread = [](const HexMesh& h) {
     std::vector<Vec3> b;
     for (int v : h.topology().boundary_vertices) b.push_back(h.point(v));
@@ -203,9 +207,13 @@ TEST_CASE("hex flow --denoise on an O-grid ball with 1 % boundary noise (seed 3)
   HexFlowOptions o;
   o.surface.denoise = true;
   const HexFlowReport j = flow_hex(mesh, o);
-  INFO("spread " << s0 << " -> " << spread(mesh) << ", volume change " << j.volume_change_relative);
+  INFO("seed " << seed << ": spread " << s0 << " -> " << spread(mesh) << ", volume change "
+                << j.volume_change_relative);
   CHECK(s0 / spread(mesh) >= 6);
-  CHECK(std::abs(j.volume_change_relative) < 1e-3);
+  CHECK(std::abs(j.volume_change_relative) < 1e-6);
+  CHECK(j.volume_offset > 0);  // the tangent steps on the flat quads took volume: given back
   CHECK(j.inverted_after == 0);
-  CHECK(summarize(hex_mesh_quality(mesh)).inverted == 0);
+  const QualitySummary after = summarize(hex_mesh_quality(mesh));
+  CHECK(after.inverted == 0);
+  CHECK(after.scaled_jacobian.worst >= worst_before);
 }

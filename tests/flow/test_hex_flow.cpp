@@ -100,7 +100,7 @@ TEST_CASE("hex flow (test 2): an O-grid ball with 1% boundary normal noise, --de
   const HexFlowReport report = flow_hex(mesh, o);
 
   CHECK(std::abs(enclosed_volume(mesh.boundary_surface()) / volume - 1) < 0.005);
-  CHECK(radius_spread(mesh) < spread / 3);  // measured: about 5x
+  CHECK(radius_spread(mesh) < spread / 3);  // measured: 9.6x
   CHECK(quality(mesh).inverted <= inverted);
   CHECK(report.normal_steps_done == 20);
   CHECK(report.normal_moves.kept > 0);

@@ -105,11 +105,15 @@ TEST_CASE("a hex flow report serialises its per-step records, move totals by kin
   r.interior_steps = {moves(1, 1, 1, 0.3), moves(0, 0, 0, 0), moves(4, 0, 0, 0.4)};
   r.interior_moves = moves(5, 1, 1, 0.4);
   r.inverted_before = 2;
+  r.volume_offset = 0.5;
+  r.volume_moves = moves(3, 0, 0, 0.5);
   const nlohmann::json j = to_json(r);
+  CHECK(j["volume_offset"] == 0.5);
+  CHECK(j["moves"]["volume"]["kept"] == 3);
   CHECK(keys(j) == std::set<std::string>{
                        "vertices", "hexes", "boundary_vertices", "interior_vertices", "colours",
                        "features", "dt", "steps", "normal_steps", "tangent_steps", "interior_steps",
-                       "moves", "volume_before", "volume_after", "volume_change_relative",
+                       "moves", "volume_offset", "volume_before", "volume_after", "volume_change_relative",
                        "max_distance_to_input", "bounding_box_diagonal", "inverted_before",
                        "inverted_after", "quality_before", "quality_after", "seconds"});
   CHECK(j["steps"] == nlohmann::json({{"normal", 1}, {"tangent", 2}, {"interior", 3}}));
@@ -119,7 +123,7 @@ TEST_CASE("a hex flow report serialises its per-step records, move totals by kin
   CHECK(j["tangent_steps"].size() == 2);
   CHECK(j["interior_steps"].size() == 3);
   CHECK(j["moves"]["interior"]["kept"] == 5);
-  CHECK(keys(j["moves"]) == std::set<std::string>{"normal", "tangent", "interior"});
+  CHECK(keys(j["moves"]) == std::set<std::string>{"normal", "tangent", "interior", "volume"});
   CHECK(j["inverted_before"] == 2);
 }
 
