@@ -123,7 +123,8 @@ struct HexFlowRun::State {
   double volume_before = 0;
   SmartMoveOptions smart;
   SmartMoveOptions normal_smart;  // the normal steps': smart, with the input's worst as floors
-  std::vector<char> normal_fixed;  // surface vertices the diffusion holds (features)
+  std::vector<char> normal_fixed;
+  std::vector<LocalQuality> ring_floors;  // surface vertices the diffusion holds (features)
   double volume_offset = 0;
   MoveCounts volume_moves;
   std::vector<int> interior;
@@ -207,15 +208,6 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
   s.smart.max_halvings = options.surface.max_halvings;
   s.smart.check_condition = options.check_condition;
   s.smart.validate();
-  // Denoising must move the noisy vertices, whose rings the noise itself may have shaped: a
-  // normal move may lower the worst of a ring without inverted hexes as long as it stays within
-  // the worst valid hex of the input (scaled Jacobian and condition), so the mesh's worst valid
-  // element never gets worse than the input's (docs/METHOD.md §11).
-  s.normal_smart = s.smart;
-  if (s.before.inverted + s.before.degenerate < s.before.elements) {
-    s.normal_smart.sj_floor = s.before.scaled_jacobian.worst_valid;
-    s.normal_smart.condition_ceiling = s.before.condition.worst_valid;
-  }
 
   s.interior = interior_vertices(mesh);
   const SurfaceDomain* domain = options.domain;
@@ -265,6 +257,24 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
     s.normal_fixed = fixed;
     s.dt = options.surface.dt > 0 ? options.surface.dt : default_diffusion_dt(s.surface);
     s.step_dt = s.dt;
+  }
+
+  // Denoising must move the noisy vertices, whose rings the noise itself may have shaped: a
+  // normal move may lower the worst of a ring without inverted hexes down to floors (docs/METHOD.md
+  // §6.1): the acceptable limits of Verdict (scaled Jacobian 0.5, condition 8) or the ring's own
+  // input values where those are worse, and never past the input's worst valid hex.
+  s.normal_smart = s.smart;
+  if (s.diffusion && s.before.inverted + s.before.degenerate < s.before.elements) {
+    const MetricRange sj = acceptable_range("hex", Metric::scaled_jacobian);
+    const MetricRange cond = acceptable_range("hex", Metric::condition);
+    s.ring_floors.resize(mesh.num_vertices());
+    for (int v : topo.boundary_vertices) {
+      LocalQuality f = hex_vertex_quality(mesh, v);
+      f.worst_scaled_jacobian = std::max(s.before.scaled_jacobian.worst_valid, std::min(f.worst_scaled_jacobian, sj.lo));
+      f.worst_condition = std::min(s.before.condition.worst_valid, std::max(f.worst_condition, cond.hi));
+      s.ring_floors[static_cast<std::size_t>(v)] = f;
+    }
+    s.normal_smart.ring_floors = &s.ring_floors;
   }
 
   s.relax.step = options.interior_step;

@@ -13,8 +13,6 @@ void SmartMoveOptions::validate() const {
   if (max_halvings < 0 || max_halvings > 30)
     throw OptionsError("smart move: max_halvings must be in [0, 30], got " +
                        std::to_string(max_halvings));
-  if (std::isnan(sj_floor) || std::isnan(condition_ceiling))
-    throw OptionsError("smart move: sj_floor and condition_ceiling must not be NaN");
 }
 
 MoveCounts& MoveCounts::operator+=(const MoveCounts& o) {
@@ -57,9 +55,12 @@ MoveOutcome smart_move(HexMesh& mesh, int v, const Vec3& target, const SmartMove
     if (map) c = map(v, c);
     if (!finite(c)) continue;
     const LocalQuality after = options.smart ? hex_vertex_quality(mesh, v, c) : LocalQuality{};
-    const bool above_floors = options.smart && after.inverted == 0 && before.inverted == 0 &&
-                              after.worst_scaled_jacobian >= options.sj_floor &&
-                              (!options.check_condition || after.worst_condition <= options.condition_ceiling);
+    bool above_floors = false;
+    if (options.smart && options.ring_floors && after.inverted == 0 && before.inverted == 0) {
+      const LocalQuality& f = (*options.ring_floors)[static_cast<std::size_t>(v)];
+      above_floors = after.worst_scaled_jacobian >= f.worst_scaled_jacobian &&
+                     (!options.check_condition || after.worst_condition <= f.worst_condition);
+    }
     if (!options.smart || above_floors || smart_accepts(before, after, options.check_condition)) {
       mesh.points()[v] = c;
       if (moved) *moved = (c - x).norm();

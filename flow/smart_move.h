@@ -9,9 +9,9 @@
 //   - it stays the same, the worst scaled Jacobian does not drop (an inverted hex has a negative
 //     one, so a move that raises it is accepted next to inverted hexes) and, if no hex of the
 //     ring is inverted (and check_condition), the worst condition number does not rise.
-//   - or, with floors set (SmartMoveOptions::sj_floor, condition_ceiling; the denoising normal
-//     steps set them to the input's worst valid hex), no hex of the ring is inverted before or
-//     after and its worst stays within the floors.
+//   - or, with floors set (SmartMoveOptions::ring_floors; the hex flow's denoising normal steps
+//     set them, docs/METHOD.md §6.1), no hex of the ring is inverted before or after and its
+//     worst stays within the vertex's floors.
 // So the inverted count never rises, and on a mesh without inverted hexes neither the worst
 // scaled Jacobian nor the worst condition number of the mesh can get worse (with floors: worse
 // than the floors).
@@ -23,7 +23,6 @@
 #pragma once
 #include <cstddef>
 #include <functional>
-#include <limits>
 #include <vector>
 
 #include "mesh/hex_mesh.h"
@@ -35,12 +34,11 @@ struct SmartMoveOptions {
   bool smart = true;     // false: keep every finite move unchanged (plain flow)
   int max_halvings = 3;  // shorten a rejected move by halving at most this many times
   bool check_condition = true;  // also require the worst condition number not to rise
-  // Floors in place of "may not drop", for rings without inverted hexes: a candidate whose ring
-  // has no inverted hex before and after, a worst scaled Jacobian >= sj_floor and (if
-  // check_condition) a worst condition <= condition_ceiling passes even where the ring's worst
-  // got worse. Off (the default) at sj_floor = +inf.
-  double sj_floor = std::numeric_limits<double>::infinity();
-  double condition_ceiling = 0;
+  // Floors in place of "may not drop" (indexed by mesh vertex; null, the default: none): a
+  // candidate for vertex v whose ring has no inverted hex before and after, a worst scaled
+  // Jacobian >= (*ring_floors)[v].worst_scaled_jacobian and (if check_condition) a worst
+  // condition <= (*ring_floors)[v].worst_condition passes even where the ring's worst got worse.
+  const std::vector<LocalQuality>* ring_floors = nullptr;
   void validate() const;  // throws OptionsError
 };
 
