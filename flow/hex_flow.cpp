@@ -166,21 +166,12 @@ void HexFlowRun::restore_volume() {
   State& s = *s_;
   if (!s.surface.topology().closed()) return;
   const std::vector<int>& to_surface = s.mesh.topology().mesh_to_surface;
+  std::vector<char> free(s.normal_fixed.size());
+  for (std::size_t i = 0; i < free.size(); ++i) free[i] = !s.normal_fixed[i];
   for (int pass = 0; pass < 2; ++pass) {
     s.sync_surface();
     const std::vector<Vec3> n = vertex_normals(s.surface);
-    std::vector<double> area(n.size(), 0.0);  // a quarter of each quad's area per corner
-    for (const Quad& q : s.surface.quads()) {
-      const double a = 0.125 * (s.surface.point(q[2]) - s.surface.point(q[0]))
-                                   .cross(s.surface.point(q[3]) - s.surface.point(q[1]))
-                                   .norm();
-      for (int k = 0; k < 4; ++k) area[static_cast<std::size_t>(q[k])] += a;
-    }
-    double free_area = 0;
-    for (std::size_t i = 0; i < n.size(); ++i)
-      if (!s.normal_fixed[i]) free_area += area[i];
-    if (!(free_area > 0)) return;
-    const double d = (s.volume_before - boundary_volume(s.mesh)) / free_area;
+    const double d = volume_restoring_offset(s.surface, s.volume_before, free);
     if (!std::isfinite(d) || d == 0) return;
     s.volume_moves += smart_sweep(
         s.mesh, s.boundary_colours,

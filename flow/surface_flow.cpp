@@ -258,18 +258,12 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
   double volume_offset = 0;
   if (denoised && topo.closed()) {
     const double target = volume_before;
+    std::vector<char> free(mesh.num_vertices());
+    for (std::size_t v = 0; v < free.size(); ++v) free[v] = features.vertex_kind[v] == kFree;
     for (int pass = 0; pass < 2; ++pass) {
       const std::vector<Vec3> n = vertex_normals(mesh);
-      double free_area = 0;
-      std::vector<double> areas(n.size(), 0.0);  // a quarter of each quad's area per corner
-      for (const Quad& Q : mesh.quads()) {
-        const double a = 0.125 * (mesh.point(Q[2]) - mesh.point(Q[0])).cross(mesh.point(Q[3]) - mesh.point(Q[1])).norm();
-        for (int k = 0; k < 4; ++k) areas[Q[k]] += a;
-      }
-      for (std::size_t v = 0; v < n.size(); ++v)
-        if (features.vertex_kind[v] == kFree) free_area += areas[v];
-      if (!(free_area > 0)) break;
-      const double d = (target - enclosed_volume(mesh)) / free_area;
+      const double d = volume_restoring_offset(mesh, target, free);
+      if (d == 0) break;
       std::vector<Vec3> to(mesh.points());
       for (std::size_t v = 0; v < n.size(); ++v)
         if (features.vertex_kind[v] == kFree) to[v] += d * n[v];

@@ -234,6 +234,18 @@ double enclosed_volume(const QuadMesh& mesh) {
   return v / 6.0;
 }
 
+double volume_restoring_offset(const QuadMesh& mesh, double target, const std::vector<char>& free) {
+  std::vector<double> area(mesh.num_vertices(), 0.0);
+  for (const Quad& q : mesh.quads()) {
+    const double a = 0.125 * (mesh.point(q[2]) - mesh.point(q[0])).cross(mesh.point(q[3]) - mesh.point(q[1])).norm();
+    for (int k = 0; k < 4; ++k) area[static_cast<std::size_t>(q[k])] += a;
+  }
+  double free_area = 0;
+  for (std::size_t v = 0; v < area.size(); ++v)
+    if (free[v]) free_area += area[v];
+  return free_area > 0 ? (target - enclosed_volume(mesh)) / free_area : 0.0;
+}
+
 double surface_area(const QuadMesh& mesh) {
   const auto& P = mesh.points();
   double s = 0;

@@ -85,6 +85,11 @@ Vec3 quad_normal(const QuadMesh& mesh, int q);
 // diagonals into triangles averaged over both splits); positive for outward orientation.
 double enclosed_volume(const QuadMesh& mesh);
 
+// The common offset d along the vertex normals that moves the vertices with free[v] set so that
+// the enclosed volume becomes `target` to first order: (target - enclosed_volume) / A, A the area
+// of those vertices (a quarter of each quad's diagonal-cross area per corner). 0 when A is 0.
+double volume_restoring_offset(const QuadMesh& mesh, double target, const std::vector<char>& free);
+
 // Total area, each quad as the average of its two diagonal triangulations.
 double surface_area(const QuadMesh& mesh);
 

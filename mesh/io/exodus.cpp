@@ -46,7 +46,12 @@ namespace hexflow::io {
 
 namespace {
 
-// The library keeps its options and last error in globals: one call at a time.
+// A function of a loaded library, by name, typed as its declaration F (null when absent).
+template <class F>
+F symbol(void* handle, const char* name) {
+  return reinterpret_cast<F>(dlsym(handle, name));
+}
+
 // The Exodus II library, loaded at the first Exodus file rather than at start-up: it brings
 // netCDF, HDF5 and MPI with it (some 60 shared libraries, about 20 ms of loading for every run of
 // every command). Its functions are looked up once, by their names in exodusII.h, and checked
@@ -99,39 +104,39 @@ const ExodusLibrary& exodus_library() {
                 " (Debian package libexodusii5): " + (why ? why : "unknown error");
       return e;
     }
-    e.opts = reinterpret_cast<decltype(&ex_opts)>(dlsym(h, "ex_opts"));
-    e.inquire_int = reinterpret_cast<decltype(&ex_inquire_int)>(dlsym(h, "ex_inquire_int"));
-    e.get_block = reinterpret_cast<decltype(&ex_get_block)>(dlsym(h, "ex_get_block"));
-    e.set_max_name_length = reinterpret_cast<decltype(&ex_set_max_name_length)>(dlsym(h, "ex_set_max_name_length"));
-    e.put_var = reinterpret_cast<decltype(&ex_put_var)>(dlsym(h, "ex_put_var"));
-    e.put_set_param = reinterpret_cast<decltype(&ex_put_set_param)>(dlsym(h, "ex_put_set_param"));
-    e.put_set = reinterpret_cast<decltype(&ex_put_set)>(dlsym(h, "ex_put_set"));
-    e.get_var = reinterpret_cast<decltype(&ex_get_var)>(dlsym(h, "ex_get_var"));
-    e.get_set_param = reinterpret_cast<decltype(&ex_get_set_param)>(dlsym(h, "ex_get_set_param"));
-    e.get_set = reinterpret_cast<decltype(&ex_get_set)>(dlsym(h, "ex_get_set"));
-    e.get_init = reinterpret_cast<decltype(&ex_get_init)>(dlsym(h, "ex_get_init"));
-    e.close = reinterpret_cast<decltype(&ex_close)>(dlsym(h, "ex_close"));
-    e.set_int64_status = reinterpret_cast<decltype(&ex_set_int64_status)>(dlsym(h, "ex_set_int64_status"));
-    e.put_variable_param = reinterpret_cast<decltype(&ex_put_variable_param)>(dlsym(h, "ex_put_variable_param"));
-    e.put_variable_names = reinterpret_cast<decltype(&ex_put_variable_names)>(dlsym(h, "ex_put_variable_names"));
-    e.put_truth_table = reinterpret_cast<decltype(&ex_put_truth_table)>(dlsym(h, "ex_put_truth_table"));
-    e.put_time = reinterpret_cast<decltype(&ex_put_time)>(dlsym(h, "ex_put_time"));
-    e.put_names = reinterpret_cast<decltype(&ex_put_names)>(dlsym(h, "ex_put_names"));
-    e.put_init = reinterpret_cast<decltype(&ex_put_init)>(dlsym(h, "ex_put_init"));
-    e.put_coord_names = reinterpret_cast<decltype(&ex_put_coord_names)>(dlsym(h, "ex_put_coord_names"));
-    e.put_coord = reinterpret_cast<decltype(&ex_put_coord)>(dlsym(h, "ex_put_coord"));
-    e.put_conn = reinterpret_cast<decltype(&ex_put_conn)>(dlsym(h, "ex_put_conn"));
-    e.put_block = reinterpret_cast<decltype(&ex_put_block)>(dlsym(h, "ex_put_block"));
-    e.get_variable_param = reinterpret_cast<decltype(&ex_get_variable_param)>(dlsym(h, "ex_get_variable_param"));
-    e.get_variable_names = reinterpret_cast<decltype(&ex_get_variable_names)>(dlsym(h, "ex_get_variable_names"));
-    e.get_truth_table = reinterpret_cast<decltype(&ex_get_truth_table)>(dlsym(h, "ex_get_truth_table"));
-    e.get_names = reinterpret_cast<decltype(&ex_get_names)>(dlsym(h, "ex_get_names"));
-    e.get_ids = reinterpret_cast<decltype(&ex_get_ids)>(dlsym(h, "ex_get_ids"));
-    e.get_err = reinterpret_cast<decltype(&ex_get_err)>(dlsym(h, "ex_get_err"));
-    e.get_coord = reinterpret_cast<decltype(&ex_get_coord)>(dlsym(h, "ex_get_coord"));
-    e.get_conn = reinterpret_cast<decltype(&ex_get_conn)>(dlsym(h, "ex_get_conn"));
-    e.open_int = reinterpret_cast<decltype(&ex_open_int)>(dlsym(h, "ex_open_int"));
-    e.create_int = reinterpret_cast<decltype(&ex_create_int)>(dlsym(h, "ex_create_int"));
+    e.opts = symbol<decltype(&ex_opts)>(h, "ex_opts");
+    e.inquire_int = symbol<decltype(&ex_inquire_int)>(h, "ex_inquire_int");
+    e.get_block = symbol<decltype(&ex_get_block)>(h, "ex_get_block");
+    e.set_max_name_length = symbol<decltype(&ex_set_max_name_length)>(h, "ex_set_max_name_length");
+    e.put_var = symbol<decltype(&ex_put_var)>(h, "ex_put_var");
+    e.put_set_param = symbol<decltype(&ex_put_set_param)>(h, "ex_put_set_param");
+    e.put_set = symbol<decltype(&ex_put_set)>(h, "ex_put_set");
+    e.get_var = symbol<decltype(&ex_get_var)>(h, "ex_get_var");
+    e.get_set_param = symbol<decltype(&ex_get_set_param)>(h, "ex_get_set_param");
+    e.get_set = symbol<decltype(&ex_get_set)>(h, "ex_get_set");
+    e.get_init = symbol<decltype(&ex_get_init)>(h, "ex_get_init");
+    e.close = symbol<decltype(&ex_close)>(h, "ex_close");
+    e.set_int64_status = symbol<decltype(&ex_set_int64_status)>(h, "ex_set_int64_status");
+    e.put_variable_param = symbol<decltype(&ex_put_variable_param)>(h, "ex_put_variable_param");
+    e.put_variable_names = symbol<decltype(&ex_put_variable_names)>(h, "ex_put_variable_names");
+    e.put_truth_table = symbol<decltype(&ex_put_truth_table)>(h, "ex_put_truth_table");
+    e.put_time = symbol<decltype(&ex_put_time)>(h, "ex_put_time");
+    e.put_names = symbol<decltype(&ex_put_names)>(h, "ex_put_names");
+    e.put_init = symbol<decltype(&ex_put_init)>(h, "ex_put_init");
+    e.put_coord_names = symbol<decltype(&ex_put_coord_names)>(h, "ex_put_coord_names");
+    e.put_coord = symbol<decltype(&ex_put_coord)>(h, "ex_put_coord");
+    e.put_conn = symbol<decltype(&ex_put_conn)>(h, "ex_put_conn");
+    e.put_block = symbol<decltype(&ex_put_block)>(h, "ex_put_block");
+    e.get_variable_param = symbol<decltype(&ex_get_variable_param)>(h, "ex_get_variable_param");
+    e.get_variable_names = symbol<decltype(&ex_get_variable_names)>(h, "ex_get_variable_names");
+    e.get_truth_table = symbol<decltype(&ex_get_truth_table)>(h, "ex_get_truth_table");
+    e.get_names = symbol<decltype(&ex_get_names)>(h, "ex_get_names");
+    e.get_ids = symbol<decltype(&ex_get_ids)>(h, "ex_get_ids");
+    e.get_err = symbol<decltype(&ex_get_err)>(h, "ex_get_err");
+    e.get_coord = symbol<decltype(&ex_get_coord)>(h, "ex_get_coord");
+    e.get_conn = symbol<decltype(&ex_get_conn)>(h, "ex_get_conn");
+    e.open_int = symbol<decltype(&ex_open_int)>(h, "ex_open_int");
+    e.create_int = symbol<decltype(&ex_create_int)>(h, "ex_create_int");
     if (!(e.opts && e.inquire_int && e.get_block && e.set_max_name_length && e.put_var && e.put_set_param && e.put_set && e.get_var && e.get_set_param && e.get_set && e.get_init && e.close && e.set_int64_status && e.put_variable_param && e.put_variable_names && e.put_truth_table && e.put_time && e.put_names && e.put_init && e.put_coord_names && e.put_coord && e.put_conn && e.put_block && e.get_variable_param && e.get_variable_names && e.get_truth_table && e.get_names && e.get_ids && e.get_err && e.get_coord && e.get_conn && e.open_int && e.create_int))
       e.error = std::string("the Exodus II library ") + HEXFLOW_EXODUS_SONAME + " lacks a function this build needs";
     return e;
@@ -141,6 +146,7 @@ const ExodusLibrary& exodus_library() {
 
 const ExodusLibrary& exo() { return exodus_library(); }
 
+// The library keeps its options and last error in globals: one call at a time.
 std::mutex& exodus_mutex() {
   static std::mutex m;
   return m;
@@ -912,16 +918,15 @@ struct Netcdf {
   static const Netcdf& get() {
     static const Netcdf n = [] {
       Netcdf f;
-      const auto sym = [](const char* name) { return dlsym(RTLD_DEFAULT, name); };
-      f.open = reinterpret_cast<decltype(&nc_open)>(sym("nc_open"));
-      f.close = reinterpret_cast<decltype(&nc_close)>(sym("nc_close"));
-      f.strerror = reinterpret_cast<decltype(&nc_strerror)>(sym("nc_strerror"));
-      f.nvars = reinterpret_cast<decltype(&nc_inq_nvars)>(sym("nc_inq_nvars"));
-      f.varname = reinterpret_cast<decltype(&nc_inq_varname)>(sym("nc_inq_varname"));
-      f.varndims = reinterpret_cast<decltype(&nc_inq_varndims)>(sym("nc_inq_varndims"));
-      f.vardimid = reinterpret_cast<decltype(&nc_inq_vardimid)>(sym("nc_inq_vardimid"));
-      f.dim = reinterpret_cast<decltype(&nc_inq_dim)>(sym("nc_inq_dim"));
-      f.attlen = reinterpret_cast<decltype(&nc_inq_attlen)>(sym("nc_inq_attlen"));
+      f.open = symbol<decltype(&nc_open)>(RTLD_DEFAULT, "nc_open");
+      f.close = symbol<decltype(&nc_close)>(RTLD_DEFAULT, "nc_close");
+      f.strerror = symbol<decltype(&nc_strerror)>(RTLD_DEFAULT, "nc_strerror");
+      f.nvars = symbol<decltype(&nc_inq_nvars)>(RTLD_DEFAULT, "nc_inq_nvars");
+      f.varname = symbol<decltype(&nc_inq_varname)>(RTLD_DEFAULT, "nc_inq_varname");
+      f.varndims = symbol<decltype(&nc_inq_varndims)>(RTLD_DEFAULT, "nc_inq_varndims");
+      f.vardimid = symbol<decltype(&nc_inq_vardimid)>(RTLD_DEFAULT, "nc_inq_vardimid");
+      f.dim = symbol<decltype(&nc_inq_dim)>(RTLD_DEFAULT, "nc_inq_dim");
+      f.attlen = symbol<decltype(&nc_inq_attlen)>(RTLD_DEFAULT, "nc_inq_attlen");
       return f;
     }();
     return n;
