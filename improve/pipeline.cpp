@@ -112,9 +112,22 @@ int element_node(const QuadMesh& m, int e, int k) { return m.quad(e)[k]; }
 int element_nodes(const HexMesh&) { return 8; }
 int element_nodes(const QuadMesh&) { return 4; }
 
+// Hexes of the mesh on a boundary face turned against the surface around it (a fold of the
+// surface, reversed_boundary_faces): hex id -> that face's vertices. None for quad meshes.
+std::map<int, Quad> hexes_on_folds(const HexMesh& mesh) {
+  std::map<int, Quad> out;
+  const HexTopology& t = mesh.topology();
+  const std::vector<char> folded = reversed_boundary_faces(mesh);
+  for (std::size_t f = 0; f < folded.size(); ++f)
+    if (folded[f]) out.emplace(t.boundary_face_hex[f], t.boundary_faces[f]);
+  return out;
+}
+std::map<int, Quad> hexes_on_folds(const QuadMesh&) { return {}; }
+
 // Every element of the result that is still inverted, with the reason: the optimiser's own
-// (an element it proved it cannot fix with the given freedom), or that no patch it tried found
-// a position of the free vertices with every corner positive.
+// (an element it proved it cannot fix with the given freedom); that its boundary face lies
+// where the surface folds over itself and the boundary is held on that surface; or that no
+// patch it tried found a position of the free vertices with every corner positive.
 template <class Mesh>
 std::vector<UnfixableElement> left_inverted(const Mesh& mesh, const std::vector<PipelineStage>& stages,
                                             const PipelineOptions& options) {
@@ -127,6 +140,7 @@ std::vector<UnfixableElement> left_inverted(const Mesh& mesh, const std::vector<
   }
   const char* kind = element_nodes(mesh) == 8 ? "hex " : "quad ";
   const auto& boundary = mesh.topology().is_boundary_vertex;
+  const std::map<int, Quad> folds = hexes_on_folds(mesh);
   for (std::size_t e = 0; e < q.size(); ++e) {
     if (!q[e].inverted) continue;
     const auto it = known.find(static_cast<int>(e));
@@ -139,6 +153,20 @@ std::vector<UnfixableElement> left_inverted(const Mesh& mesh, const std::vector<
       on_boundary = on_boundary || boundary[element_node(mesh, static_cast<int>(e), k)];
     UnfixableElement u;
     u.element = static_cast<int>(e);
+    const auto fold = folds.find(static_cast<int>(e));
+    if (fold != folds.end() && options.optimize.surface_tolerance == 0 &&
+        !options.optimize.fixed_boundary) {
+      const Quad& f = fold->second;
+      u.reason = kind + std::to_string(e) + ": still inverted; its boundary face (vertices " +
+                 std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) +
+                 " " + std::to_string(f[3]) +
+                 ") faces against the boundary faces around it: the input surface folds over "
+                 "itself there, and with the boundary held on that surface no patch the "
+                 "optimiser tried unfolds it (let the boundary leave the surface where it "
+                 "folds: --surface-tolerance D)";
+      out.push_back(u);
+      continue;
+    }
     u.reason = kind + std::to_string(e) +
                ": still inverted; no patch the optimiser tried (its tangled region as a whole, "
                "then up to " + std::to_string(options.optimize.max_rings) +

@@ -98,4 +98,11 @@ double hex_volume(const std::array<Vec3, 8>& p);
 double mean_edge_length(const HexMesh& mesh);
 double mean_edge_length(const std::vector<Vec3>& points, const HexTopology& topology);
 
+// Boundary faces turned against the surface around them, one flag per topology().boundary_faces
+// entry: the face's outward normal (its bilinear centre normal, (p2 - p0) x (p3 - p1)) points
+// against the sum of the normals of the other boundary faces that share a vertex with it. There
+// the surface folds over itself (a pleat), and a hex on such a face is inverted unless its
+// interior vertices cross the surface or the face's vertices move off the fold.
+std::vector<char> reversed_boundary_faces(const HexMesh& mesh);
+
 }  // namespace hexflow

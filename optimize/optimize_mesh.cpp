@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "mesh/errors.h"
 #include "metrics/hex_quality.h"
@@ -181,9 +183,6 @@ void solve_batches(const ElementMeshView& view, std::vector<Vec3>& points,
   }
 }
 
-// The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason. The
-// global max-min rounds may let the worst condition number rise up to global_condition_factor
-// times max(max_condition, its value when they start).
 // The whole mesh as one patch: every element with a movable vertex, its vertices, the movable
 // ones free (the global untangling and the average stage).
 Patch whole_mesh_patch(const ElementMeshView& view, const std::vector<char>& movable) {
@@ -207,6 +206,15 @@ Patch whole_mesh_patch(const ElementMeshView& view, const std::vector<char>& mov
   return whole;
 }
 
+// The largest patch solved as one problem by the average stage and the global max-min rounds
+// (docs/METHOD.md §9.5); larger ones are solved in blocks, so that the solver's memory (about
+// 2.5 kB per element) stops growing with the mesh.
+constexpr std::size_t kMaxSolveElements = 65536;
+
+
+// The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason. The
+// global max-min rounds may let the worst condition number rise up to global_condition_factor
+// times max(max_condition, its value when they start).
 void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Csr& vertex_elements,
                 const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0,
                 double global_condition_factor) {
@@ -617,12 +625,24 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     settings.guard_only = true;
     settings.ceres_threads = threads;
     const std::vector<Vec3> round_start = points;
-    for (const Patch& patch : sel.patches) {
-      settings.seconds = options.max_seconds - seconds_since(t0);
-      if (!(settings.seconds > 0)) break;
-      const PatchOutcome o = solve_patch(view, patch, points, skip, settings);
-      ++report.patches_solved;
-      if (o.accepted) ++report.patches_accepted;
+    for (Patch& patch : sel.patches) {
+      // A region of more than kMaxSolveElements elements is solved in blocks, two sweeps.
+      std::vector<std::vector<Patch>> sweeps;
+      if (patch.elements.size() > kMaxSolveElements) {
+        for (int shift = 0; shift < 2; ++shift)
+          sweeps.push_back(split_patch(*view.element_vertices, view.nodes, points, patch, kMaxSolveElements, shift));
+      } else {
+        sweeps.emplace_back();
+        sweeps.back().push_back(std::move(patch));
+      }
+      for (const std::vector<Patch>& blocks : sweeps)
+        for (const Patch& block : blocks) {
+          settings.seconds = options.max_seconds - seconds_since(t0);
+          if (!(settings.seconds > 0) || block.free_vertices.empty()) continue;
+          const PatchOutcome o = solve_patch(view, block, points, skip, settings);
+          ++report.patches_solved;
+          if (o.accepted) ++report.patches_accepted;
+        }
     }
     judge_all();
     if (average_sj() < mm_average - kAverageLoss) {
@@ -753,8 +773,13 @@ void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom
 // a movable vertex) as one patch, the shape objective with p = 2 under the guard at the mesh's
 // worst valid scaled Jacobian, so that the shape of every element improves, not only of the
 // bad ones. Kept only when the worst valid scaled Jacobian is not lower, no element breaks, the
-// worst condition number does not rise and the sum of the scaled Jacobians rises (else shorter steps towards the solution are tried). Broken elements left
-// by the passes keep their non-positive frames out of the energy, and none may get worse.
+// worst condition number does not rise and the sum of the scaled Jacobians rises (else shorter
+// steps towards the solution are tried). Broken elements left by the passes keep their
+// non-positive frames out of the energy, and none may get worse. A mesh of more than
+// kMaxSolveElements such elements is solved in blocks (split_patch), one after the other, in
+// two sweeps; each block is judged by the same rule against its own worst values, so the
+// mesh's worst values cannot fall either.
+
 void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
                    const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
   if (!options.shape || !options.average) return;
@@ -763,7 +788,7 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   if (!(left > 0)) return;
   std::vector<char> movable(points.size(), 0);
   for (std::size_t v = 0; v < points.size(); ++v) movable[v] = (*view.freedom)[v].dofs > 0;
-  const Patch whole = whole_mesh_patch(view, movable);
+  Patch whole = whole_mesh_patch(view, movable);
   if (whole.free_vertices.empty()) return;
   const std::vector<char> skip(view.element_vertices->size() / view.nodes, 0);
   PatchSettings settings;
@@ -774,19 +799,40 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   settings.shape_iterations = std::max(1, options.solver_iterations / 2);
   settings.condition_cap = 0;  // the worst condition number may not rise
   settings.ceres_threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  const bool blocked = whole.elements.size() > kMaxSolveElements;
   // Two objectives, each kept only by the average rule: the squared condition numbers (the
   // mean-ratio family of Mesquite's shape improver; on paving meshes the larger gain), then
   // the scaled Jacobians themselves (where the first trades scaled Jacobian for condition).
   std::vector<AverageRun> runs;
   for (const double p : {2.0, optimize_detail::kSjAverageP}) {
-    settings.seconds = options.max_seconds - seconds_since(t0);
-    if (!(settings.seconds > 0)) break;
     settings.average_p = p;
-    const PatchOutcome o = solve_patch(view, whole, points, skip, settings);
-    ++report.patches_solved;
-    report.patches_accepted += o.accepted;
-    runs.push_back({p == 2.0 ? AverageRun::Objective::condition : AverageRun::Objective::scaled_jacobian,
-                    o.accepted, o.moved});
+    AverageRun r{p == 2.0 ? AverageRun::Objective::condition : AverageRun::Objective::scaled_jacobian,
+                 false, 0};
+    bool out_of_time = false, solved = false;
+    for (int shift = 0; shift < (blocked ? 2 : 1) && !out_of_time; ++shift) {
+      std::vector<Patch> blocks;
+      if (blocked)
+        blocks = split_patch(*view.element_vertices, view.nodes, points, whole, kMaxSolveElements, shift);
+      else
+        blocks.push_back(std::move(whole));
+      for (const Patch& b : blocks) {
+        settings.seconds = options.max_seconds - seconds_since(t0);
+        if (!(settings.seconds > 0)) {
+          out_of_time = true;
+          break;
+        }
+        if (b.free_vertices.empty()) continue;
+        const PatchOutcome o = solve_patch(view, b, points, skip, settings);
+        solved = true;
+        ++report.patches_solved;
+        report.patches_accepted += o.accepted;
+        r.accepted = r.accepted || o.accepted;
+        r.vertices_moved += o.moved;
+      }
+      if (!blocked) whole = std::move(blocks.front());
+    }
+    if (solved) runs.push_back(r);
+    if (out_of_time) break;
   }
   report.average_stage = std::move(runs);
 }

@@ -435,8 +435,18 @@ void project_sliding(LocalPatch& lp, const ElementMeshView& view, const std::vec
   }
 }
 
+// The L-BFGS memory of one solve: 2 * rank vectors of nparams doubles. Above
+// kLbfgsHistoryBytes the rank is lowered, to no less than 5 (docs/METHOD.md §9.5): a patch of
+// 150,000 parameters or fewer (about 50,000 free vertices) keeps the rank it asks for.
+constexpr double kLbfgsHistoryBytes = 48.0 * (1 << 20);
+int bounded_rank(int rank, int nparams) {
+  const double fit = kLbfgsHistoryBytes / (16.0 * std::max(1, nparams));
+  return fit >= rank ? rank : std::max(std::min(rank, 5), static_cast<int>(fit));
+}
+
 ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double seconds_left,
-                                                    double function_tolerance, int rank = 20) {
+                                                    double function_tolerance, int nparams,
+                                                    int rank = 20) {
   ceres::GradientProblemSolver::Options so;
   so.line_search_direction_type = ceres::LBFGS;
   so.max_num_iterations = iterations;
@@ -448,7 +458,7 @@ ceres::GradientProblemSolver::Options lbfgs_options(int iterations, double secon
   // Scales the initial inverse Hessian of each L-BFGS update by the curvature seen along the
   // last step: about a third fewer iterations on the untangling and shape problems.
   so.use_approximate_eigenvalue_bfgs_scaling = true;
-  so.max_lbfgs_rank = rank;
+  so.max_lbfgs_rank = bounded_rank(rank, nparams);
   return so;
 }
 
@@ -514,7 +524,8 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     // L-BFGS memory, 10) saves most of the iterations (measured on 32k-hex meshes with 7-24 %
     // of the hexes inverted: 25-35 % less time, the same result).
     ceres::GradientProblemSolver::Options so =
-        lbfgs_options(settings.untangle_iterations, left, large ? 3e-5 : 1e-5, large ? 10 : 20);
+        lbfgs_options(settings.untangle_iterations, left, large ? 3e-5 : 1e-5, nparams,
+                      large ? 10 : 20);
     if (large) so.line_search_sufficient_curvature_decrease = 0.95;  // fewer line-search steps
     ceres::Solve(so, *problem, t.data(), &summary);
     fn->apply(t.data());
@@ -623,8 +634,8 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     }
     ceres::GradientProblemSolver::Summary summary;
     std::vector<double> keep = t;
-    ceres::Solve(lbfgs_options(settings.shape_iterations, left, 1e-6), *problem, t.data(),
-                 &summary);
+    ceres::Solve(lbfgs_options(settings.shape_iterations, left, 1e-6, static_cast<int>(t.size())),
+                 *problem, t.data(), &summary);
     const bool gained = summary.final_cost <= summary.initial_cost && std::isfinite(summary.final_cost);
     if (!gained) t = keep;
     fn->apply(t.data());

@@ -1,7 +1,10 @@
 #include "optimize/patches.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <unordered_map>
+#include <utility>
 
 namespace hexflow {
 namespace {
@@ -123,6 +126,79 @@ PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes
     out.patches.push_back(std::move(p));
   }
   return out;
+}
+
+std::vector<Patch> split_patch(const std::vector<int>& element_vertices, int nodes,
+                               const std::vector<Vec3>& points, const Patch& patch,
+                               std::size_t max_elements, int shift) {
+  const int n = nodes;
+  const std::vector<int>& ev = element_vertices;
+  const std::size_t m = patch.elements.size();
+  if (m <= max_elements || max_elements == 0) return {patch};
+  std::vector<Vec3> centre(m);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t i = 0; i < m; ++i) {
+    Vec3 c = Vec3::Zero();
+    for (int k = 0; k < n; ++k) c += points[ev[static_cast<std::size_t>(patch.elements[i]) * n + k]];
+    centre[i] = c / n;
+    lo = lo.cwiseMin(centre[i]);
+    hi = hi.cwiseMax(centre[i]);
+  }
+  const double span = std::max((hi - lo).maxCoeff(), 1e-300);
+  auto spread = [](std::uint64_t x) {  // 21 bits to every third bit of 63
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
+  };
+  std::vector<std::pair<std::uint64_t, int>> order(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      double r = (centre[i][a] - lo[a]) / span;
+      r = r > 0 ? std::min(r, 1.0) : 0.0;  // also for a non-finite centroid
+      // shift 1: the curve of a grid moved by a third of the box and twice as large, whose
+      // cell faces at every level miss those of shift 0 (a dyadic k / 2^L never equals
+      // 2 k' / 2^L - 1/3).
+      const double t = shift == 0 ? r : (r + 1.0 / 3.0) / 2.0;
+      key |= spread(static_cast<std::uint64_t>(t * 2097151.0)) << a;
+    }
+    order[i] = {key, patch.elements[i]};
+  }
+  std::sort(order.begin(), order.end());
+  const std::size_t count = (m + max_elements - 1) / max_elements;
+  const std::size_t run = (m + count - 1) / count;
+  std::vector<Patch> blocks(count);
+  std::vector<long> owner(points.size(), -1);  // -1 none yet, -2 several blocks
+  for (std::size_t pos = 0; pos < m; ++pos) {
+    const int e = order[pos].second;
+    const long b = static_cast<long>(pos / run);
+    blocks[b].elements.push_back(e);
+    for (int k = 0; k < n; ++k) {
+      long& o = owner[ev[static_cast<std::size_t>(e) * n + k]];
+      o = o == -1 || o == b ? b : -2;
+    }
+  }
+  std::vector<char> free(owner.size(), 0);
+  for (int v : patch.free_vertices) free[v] = 1;
+  for (Patch& b : blocks) std::sort(b.elements.begin(), b.elements.end());
+  std::vector<char> seen(owner.size(), 0);
+  for (Patch& b : blocks) {
+    for (int e : b.elements)
+      for (int k = 0; k < n; ++k) {
+        const int v = ev[static_cast<std::size_t>(e) * n + k];
+        if (!seen[v]) seen[v] = 1, b.vertices.push_back(v);
+      }
+    for (int v : b.vertices) seen[v] = 0;
+    std::sort(b.vertices.begin(), b.vertices.end());
+    const long id = &b - blocks.data();
+    for (int v : b.vertices)
+      if (owner[v] == id && free[v]) b.free_vertices.push_back(v);
+  }
+  return blocks;
 }
 
 }  // namespace hexflow

@@ -40,4 +40,17 @@ PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes
                              const std::vector<int>& seeds, int rings,
                              std::size_t max_elements);
 
+// A patch too large to solve as one problem cut into blocks of at most max_elements elements
+// (docs/METHOD.md §9.5): its elements in the order of their centroids (points) along a Morton
+// (Z-order) curve, cut into runs of equal length, ceil(size / max_elements) of them. shift 1
+// takes the curve of a grid moved by a third of the box, so that the vertices on the cuts of
+// shift 0 lie mostly inside a block of shift 1. A block's free
+// vertices are the patch's free vertices all of whose elements are in the block, so blocks
+// share no free vertex and moving one block's free vertices changes no other block's
+// elements. Blocks, their elements and vertices are sorted; ties of the curve's key keep the
+// element order, so the cut does not depend on anything but the input.
+std::vector<Patch> split_patch(const std::vector<int>& element_vertices, int nodes,
+                               const std::vector<Vec3>& points, const Patch& patch,
+                               std::size_t max_elements, int shift);
+
 }  // namespace hexflow

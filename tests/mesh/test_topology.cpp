@@ -210,3 +210,37 @@ TEST_CASE("mean_edge_length counts each edge once: 1.4 for two 2x1x1 hexes, 11/7
   CHECK(mean_edge_length(HexMesh()) == 0);
   CHECK(mean_edge_length(QuadMesh()) == 0);
 }
+
+TEST_CASE("reversed_boundary_faces flags 1 of 30 faces of a slab whose middle top face is "
+          "mirrored, 0 of a grid, and the molecule's 5 folded faces",
+          "[topology]") {
+  HexMesh grid = make_grid(3, 3, 1, Vec3(0, 0, 0), Vec3(3, 3, 1));
+  const std::vector<char> none = reversed_boundary_faces(grid);
+  REQUIRE(none.size() == 30u);  // top 9, bottom 9, sides 4 * 3
+  CHECK(std::count(none.begin(), none.end(), 1) == 0);
+  // Mirror the middle top face in x: its vertices at x = 1 and x = 2 swap places.
+  auto at = [&](double x, double y) {
+    for (std::size_t v = 0; v < grid.num_vertices(); ++v)
+      if ((grid.point(static_cast<int>(v)) - Vec3(x, y, 1)).norm() < 1e-12) return static_cast<int>(v);
+    return -1;
+  };
+  for (double y : {1.0, 2.0}) std::swap(grid.points()[at(1, y)], grid.points()[at(2, y)]);
+  const std::vector<char> one = reversed_boundary_faces(grid);
+  CHECK(std::count(one.begin(), one.end(), 1) == 1);
+  const HexTopology& t = grid.topology();
+  for (std::size_t f = 0; f < one.size(); ++f)
+    if (one[f]) {
+      // The flagged face is the middle hex's top face.
+      const Hex& h = grid.hex(t.boundary_face_hex[f]);
+      Vec3 c = Vec3::Zero();
+      for (int v : h) c += grid.point(v) / 8;
+      CHECK((c - Vec3(1.5, 1.5, 0.5)).norm() < 1e-12);
+    }
+  // The bundled molecule's pillowed isosurface has 5 faces folded over.
+  const HexMesh mol = read_hex_mesh(hexflow::test::data_file("molecule.vtk"));
+  const std::vector<char> folds = reversed_boundary_faces(mol);
+  std::set<int> hexes;
+  for (std::size_t f = 0; f < folds.size(); ++f)
+    if (folds[f]) hexes.insert(mol.topology().boundary_face_hex[f]);
+  CHECK(hexes == std::set<int>{9551, 10463, 10865, 13270, 13704});
+}

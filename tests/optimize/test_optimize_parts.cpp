@@ -82,6 +82,60 @@ TEST_CASE("build_patches on pave2.e's 300 worst hexes at 1-3 rings: 0 elements i
   }
 }
 
+TEST_CASE("split_patch cuts a 20x20x20 grid into blocks of at most 1,000 hexes: every hex in "
+          "exactly one block, 0 free vertices with a hex outside their block, and the two "
+          "shifts together free at least 95 % of the patch's free vertices",
+          "[optimize][parts]") {
+  HexMesh m = make_grid(20, 20, 20, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  const HexTopology& topo = m.topology();
+  std::vector<int> ev;
+  for (std::size_t h = 0; h < m.num_hexes(); ++h)
+    for (int k = 0; k < 8; ++k) ev.push_back(m.hex(static_cast<int>(h))[k]);
+  Patch whole;
+  for (std::size_t h = 0; h < m.num_hexes(); ++h) whole.elements.push_back(static_cast<int>(h));
+  for (std::size_t v = 0; v < m.num_vertices(); ++v) {
+    whole.vertices.push_back(static_cast<int>(v));
+    if (!topo.is_boundary_vertex[v]) whole.free_vertices.push_back(static_cast<int>(v));
+  }
+  std::vector<char> freed(m.num_vertices(), 0);
+  for (int shift = 0; shift < 2; ++shift) {
+    const std::vector<Patch> blocks = split_patch(ev, 8, m.points(), whole, 1000, shift);
+    INFO("shift " << shift);
+    CHECK(blocks.size() == 8);
+    std::vector<int> owner(m.num_hexes(), -1);
+    long shared = 0, outside = 0, largest = 0, free_total = 0;
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      CHECK(std::is_sorted(blocks[b].elements.begin(), blocks[b].elements.end()));
+      largest = std::max<long>(largest, static_cast<long>(blocks[b].elements.size()));
+      for (int e : blocks[b].elements) {
+        shared += owner[e] >= 0;
+        owner[e] = static_cast<int>(b);
+      }
+    }
+    for (std::size_t b = 0; b < blocks.size(); ++b)
+      for (int v : blocks[b].free_vertices) {
+        ++free_total;
+        freed[v] = 1;
+        CHECK(!topo.is_boundary_vertex[v]);
+        for (int e : topo.vertex_hexes.row(v)) outside += owner[e] != static_cast<int>(b);
+      }
+    CHECK(shared == 0);
+    CHECK(std::count(owner.begin(), owner.end(), -1) == 0);
+    CHECK(largest <= 1000);
+    CHECK(outside == 0);
+    // One cut alone holds the vertices on its cuts: well below all of them are free.
+    CHECK(free_total < static_cast<long>(whole.free_vertices.size()));
+  }
+  long freed_count = 0;
+  for (int v : whole.free_vertices) freed_count += freed[v];
+  // 96.6 % measured; the rest lie where a cut of one shift crosses a cut of the other.
+  CHECK(freed_count >= 0.95 * static_cast<double>(whole.free_vertices.size()));
+  // A patch that fits is returned whole.
+  const std::vector<Patch> one = split_patch(ev, 8, m.points(), whole, 8000, 0);
+  REQUIRE(one.size() == 1);
+  CHECK(one[0].free_vertices == whole.free_vertices);
+}
+
 TEST_CASE("acceptance rule: 1 fewer broken is a gain, a fold traded for another, a worst 0.01 "
           "lower or a condition 1 % higher is not, max-min takes a worst 0.05 higher with the "
           "condition up to its cap, not 1 % above it",
