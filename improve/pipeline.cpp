@@ -267,10 +267,13 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
   const auto t_all = Clock::now();
   PipelineReport rep;
   rep.mode = options.mode;
-  const auto q0 = qualities(mesh);
-  rep.before = summarize(q0);
+  {
+    // The per-element qualities are freed before the stages run (80 bytes per hex).
+    const auto q0 = qualities(mesh);
+    rep.before = summarize(q0);
+    rep.bad_before = count_bad(q0, options.optimize);
+  }
   rep.element = rep.before.element;
-  rep.bad_before = count_bad(q0, options.optimize);
   rep.measure = measure_name(mesh);
   rep.measure_before = measure(mesh);
   const std::vector<Vec3> input = mesh.points();
@@ -278,9 +281,13 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
 
   // Runs one stage on `mesh` (positions restored on failure) and records it.
   auto stage = [&](const std::string& name, auto&& work) -> PipelineStage& {
-    const auto qb = qualities(mesh);
-    const auto before = summarize(qb);
-    const std::size_t bad_prev = count_bad(qb, options.optimize);
+    QualitySummary before;
+    std::size_t bad_prev = 0;
+    {
+      const auto qb = qualities(mesh);
+      before = summarize(qb);
+      bad_prev = count_bad(qb, options.optimize);
+    }
     const std::vector<Vec3> saved = mesh.points();
     PipelineStage s;
     s.name = name;

@@ -211,7 +211,6 @@ Patch whole_mesh_patch(const ElementMeshView& view, const std::vector<char>& mov
 // 2.5 kB per element) stops growing with the mesh.
 constexpr std::size_t kMaxSolveElements = 65536;
 
-
 // The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason. The
 // global max-min rounds may let the worst condition number rise up to global_condition_factor
 // times max(max_condition, its value when they start).
@@ -630,7 +629,9 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       std::vector<std::vector<Patch>> sweeps;
       if (patch.elements.size() > kMaxSolveElements) {
         for (int shift = 0; shift < 2; ++shift)
-          sweeps.push_back(split_patch(*view.element_vertices, view.nodes, points, patch, kMaxSolveElements, shift));
+          sweeps.push_back(split_patch(*view.element_vertices, view.nodes, points, patch,
+                                       kMaxSolveElements, shift));
+        patch = Patch();  // its blocks hold it now
       } else {
         sweeps.emplace_back();
         sweeps.back().push_back(std::move(patch));
@@ -779,7 +780,6 @@ void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom
 // kMaxSolveElements such elements is solved in blocks (split_patch), one after the other, in
 // two sweeps; each block is judged by the same rule against its own worst values, so the
 // mesh's worst values cannot fall either.
-
 void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
                    const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
   if (!options.shape || !options.average) return;
@@ -809,6 +809,7 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
     AverageRun r{p == 2.0 ? AverageRun::Objective::condition : AverageRun::Objective::scaled_jacobian,
                  false, 0};
     bool out_of_time = false, solved = false;
+    std::vector<char> moved(blocked ? points.size() : 0, 0);
     for (int shift = 0; shift < (blocked ? 2 : 1) && !out_of_time; ++shift) {
       std::vector<Patch> blocks;
       if (blocked)
@@ -822,15 +823,21 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
           break;
         }
         if (b.free_vertices.empty()) continue;
+        std::vector<Vec3> was;  // blocks: a vertex moved in both sweeps counts once
+        if (blocked)
+          for (int v : b.free_vertices) was.push_back(points[v]);
         const PatchOutcome o = solve_patch(view, b, points, skip, settings);
         solved = true;
         ++report.patches_solved;
         report.patches_accepted += o.accepted;
         r.accepted = r.accepted || o.accepted;
-        r.vertices_moved += o.moved;
+        if (!blocked) r.vertices_moved = o.moved;
+        for (std::size_t i = 0; i < was.size(); ++i)
+          if (points[b.free_vertices[i]] != was[i]) moved[b.free_vertices[i]] = 1;
       }
       if (!blocked) whole = std::move(blocks.front());
     }
+    if (blocked) r.vertices_moved = static_cast<int>(std::count(moved.begin(), moved.end(), 1));
     if (solved) runs.push_back(r);
     if (out_of_time) break;
   }
