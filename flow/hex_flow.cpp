@@ -123,8 +123,8 @@ struct HexFlowRun::State {
   double volume_before = 0;
   SmartMoveOptions smart;
   SmartMoveOptions normal_smart;  // the normal steps': smart, with the input's worst as floors
-  std::vector<char> normal_fixed;
-  std::vector<LocalQuality> ring_floors;  // surface vertices the diffusion holds (features)
+  std::vector<char> normal_fixed;  // surface vertices the diffusion holds (features)
+  std::vector<LocalQuality> ring_floors;  // the normal moves' floors per vertex (denoise)
   double volume_offset = 0;
   MoveCounts volume_moves;
   std::vector<int> interior;
@@ -261,8 +261,10 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
     s.ring_floors.resize(mesh.num_vertices());
     for (int v : topo.boundary_vertices) {
       LocalQuality f = hex_vertex_quality(mesh, v);
-      f.worst_scaled_jacobian = std::max(s.before.scaled_jacobian.worst_valid, std::min(f.worst_scaled_jacobian, sj.lo));
-      f.worst_condition = std::min(s.before.condition.worst_valid, std::max(f.worst_condition, cond.hi));
+      f.worst_scaled_jacobian =
+          std::max(s.before.scaled_jacobian.worst_valid, std::min(f.worst_scaled_jacobian, sj.lo));
+      f.worst_condition =
+          std::min(s.before.condition.worst_valid, std::max(f.worst_condition, cond.hi));
       s.ring_floors[static_cast<std::size_t>(v)] = f;
     }
     s.normal_smart.ring_floors = &s.ring_floors;

@@ -140,7 +140,9 @@ std::vector<UnfixableElement> left_inverted(const Mesh& mesh, const std::vector<
   }
   const char* kind = element_nodes(mesh) == 8 ? "hex " : "quad ";
   const auto& boundary = mesh.topology().is_boundary_vertex;
-  const std::map<int, Quad> folds = hexes_on_folds(mesh);
+  const bool any_inverted =
+      std::any_of(q.begin(), q.end(), [](const auto& r) { return r.inverted; });
+  const std::map<int, Quad> folds = any_inverted ? hexes_on_folds(mesh) : std::map<int, Quad>{};
   for (std::size_t e = 0; e < q.size(); ++e) {
     if (!q[e].inverted) continue;
     const auto it = known.find(static_cast<int>(e));

@@ -223,21 +223,18 @@ std::vector<char> reversed_boundary_faces(const HexMesh& mesh) {
     const Quad& q = t.boundary_faces[f];
     normal[f] = (p[q[2]] - p[q[0]]).cross(p[q[3]] - p[q[1]]);
   }
-  // Boundary faces around each vertex (CSR), then each face against its neighbours' sum.
-  std::vector<int> start(p.size() + 1, 0), faces(4 * nf);
-  for (const Quad& q : t.boundary_faces)
-    for (int v : q) ++start[v + 1];
-  for (std::size_t v = 0; v < p.size(); ++v) start[v + 1] += start[v];
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (std::size_t f = 0; f < nf; ++f)
-    for (int v : t.boundary_faces[f]) faces[fill[v]++] = static_cast<int>(f);
+  // Boundary faces around each vertex, then each face against its neighbours' sum.
+  const Csr around_vertex = build_csr(p.size(), [&](auto&& put) {
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int v : t.boundary_faces[f]) put(v, static_cast<int>(f));
+  });
   std::vector<char> out(nf, 0);
   std::vector<int> around;
   for (std::size_t f = 0; f < nf; ++f) {
     around.clear();
     for (int v : t.boundary_faces[f])
-      for (int i = start[v]; i < start[v + 1]; ++i)
-        if (faces[i] != static_cast<int>(f)) around.push_back(faces[i]);
+      for (int g : around_vertex.row(v))
+        if (g != static_cast<int>(f)) around.push_back(g);
     std::sort(around.begin(), around.end());
     around.erase(std::unique(around.begin(), around.end()), around.end());
     Vec3 sum = Vec3::Zero();

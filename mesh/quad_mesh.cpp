@@ -8,23 +8,6 @@
 
 namespace hexflow {
 
-namespace {
-
-// Builds a CSR from (row, value) pairs given by a callback that is run twice (count, fill).
-template <class Emit>
-Csr build_csr(std::size_t rows, Emit emit) {
-  Csr csr;
-  csr.offsets.assign(rows + 1, 0);
-  emit([&](int r, int) { ++csr.offsets[r + 1]; });
-  for (std::size_t i = 0; i < rows; ++i) csr.offsets[i + 1] += csr.offsets[i];
-  csr.indices.resize(csr.offsets[rows]);
-  std::vector<int> fill(csr.offsets.begin(), csr.offsets.end() - 1);
-  emit([&](int r, int v) { csr.indices[fill[r]++] = v; });
-  return csr;
-}
-
-}  // namespace
-
 QuadTopology build_quad_topology(std::size_t nv, const std::vector<Quad>& quads) {
   QuadTopology t;
   const int nq = static_cast<int>(quads.size());

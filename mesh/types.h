@@ -41,6 +41,21 @@ struct Csr {
   Row row(std::size_t i) const { return {begin(i), end(i)}; }
 };
 
+// Builds a CSR of `rows` rows from (row, value) pairs given by a callback that is run twice
+// (count, then fill): emit(put) calls put(row, value) for every pair, in the same order both
+// times; each row keeps its values in that order.
+template <class Emit>
+Csr build_csr(std::size_t rows, Emit emit) {
+  Csr csr;
+  csr.offsets.assign(rows + 1, 0);
+  emit([&](int r, int) { ++csr.offsets[r + 1]; });
+  for (std::size_t i = 0; i < rows; ++i) csr.offsets[i + 1] += csr.offsets[i];
+  csr.indices.resize(csr.offsets[rows]);
+  std::vector<int> fill(csr.offsets.begin(), csr.offsets.end() - 1);
+  emit([&](int r, int v) { csr.indices[fill[r]++] = v; });
+  return csr;
+}
+
 // Outward faces of a positively oriented hex (VTK order), each counter-clockwise seen from
 // outside: -z, +z, -y, +x, +y, -x.
 inline constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
