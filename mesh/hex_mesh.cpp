@@ -17,17 +17,11 @@ HexTopology build_hex_topology(std::size_t nv, const std::vector<Hex>& hexes) {
                         " out of range (" + std::to_string(nv) + " vertices)");
 
   // vertex -> hexes
-  Csr& vh = t.vertex_hexes;
-  vh.offsets.assign(nv + 1, 0);
-  for (const Hex& H : hexes)
-    for (int v : H) ++vh.offsets[v + 1];
-  for (std::size_t i = 0; i < nv; ++i) vh.offsets[i + 1] += vh.offsets[i];
-  vh.indices.resize(vh.offsets[nv]);
-  {
-    std::vector<int> fill(vh.offsets.begin(), vh.offsets.end() - 1);
+  t.vertex_hexes = build_csr(nv, [&](auto&& put) {
     for (int h = 0; h < nh; ++h)
-      for (int v : hexes[h]) vh.indices[fill[v]++] = h;
-  }
+      for (int v : hexes[h]) put(v, h);
+  });
+  const Csr& vh = t.vertex_hexes;
 
   // vertex -> vertices along hex edges (deduplicated per vertex)
   Csr& vv = t.vertex_vertices;
