@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -148,7 +150,14 @@ void run(const ImproveArgs& a) {
   PipelineOptions o = base;
   SurfaceInputs surface_inputs;
   load_surface_inputs(a.flags, in.kind == MeshKind::hex ? &in.hex : nullptr, surface_inputs, o);
-  const std::vector<Vec3> input_points = in.kind == MeshKind::hex ? in.hex.points() : in.quad.points();
+  // The pinned vertices' input positions, to count those that moved (a copy of them only).
+  std::vector<std::pair<std::size_t, Vec3>> pinned_at;
+  {
+    const std::vector<Vec3>& pts = in.kind == MeshKind::hex ? in.hex.points() : in.quad.points();
+    const std::vector<char>& pinned = o.surface_domain.pinned;
+    for (std::size_t v = 0; v < pinned.size() && v < pts.size(); ++v)
+      if (pinned[v]) pinned_at.emplace_back(v, pts[v]);
+  }
   o.progress = progress.callback();
   o.optimize.on_round = progress.left_callback();
   nlohmann::json j;
@@ -183,10 +192,9 @@ void run(const ImproveArgs& a) {
   }
   {
     // Pinned vertices: where they came from, how many, how many moved (0 by construction).
-    const std::vector<char>& pinned = o.surface_domain.pinned;
     const std::vector<Vec3>& out = in.kind == MeshKind::hex ? in.hex.points() : in.quad.points();
     std::size_t moved = 0;
-    for (std::size_t v = 0; v < pinned.size(); ++v) moved += pinned[v] && out[v] != input_points[v];
+    for (const auto& [v, x] : pinned_at) moved += out[v] != x;
     j["fixed_vertices"] = {{"from", surface_inputs.pinned_from},
                            {"count", surface_inputs.pinned},
                            {"moved", moved}};

@@ -19,6 +19,9 @@ void add_pipeline_flags(CLI::App& app, PipelineFlags& flags, bool with_mode) {
                "input surface is kept");
   app.add_option("--normal-steps", o.flow.surface.normal_steps, "surface diffusion steps (--denoise)")
       ->capture_default_str();
+  app.add_flag("--all-normal-steps", flags.all_normal_steps,
+               "run every --normal-steps step (by default the steps end, that step undone, at one "
+               "that moves the shape itself rather than noise: docs/METHOD.md 4.1)");
   app.add_option("--tangent-steps", o.flow.surface.tangent_steps,
                  "tangent mass-centre steps on the surface")
       ->capture_default_str();
@@ -79,6 +82,7 @@ PipelineOptions pipeline_options(const PipelineFlags& flags) {
   o.flow.surface.feature_angle_deg = o.surface_domain.feature_angle_deg;
   o.optimize.feature_angle_deg = o.surface_domain.feature_angle_deg;
   if (flags.no_tangent) o.flow.surface.tangent = false;
+  if (flags.all_normal_steps) o.flow.surface.stop_at_shape = false;
   if (flags.no_fallback) o.fallback = false;
   if (flags.no_keep_grading) o.flow.keep_grading = false;
   o.validate();
@@ -114,6 +118,7 @@ nlohmann::json options_json(const PipelineOptions& o) {
   j["mode"] = to_string(o.mode);
   j["denoise"] = o.flow.surface.denoise;
   j["normal_steps"] = o.flow.surface.normal_steps;
+  j["all_normal_steps"] = !o.flow.surface.stop_at_shape;
   j["tangent_steps"] = o.flow.surface.tangent_steps;
   j["interior_steps"] = o.flow.interior_steps;
   j["dt"] = o.flow.surface.dt;

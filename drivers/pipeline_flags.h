@@ -15,6 +15,7 @@ struct PipelineFlags {
   std::string mode = "combined";
   double feature_angle = -1;  // < 0: each module's default
   bool no_tangent = false;
+  bool all_normal_steps = false;     // --all-normal-steps: no noise-level stopping rule
   bool no_fallback = false;
   bool no_keep_grading = false;
   bool free_boundary = false;        // --free-boundary: the default; accepted, changes nothing

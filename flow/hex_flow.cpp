@@ -145,6 +145,7 @@ struct HexFlowRun::State {
   MoveCounts normal_moves, tangent_moves, interior_moves;
   double step_dt = 0;  // time step of the next normal step
   int normal_done = 0, tangent_done = 0, interior_done = 0, full_done = 0;
+  NormalStop normal_stop = NormalStop::off;  // steps once the diffusion is set up
   std::vector<HexNormalStep> normal_log;
   std::vector<MoveCounts> tangent_log, interior_log;
 
@@ -248,6 +249,7 @@ HexFlowRun::HexFlowRun(HexMesh& mesh, const HexFlowOptions& options)
     s.normal_fixed = fixed;
     s.dt = options.surface.dt > 0 ? options.surface.dt : default_diffusion_dt(s.surface);
     s.step_dt = s.dt;
+    s.normal_stop = NormalStop::steps;
   }
 
   // Denoising must move the noisy vertices, whose rings the noise itself may have shaped: a
@@ -282,7 +284,8 @@ HexFlowRun::~HexFlowRun() = default;
 
 int HexFlowRun::normal_steps_left() const {
   const State& s = *s_;
-  return s.diffusion ? s.options.surface.normal_steps - s.normal_done : 0;
+  if (!s.diffusion || s.normal_stop == NormalStop::shape) return 0;
+  return s.options.surface.normal_steps - s.normal_done;
 }
 
 int HexFlowRun::full_steps_left() const {
@@ -292,9 +295,10 @@ int HexFlowRun::full_steps_left() const {
 
 void HexFlowRun::normal_step() {
   State& s = *s_;
-  if (!s.diffusion) return;
+  if (!s.diffusion || s.normal_stop == NormalStop::shape) return;
   const std::vector<int>& to_surface = s.mesh.topology().mesh_to_surface;
   s.sync_surface();
+  const std::vector<Vec3> before = s.surface.points();
   SurfaceDiffusionStep info;
   s.targets = s.diffusion->targets(s.surface, s.step_dt, &info);
   const MoveCounts m = smart_sweep(
@@ -304,13 +308,26 @@ void HexFlowRun::normal_step() {
         return true;
       },
       s.normal_smart);
-  s.normal_moves += m;
-  ++s.normal_done;
   HexNormalStep row;
   row.moves = m;
   row.dt = s.step_dt;
   row.solver_iterations = info.solver_iterations;
   row.solver_converged = info.solver_converged;
+  s.sync_surface();
+  row.shape = normal_step_shape(s.surface, before, s.surface.points(), s.normal_fixed);
+  // The noise-level stopping rule (docs/METHOD.md §4.1): a step that moved the shape is undone.
+  if (s.options.surface.stop_at_shape && !s.normal_log.empty() &&
+      removes_shape(row.shape, s.normal_log.front().shape)) {
+    const std::vector<int>& to_mesh = s.mesh.topology().surface_to_mesh;
+    for (std::size_t i = 0; i < to_mesh.size(); ++i) s.mesh.points()[to_mesh[i]] = before[i];
+    s.surface.points() = before;
+    row.undone = true;
+    s.normal_log.push_back(row);
+    s.normal_stop = NormalStop::shape;
+    return;
+  }
+  s.normal_moves += m;
+  ++s.normal_done;
   // Adaptive time step (automatic dt only): doubled after each step, up to 4 dt; every move stays
   // under smart acceptance, so a larger step is shortened or dropped where the hexes refuse it.
   if (!(s.options.surface.dt > 0)) s.step_dt = std::min(4 * s.dt, 2 * s.step_dt);
@@ -394,6 +411,7 @@ HexFlowReport HexFlowRun::finish() {
   r.tangent_steps_done = s.tangent_done;
   r.interior_steps_done = s.interior_done;
   r.normal_steps = s.normal_log;
+  r.normal_stop_reason = s.normal_stop;
   r.tangent_steps = s.tangent_log;
   r.interior_steps = s.interior_log;
   r.normal_moves = s.normal_moves;
@@ -422,7 +440,7 @@ HexFlowReport flow_hex(HexMesh& mesh, const HexFlowOptions& options) {
   HexFlowRun run(mesh, options);
   try {
     const int normal = run.normal_steps_left();
-    for (int k = 0; k < normal; ++k) {
+    for (int k = 0; k < normal && run.normal_steps_left() > 0; ++k) {
       run.normal_step();
       if (options.progress) options.progress("normal", k + 1, normal);
     }

@@ -85,6 +85,8 @@ struct HexNormalStep {
   double dt = 0;
   int solver_iterations = 0;
   bool solver_converged = true;
+  NormalStepShape shape;  // how the step moved the boundary (normal_step_shape())
+  bool undone = false;    // surface.stop_at_shape undid it
 };
 
 struct HexFlowReport {
@@ -93,7 +95,9 @@ struct HexFlowReport {
   FeatureCounts features;        // of the boundary
   double dt = 0;                 // diffusion base time step (length^4); 0 without denoise
   int normal_steps_done = 0, tangent_steps_done = 0, interior_steps_done = 0;
-  std::vector<HexNormalStep> normal_steps;
+  std::vector<HexNormalStep> normal_steps;  // the undone one included (its `undone` set)
+  // off (no denoise), steps (all ran) or shape (surface.stop_at_shape undid the last)
+  NormalStop normal_stop_reason = NormalStop::off;
   std::vector<MoveCounts> tangent_steps, interior_steps;  // one per step
   MoveCounts normal_moves, tangent_moves, interior_moves;  // totals
   // Denoising on a closed boundary: the common normal offset that restored the enclosed volume
@@ -130,7 +134,8 @@ class HexFlowRun {
 
   int normal_steps_left() const;  // 0 unless surface.denoise
   int full_steps_left() const;
-  void normal_step();  // one surface diffusion step of the boundary, moves accepted smartly
+  void normal_step();  // one surface diffusion step of the boundary, moves accepted smartly;
+                       // none once normal_steps_left() is 0 (the stopping rule may end them)
   void full_step();    // one boundary tangent step (while left) and one interior step (while left)
   HexFlowReport finish();
   void restore_input();  // puts the input positions back

@@ -358,4 +358,44 @@ SurfaceDiffusionStep surface_diffusion_step(QuadMesh& mesh, double dt) {
   return sd.step(mesh, dt);
 }
 
+NormalStepShape normal_step_shape(const QuadMesh& surface, const std::vector<Vec3>& before,
+                                  const std::vector<Vec3>& after, const std::vector<char>& held) {
+  const std::size_t nv = surface.num_vertices();
+  if (before.size() != nv || after.size() != nv || (!held.empty() && held.size() != nv))
+    throw MeshError("normal_step_shape: positions or held flags of another surface");
+  std::vector<Vec3> normals(nv, Vec3::Zero());
+  for (const Quad& q : surface.quads()) {
+    const Vec3 n = (before[q[2]] - before[q[0]]).cross(before[q[3]] - before[q[1]]);
+    for (int k = 0; k < 4; ++k) normals[q[k]] += n;
+  }
+  for (Vec3& n : normals)
+    if (n.squaredNorm() > 0) n.normalize();
+  std::vector<double> d(nv, 0.0);
+  double sum2 = 0;
+  std::size_t counted = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!held.empty() && held[v]) continue;
+    d[v] = (after[v] - before[v]).dot(normals[v]);
+    sum2 += d[v] * d[v];
+    ++counted;
+  }
+  NormalStepShape out;
+  out.rms = counted ? std::sqrt(sum2 / static_cast<double>(counted)) : 0.0;
+  double cross = 0, squares = 0;
+  for (const std::array<int, 2>& e : surface.topology().edges) {
+    const int a = e[0], b = e[1];
+    if (!held.empty() && (held[a] || held[b])) continue;
+    cross += d[a] * d[b];
+    squares += 0.5 * (d[a] * d[a] + d[b] * d[b]);
+  }
+  out.edge_correlation = squares > 0 ? cross / squares : 0.0;
+  return out;
+}
+
+bool removes_shape(const NormalStepShape& step, const NormalStepShape& first) {
+  constexpr double kCoherent = 0.5;   // halfway between white noise (0) and a rigid move (1)
+  constexpr double kNotSmall = 0.25;  // of the first step's rms
+  return step.edge_correlation > kCoherent && step.rms > kNotSmall * first.rms;
+}
+
 }  // namespace hexflow

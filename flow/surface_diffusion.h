@@ -39,6 +39,25 @@ struct SurfaceDiffusionStep {
   bool solver_converged = true;
 };
 
+// How one normal step moved a surface (docs/METHOD.md §4.1): over the vertices not held, the
+// root mean square of their displacements along their normals before the step, and the
+// correlation of those displacements across the edges between two such vertices,
+// sum d_i d_j / sum (d_i^2 + d_j^2) / 2: about 0 (or below) when the step took out per-vertex
+// noise, near 1 when neighbours moved alike (the step moved the shape itself).
+struct NormalStepShape {
+  double rms = 0;               // length
+  double edge_correlation = 0;  // in [-1, 1]
+};
+// `surface`: its quads and edges; `before`, `after`: its positions as the step started and
+// after it; `held`: vertices that do not take part (empty: none). The normals are those of
+// `before`: at each vertex the normalised sum of its quads' (p2 - p0) x (p3 - p1).
+NormalStepShape normal_step_shape(const QuadMesh& surface, const std::vector<Vec3>& before,
+                                  const std::vector<Vec3>& after, const std::vector<char>& held);
+// The noise-level stopping rule of the normal steps (docs/METHOD.md §4.1): true for a step
+// after the first whose displacements are coherent (edge correlation above 0.5) and not small
+// (rms above a quarter of the first step's): it removes shape, not noise, and is undone.
+bool removes_shape(const NormalStepShape& step, const NormalStepShape& first);
+
 struct SurfaceDiffusionSolverOptions {
   double tolerance = 1e-10;  // relative residual of the linear solve
   int max_iterations = 500;  // BiCGSTAB iterations per step

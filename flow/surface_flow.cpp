@@ -47,6 +47,7 @@ const char* to_string(NormalStop stop) {
     case NormalStop::steps: return "steps";
     case NormalStop::converged: return "converged";
     case NormalStop::solver_failed: return "solver failed";
+    case NormalStop::shape: return "shape";
   }
   return "off";
 }
@@ -216,6 +217,15 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
         for (std::size_t v = 0; v < x0.size(); ++v)
           moved = std::max(moved, (mesh.point(static_cast<int>(v)) - x0[v]).norm());
         row.largest_curve_move = moved;
+      }
+      row.shape = normal_step_shape(mesh, saved, mesh.points(), fixed);
+      if (options.stop_at_shape && !normal_steps.empty() &&
+          removes_shape(row.shape, normal_steps.front().shape)) {
+        mesh.points() = saved;  // the step and its curve smoothing
+        row.undone = true;
+        normal_steps.push_back(row);
+        normal_stop = NormalStop::shape;
+        break;
       }
       normal_steps.push_back(row);
       if (options.progress) options.progress("denoise", s + 1, options.normal_steps);

@@ -60,6 +60,10 @@ struct SurfaceFlowOptions {
   int denoise_min_feature_edges = 4;
   // A stage stops early when a step's largest move is below stop_tolerance * mean edge length.
   double stop_tolerance = 1e-6;
+  // The noise-level stopping rule of the normal steps (docs/METHOD.md §4.1, removes_shape()):
+  // a step after the first that moves the surface coherently and by more than a quarter of the
+  // first step is undone and the normal steps end. --all-normal-steps sets it false.
+  bool stop_at_shape = true;
   ProgressFn progress;
   void validate() const;           // throws OptionsError saying what is wrong
   // feature_angle_deg and corner_angle_deg as the options of detect_features().
@@ -67,10 +71,12 @@ struct SurfaceFlowOptions {
 };
 
 // Why the normal movement (surface diffusion) stopped: not asked for (no denoise or no normal
-// steps), all its steps ran, a step's largest move fell below stop_tolerance, or the linear solve
-// failed (that step undone).
-enum class NormalStop { off, steps, converged, solver_failed };
-const char* to_string(NormalStop stop);  // "off", "steps", "converged", "solver failed"
+// steps), all its steps ran, a step's largest move fell below stop_tolerance, the linear solve
+// failed (that step undone), or a step removed shape rather than noise (stop_at_shape; that
+// step undone).
+enum class NormalStop { off, steps, converged, solver_failed, shape };
+// "off", "steps", "converged", "solver failed", "shape"
+const char* to_string(NormalStop stop);
 
 // One normal step: the diffusion step, its fold repairs and, when held sharp curves were
 // smoothed along themselves after it, the largest move of that smoothing (length).
@@ -78,6 +84,8 @@ struct SurfaceNormalStep {
   SurfaceDiffusionStep diffusion;
   FoldRepair repair;
   std::optional<double> largest_curve_move;
+  NormalStepShape shape;  // how the step moved the surface (normal_step_shape())
+  bool undone = false;    // stop_at_shape undid it
 };
 
 struct SurfaceFlowReport {

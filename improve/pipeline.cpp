@@ -78,10 +78,15 @@ void run_flow(HexMesh& m, const HexFlowOptions& f, PipelineStage& s) { s.hex_flo
 void run_flow(QuadMesh& m, const HexFlowOptions& f, PipelineStage& s) {
   s.surface_flow = flow_surface(m, f.surface);
 }
-void run_optimize(HexMesh& m, const OptimizeOptions& opt, PipelineStage& s) {
+// `start`: the mesh's positions as the stage starts, which the pipeline holds anyway.
+void run_optimize(HexMesh& m, OptimizeOptions opt, PipelineStage& s,
+                  const std::vector<Vec3>& start) {
+  opt.start_points = &start;
   s.optimize = optimize_hex(m, opt);
 }
-void run_optimize(QuadMesh& m, const OptimizeOptions& opt, PipelineStage& s) {
+void run_optimize(QuadMesh& m, OptimizeOptions opt, PipelineStage& s,
+                  const std::vector<Vec3>& start) {
+  opt.start_points = &start;
   s.optimize = optimize_quads(m, opt);
 }
 
@@ -281,8 +286,11 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
   const std::vector<Vec3> input = mesh.points();
   double t_extra = 0;  // seconds of a reused fallback
 
-  // Runs one stage on `mesh` (positions restored on failure) and records it.
-  auto stage = [&](const std::string& name, auto&& work) -> PipelineStage& {
+  // Runs one stage on `mesh` and records it. `start` holds the mesh's positions as the stage
+  // begins (the input, or a candidate's): they are put back if the stage fails, so no stage
+  // needs a copy of its own.
+  auto stage = [&](const std::string& name, const std::vector<Vec3>& start,
+                   auto&& work) -> PipelineStage& {
     QualitySummary before;
     std::size_t bad_prev = 0;
     {
@@ -290,7 +298,6 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
       before = summarize(qb);
       bad_prev = count_bad(qb, options.optimize);
     }
-    const std::vector<Vec3> saved = mesh.points();
     PipelineStage s;
     s.name = name;
     if (options.progress) options.progress(name, 0, 0);
@@ -300,7 +307,7 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
     } catch (const OptionsError&) {
       throw;
     } catch (const Error& e) {
-      mesh.points() = saved;
+      mesh.points() = start;
       s.status = StageStatus::failed;
       s.error = e.what();
     }
@@ -315,17 +322,18 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
 
   if (options.mode == PipelineMode::flow) {
     const HexFlowOptions f = flow_options(options);
-    PipelineStage& s = stage("flow", [&](PipelineStage& st) { run_flow(mesh, f, st); });
+    PipelineStage& s = stage("flow", input, [&](PipelineStage& st) { run_flow(mesh, f, st); });
     if (s.status != StageStatus::ok) rep.failed = s.error;
   } else if (options.mode == PipelineMode::optimize) {
     const OptimizeOptions p = optimize_options(options);
-    PipelineStage& s = stage("optimize", [&](PipelineStage& st) { run_optimize(mesh, p, st); });
+    PipelineStage& s =
+        stage("optimize", input, [&](PipelineStage& st) { run_optimize(mesh, p, st, input); });
     if (s.status != StageStatus::ok) rep.failed = s.error;
   } else {
     std::vector<Candidate<Mesh>> cands;
     // 1. flow on the whole mesh
     const HexFlowOptions f = flow_options(options);
-    stage("flow", [&](PipelineStage& st) { run_flow(mesh, f, st); });
+    stage("flow", input, [&](PipelineStage& st) { run_flow(mesh, f, st); });
     Candidate<Mesh> flowed{"flow", mesh.points(), rep.stages.back().after};
     // 2. one optimisation, from the flow's result unless the flow made the mesh worse than the
     //    input (more inverted; as many and a lower worst element; or an average it may not
@@ -333,7 +341,9 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
     const bool from_input = better_result(rep.before, flowed.summary, rep.before);
     if (from_input) mesh.points() = input;
     const OptimizeOptions p = optimize_options(options);
-    PipelineStage& opt = stage("optimize", [&](PipelineStage& st) { run_optimize(mesh, p, st); });
+    const std::vector<Vec3>& opt_start = from_input ? input : flowed.points;
+    PipelineStage& opt = stage("optimize", opt_start,
+                               [&](PipelineStage& st) { run_optimize(mesh, p, st, opt_start); });
     opt.start = from_input ? OptimizeStart::input : OptimizeStart::flow;
     const std::string optimised = from_input ? "optimize" : "flow+optimize";
     cands.push_back({optimised, mesh.points(), opt.after});
@@ -359,7 +369,7 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
       cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
     } else if (options.fallback && !from_input) {
       mesh.points() = input;
-      stage("fallback", [&](PipelineStage& st) { run_optimize(mesh, p, st); });
+      stage("fallback", input, [&](PipelineStage& st) { run_optimize(mesh, p, st, input); });
       cands.push_back({"optimize", mesh.points(), rep.stages.back().after});
     }
     cands.push_back({"input", input, rep.before});
@@ -375,7 +385,8 @@ PipelineReport run_impl(Mesh& mesh, const PipelineOptions& options_in) {
     if (options.final_pass_steps > 0) {
       const HexFlowOptions sp = smart_pass_options(options);
       const QualitySummary sel = cands[best].summary;
-      PipelineStage& s = stage("smart", [&](PipelineStage& st) { run_flow(mesh, sp, st); });
+      PipelineStage& s =
+          stage("smart", cands[best].points, [&](PipelineStage& st) { run_flow(mesh, sp, st); });
       if (s.status == StageStatus::ok) {
         // Kept when not worse by the criterion and, when the selected mesh has no inverted
         // element, without trading its average away (a slightly higher worst element bought

@@ -107,8 +107,8 @@ int corner_vertex(int nodes, int c, int k) {
 
 // Signed corner Jacobian of element e's corner c.
 double corner_det(const ElementMeshView& view, const std::vector<Vec3>& pts, int e, int c) {
-  const int n = view.nodes;
-  const int* ev = view.element_vertices->data() + e * n;
+  const int n = view.elements.nodes;
+  const int* ev = view.elements.element(e);
   Vec3 p[8];
   for (int k = 0; k < n; ++k) p[k] = pts[ev[k]];
   return corner_jacobian(view, e, p, c);
@@ -135,15 +135,14 @@ void solve_batches(const ElementMeshView& view, std::vector<Vec3>& points,
                    const std::function<bool(int)>& still_seed,
                    const std::function<void(const Patch&, const PatchOutcome&)>& outcome,
                    OptimizeReport& report) {
-  const int n = view.nodes;
-  const std::vector<int>& ev = *view.element_vertices;
+  const ElementList& ev = view.elements;
   std::vector<int> pending = std::move(first);
   bool untangle_batch = !pending.empty();
   if (pending.empty()) pending.swap(second);
   const std::size_t large = static_cast<std::size_t>(options.max_patch_elements);
   while (!pending.empty() && seconds_since(t0) < options.max_seconds) {
     const std::size_t cap = untangle_batch ? std::numeric_limits<std::size_t>::max() : large;
-    PatchSelection sel = build_patches(ev, n, vertex_elements, movable, pending, rings, cap);
+    PatchSelection sel = build_patches(ev, vertex_elements, movable, pending, rings, cap);
     std::vector<Patch>& patches = sel.patches;
     std::stable_sort(patches.begin(), patches.end(), [](const Patch& a, const Patch& b) {
       return a.elements.size() > b.elements.size();
@@ -186,17 +185,17 @@ void solve_batches(const ElementMeshView& view, std::vector<Vec3>& points,
 // The whole mesh as one patch: every element with a movable vertex, its vertices, the movable
 // ones free (the global untangling and the average stage).
 Patch whole_mesh_patch(const ElementMeshView& view, const std::vector<char>& movable) {
-  const int n = view.nodes;
-  const std::vector<int>& ev = *view.element_vertices;
-  const long ne = static_cast<long>(ev.size() / n);
+  const int n = view.elements.nodes;
+  const ElementList& ev = view.elements;
+  const long ne = static_cast<long>(ev.size);
   Patch whole;
   std::vector<char> in(movable.size(), 0);
   for (long e = 0; e < ne; ++e) {
     bool any = false;
-    for (int k = 0; k < n; ++k) any = any || movable[ev[e * n + k]];
+    for (int k = 0; k < n; ++k) any = any || movable[ev(e, k)];
     if (!any) continue;
     whole.elements.push_back(static_cast<int>(e));
-    for (int k = 0; k < n; ++k) in[ev[e * n + k]] = 1;
+    for (int k = 0; k < n; ++k) in[ev(e, k)] = 1;
   }
   for (std::size_t v = 0; v < movable.size(); ++v)
     if (in[v]) {
@@ -217,24 +216,24 @@ constexpr std::size_t kMaxSolveElements = 65536;
 void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Csr& vertex_elements,
                 const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0,
                 double global_condition_factor) {
-  const int n = view.nodes;
-  const std::vector<int>& ev = *view.element_vertices;
-  const long ne = static_cast<long>(ev.size() / n);
+  const int n = view.elements.nodes;
+  const ElementList& ev = view.elements;
+  const long ne = static_cast<long>(ev.size);
   const std::size_t nv = points.size();
   std::vector<char> movable(nv, 0);
-  for (std::size_t v = 0; v < nv; ++v) movable[v] = (*view.freedom)[v].dofs > 0;
+  for (std::size_t v = 0; v < nv; ++v) movable[v] = view.freedom->dofs(v) > 0;
 
   // Elements that no move can fix: a non-positive corner whose vertices are all fixed.
   std::vector<char> skip(ne, 0), frozen(ne, 0);
   for (long e = 0; e < ne; ++e) {
     bool any = false;
-    for (int k = 0; k < n; ++k) any = any || movable[ev[e * n + k]];
+    for (int k = 0; k < n; ++k) any = any || movable[ev(e, k)];
     frozen[e] = !any;
     const int corners = n;
     for (int c = 0; c < corners; ++c) {
       bool fixed = true;
       for (int k = 0; k < corner_vertex_count(n); ++k)
-        fixed = fixed && !movable[ev[e * n + corner_vertex(n, c, k)]];
+        fixed = fixed && !movable[ev(e, corner_vertex(n, c, k))];
       if (fixed && corner_det(view, points, static_cast<int>(e), c) <= 0) {
         skip[e] = 1;
         UnfixableElement u;
@@ -242,7 +241,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
         u.corner = c;
         std::string ids;
         for (int k = 0; k < corner_vertex_count(n); ++k)
-          ids += (k ? ", " : "") + std::to_string(ev[e * n + corner_vertex(n, c, k)]);
+          ids += (k ? ", " : "") + std::to_string(ev(e, corner_vertex(n, c, k)));
         u.reason = std::string(n == 8 ? "hex " : "quad ") + std::to_string(e) + ": corner " +
                    std::to_string(c) + " has a Jacobian <= 0 and all its vertices (" + ids +
                    ") are fixed" + (options.fixed_boundary ? " on the boundary" : "") +
@@ -604,7 +603,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     ++round;
     ++mm_rounds;
     report.rounds = round;
-    PatchSelection sel = build_patches(*view.element_vertices, n, vertex_elements, movable, seeds,
+    PatchSelection sel = build_patches(view.elements, vertex_elements, movable, seeds,
                                        mm_rings, std::numeric_limits<std::size_t>::max());
     PatchSettings settings;
     settings.untangle = false;
@@ -629,7 +628,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       std::vector<std::vector<Patch>> sweeps;
       if (patch.elements.size() > kMaxSolveElements) {
         for (int shift = 0; shift < 2; ++shift)
-          sweeps.push_back(split_patch(*view.element_vertices, view.nodes, points, patch,
+          sweeps.push_back(split_patch(view.elements, points, patch,
                                        kMaxSolveElements, shift));
         patch = Patch();  // its blocks hold it now
       } else {
@@ -660,7 +659,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
 
 // Broken (inverted, degenerate) elements of the view.
 long count_broken(const ElementMeshView& view, const std::vector<Vec3>& points) {
-  const long ne = static_cast<long>(view.element_vertices->size() / view.nodes);
+  const long ne = static_cast<long>(view.elements.size);
   long broken = 0;
   for (long e = 0; e < ne; ++e) broken += judge_element(view, points, static_cast<int>(e)).broken;
   return broken;
@@ -727,7 +726,7 @@ void fill_summary(OptimizeReport& r, const QualitySummary& s, bool before) {
 // the report. (Run before it,
 // to keep such folds out of the untangling energy, it left 5 of the molecule's 89 inverted
 // instead of 2: near a non-convex boundary the test is not a proof.)
-void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom>& freedom,
+void diagnose_left_inverted(const HexMesh& mesh, const FreedomTable& freedom,
                             bool boundary_moves, OptimizeReport& report) {
   const HexTopology& topo = mesh.topology();
   const std::vector<Vec3>& p = mesh.points();
@@ -747,9 +746,9 @@ void diagnose_left_inverted(const HexMesh& mesh, const std::vector<VertexFreedom
       for (int k = 0; k < 3; ++k) {
         const int w = H[kHexCornerNeighbors[c][k]];
         J.col(k) = p[w] - p[H[c]];
-        if (freedom[w].dofs > 0) ++movable, k_free = k;
+        if (freedom.dofs(w) > 0) ++movable, k_free = k;
       }
-      if (freedom[H[c]].dofs > 0 || movable != 1 || J.determinant() > 0) continue;
+      if (freedom.dofs(H[c]) > 0 || movable != 1 || J.determinant() > 0) continue;
       const Vec3 g = J.col((k_free + 1) % 3).cross(J.col((k_free + 2) % 3));
       const Vec3& n = outward[H[c]];
       if (!(n.squaredNorm() > 0) || !(g.dot(n) > 0.5 * g.norm() * n.norm())) continue;
@@ -787,10 +786,10 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   const double left = options.max_seconds - seconds_since(t0);
   if (!(left > 0)) return;
   std::vector<char> movable(points.size(), 0);
-  for (std::size_t v = 0; v < points.size(); ++v) movable[v] = (*view.freedom)[v].dofs > 0;
+  for (std::size_t v = 0; v < points.size(); ++v) movable[v] = view.freedom->dofs(v) > 0;
   Patch whole = whole_mesh_patch(view, movable);
   if (whole.free_vertices.empty()) return;
-  const std::vector<char> skip(view.element_vertices->size() / view.nodes, 0);
+  const std::vector<char> skip(view.elements.size, 0);
   PatchSettings settings;
   settings.untangle = false;
   settings.shape = true;
@@ -813,7 +812,7 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
     for (int shift = 0; shift < (blocked ? 2 : 1) && !out_of_time; ++shift) {
       std::vector<Patch> blocks;
       if (blocked)
-        blocks = split_patch(*view.element_vertices, view.nodes, points, whole, kMaxSolveElements, shift);
+        blocks = split_patch(view.elements, points, whole, kMaxSolveElements, shift);
       else
         blocks.push_back(std::move(whole));
       for (const Patch& b : blocks) {
@@ -844,6 +843,19 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   report.average_stage = std::move(runs);
 }
 
+// The positions the run started from: options.start_points (checked against the mesh), or a
+// copy in `own`.
+const std::vector<Vec3>& start_points(const std::vector<Vec3>& points,
+                                      const OptimizeOptions& options, std::vector<Vec3>& own) {
+  if (!options.start_points) {
+    own = points;
+    return own;
+  }
+  if (*options.start_points != points)
+    throw MeshError("optimize: start_points differ from the mesh's points");
+  return *options.start_points;
+}
+
 }  // namespace
 
 OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
@@ -855,15 +867,11 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   const HexTopology& topo = mesh.topology();
   fill_summary(report, summarize(hex_mesh_quality(mesh)), true);
 
-  std::vector<int> ev(mesh.num_hexes() * 8);
-  for (std::size_t h = 0; h < mesh.num_hexes(); ++h)
-    for (int k = 0; k < 8; ++k) ev[h * 8 + k] = mesh.hex(static_cast<int>(h))[k];
   const std::size_t nv = mesh.num_vertices();
-  std::vector<VertexFreedom> freedom(nv);
-  std::vector<char> used(nv, 0);
-  for (int v : ev) used[v] = 1;
-  for (std::size_t v = 0; v < nv; ++v)
-    if (used[v] && !topo.is_boundary_vertex[v]) freedom[v].dofs = 3;
+  FreedomTable freedom(nv);
+  for (const Hex& h : mesh.hexes())
+    for (int v : h)
+      if (!topo.is_boundary_vertex[v]) freedom.set_dofs(v, 3);
   // The surface domain (docs/METHOD.md §10): the run's, or one of the mesh's own boundary.
   std::unique_ptr<SurfaceDomain> own_domain;
   const SurfaceDomain* domain = options.domain;
@@ -876,26 +884,26 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   if (domain->pinned_flags().size() != nv || domain->surface_to_mesh() != topo.surface_to_mesh)
     throw MeshError("optimize_hex: the surface domain was built for another mesh");
   for (std::size_t v = 0; v < nv; ++v)
-    if (domain->pinned(static_cast<int>(v))) freedom[v].dofs = 0;
+    if (domain->pinned(static_cast<int>(v))) freedom.set_dofs(v, 0);
   std::unique_ptr<SurfaceConstraint> surface;
   if (!options.fixed_boundary) {
     surface = std::make_unique<SurfaceConstraint>(*domain);
     for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s)
-      freedom[topo.surface_to_mesh[s]] = surface->freedom(static_cast<int>(s));
+      freedom.set(topo.surface_to_mesh[s], surface->freedom(static_cast<int>(s)));
     report.feature_curve_vertices = surface->num_feature_vertices();
     report.feature_corner_vertices = surface->num_corner_vertices();
   }
   report.surface_domain = surface_domain_counts(*domain);
   ElementMeshView view;
-  view.nodes = 8;
-  view.element_vertices = &ev;
+  view.elements = element_list(mesh.hexes());  // the hexes do not change in this function
   view.freedom = &freedom;
   view.surface = surface.get();
   view.surface_index = &topo.mesh_to_surface;
   view.soft_surface = !options.fixed_boundary && options.surface_tolerance > 0;
   // On the surface within this distance (mesh units).
   const double on_surface = std::max(options.surface_tolerance, 1e-9 * domain->diagonal());
-  const std::vector<Vec3> input = mesh.points();
+  std::vector<Vec3> own_input;
+  const std::vector<Vec3>& input = start_points(mesh.points(), options, own_input);
   // A target surface (--surface): the boundary is put onto it first, where that breaks nothing.
   if (surface && domain->has_target())
     settle_on_surface(view, mesh.points(), topo.vertex_hexes, 1e-12 * domain->diagonal());
@@ -907,8 +915,8 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   // of 8, in more time).
   if (surface && !view.soft_surface) {  // surface is null with --fixed-boundary
     if (count_broken(view, mesh.points()) > 0) {
-      std::vector<VertexFreedom> held = freedom;
-      for (int v : topo.boundary_vertices) held[v].dofs = 0;
+      FreedomTable held = freedom;
+      for (int v : topo.boundary_vertices) held.set_dofs(v, 0);
       ElementMeshView hv = view;
       hv.freedom = &held;
       hv.surface = nullptr;
@@ -990,28 +998,25 @@ OptimizeReport optimize_quads(QuadMesh& mesh, const OptimizeOptions& options) {
   fill_summary(report, summarize(quad_mesh_quality(mesh)), true);
   const std::vector<Vec3> normals = quad_reference_normals(mesh);
 
-  std::vector<int> ev(mesh.num_quads() * 4);
-  for (std::size_t q = 0; q < mesh.num_quads(); ++q)
-    for (int k = 0; k < 4; ++k) ev[q * 4 + k] = mesh.quad(static_cast<int>(q))[k];
   const std::size_t nv = mesh.num_vertices();
   SurfaceConstraint surface(mesh, options.feature_angle_deg, !options.fixed_boundary, &normals);
-  std::vector<VertexFreedom> freedom(nv);
+  FreedomTable freedom(nv);
   std::vector<int> identity(nv);
   for (std::size_t v = 0; v < nv; ++v) {
     identity[v] = static_cast<int>(v);
-    if (topo.vertex_quads.size(v) > 0) freedom[v] = surface.freedom(static_cast<int>(v));
+    if (topo.vertex_quads.size(v) > 0) freedom.set(v, surface.freedom(static_cast<int>(v)));
   }
   report.feature_curve_vertices = surface.num_feature_vertices();
   report.feature_corner_vertices = surface.num_corner_vertices();
   ElementMeshView view;
-  view.nodes = 4;
-  view.element_vertices = &ev;
+  view.elements = element_list(mesh.quads());
   view.quad_normals = &normals;
   view.freedom = &freedom;
   view.surface = &surface;
   view.surface_index = &identity;
 
-  const std::vector<Vec3> input = mesh.points();
+  std::vector<Vec3> own_input;
+  const std::vector<Vec3>& input = start_points(mesh.points(), options, own_input);
   run_passes(view, mesh.points(), topo.vertex_quads, options, report, t0);
   raise_average(view, mesh.points(), options, report, t0);
   double dmax = 0;

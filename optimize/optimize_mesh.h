@@ -83,6 +83,10 @@ struct OptimizeOptions {
   double feature_angle_deg = 30.0;
   const SurfaceDomain* domain = nullptr;  // the run's surface domain (not owned); null: built
                                           // from the mesh's own boundary with feature_angle_deg
+  // The mesh's positions as the call starts, when the caller already holds a copy of them (the
+  // pipeline does): the run compares against it instead of making its own (24 bytes per
+  // vertex). Must equal the mesh's points (checked; MeshError otherwise). Not owned.
+  const std::vector<Vec3>* start_points = nullptr;
   // --max-seconds: budget for the whole run; none by default (infinite), so the result depends
   // only on the input and the options. A finite budget is opt-in and makes the result depend on
   // the machine's speed.

@@ -32,7 +32,7 @@ using optimize_detail::det3;
 
 ElementJudgement judge_points(const ElementMeshView& view, int e, const Vec3* p) {
   ElementJudgement j;
-  if (view.nodes == 8) {
+  if (view.elements.nodes == 8) {
     std::array<Vec3, 8> h;
     for (int k = 0; k < 8; ++k) h[k] = p[k];
     const HexQuality q = hex_quality(h);
@@ -706,7 +706,7 @@ bool patch_improves(const PatchStats& a, const PatchStats& b, const AcceptanceRu
 
 double corner_jacobian(const ElementMeshView& view, int e, const Vec3* p, int c) {
   const Vec3& o = p[c];
-  if (view.nodes == 8) {
+  if (view.elements.nodes == 8) {
     Eigen::Matrix3d J;
     for (int k = 0; k < 3; ++k) J.col(k) = p[kHexCornerNeighbors[c][k]] - o;
     return J.determinant();
@@ -717,8 +717,8 @@ double corner_jacobian(const ElementMeshView& view, int e, const Vec3* p, int c)
 ElementJudgement judge_element(const ElementMeshView& view, const std::vector<Vec3>& points,
                                int e) {
   Vec3 p[8];
-  const int n = view.nodes;
-  for (int k = 0; k < n; ++k) p[k] = points[(*view.element_vertices)[e * n + k]];
+  const int n = view.elements.nodes;
+  for (int k = 0; k < n; ++k) p[k] = points[view.elements(e, k)];
   return judge_points(view, e, p);
 }
 
@@ -733,8 +733,8 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
           ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                std::chrono::duration<double>(std::max(0.0, settings.seconds)))
           : Clock::time_point::max();
-  const int n = view.nodes;
-  const std::vector<int>& ev = *view.element_vertices;
+  const int n = view.elements.nodes;
+  const ElementList& ev = view.elements;
   const std::vector<int>& verts = patch.vertices;
   auto local = [&](int v) {
     return static_cast<int>(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin());
@@ -747,21 +747,21 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   if (free_count == 0) return out;
   for (int e : patch.elements) {
     bool any = false;
-    for (int k = 0; k < n; ++k) any = any || lp.is_free[local(ev[e * n + k])];
+    for (int k = 0; k < n; ++k) any = any || lp.is_free[local(ev(e, k))];
     if (!any) continue;
     lp.elems.push_back(e);
     unsigned mask = 0;
     for (int c = 0; c < n; ++c) {
-      bool var = lp.is_free[local(ev[e * n + c])];
+      bool var = lp.is_free[local(ev(e, c))];
       for (int k = 0; k < (n == 8 ? 3 : 2); ++k) {
         const int w = n == 8 ? kHexCornerNeighbors[c][k] : (k == 0 ? (c + 1) % 4 : (c + 3) % 4);
-        var = var || lp.is_free[local(ev[e * n + w])];
+        var = var || lp.is_free[local(ev(e, w))];
       }
       if (var) mask |= 1u << c;
     }
     if (n == 8) mask |= 1u << 8;  // the centre frame has every vertex
     lp.frame_var.push_back(mask);
-    for (int k = 0; k < n; ++k) lp.conn.push_back(local(ev[e * n + k]));
+    for (int k = 0; k < n; ++k) lp.conn.push_back(local(ev(e, k)));
     if (view.quad_normals) lp.normal.push_back((*view.quad_normals)[e].data());
   }
   // Judge the patch at given positions of its local vertices.
@@ -896,7 +896,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     for (int sweep = 0; sweep < 8; ++sweep) {
       bool changed = false;
       for (std::size_t l = 0; l < verts.size(); ++l) {
-        if (!lp.is_free[l] || (*view.freedom)[verts[l]].dofs == 3 || pos[l] == on[l]) continue;
+        if (!lp.is_free[l] || view.freedom->dofs(verts[l]) == 3 || pos[l] == on[l]) continue;
         int b0, b1;
         double s0, s1;
         local(l, b0, s0);
@@ -934,7 +934,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     std::vector<Vec3> trial = result;
     bool any = false;
     for (std::size_t l = 0; l < verts.size(); ++l)
-      if (lp.is_free[l] && (*view.freedom)[verts[l]].dofs < 3 && trial[l] != start[l]) {
+      if (lp.is_free[l] && view.freedom->dofs(verts[l]) < 3 && trial[l] != start[l]) {
         trial[l] = start[l];
         any = true;
       }
@@ -1004,7 +1004,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
       for (std::size_t l = 0; l < verts.size(); ++l) {
         trial[l] = start[l] + t * (result[l] - start[l]);
         const int v = verts[l];
-        if (lp.is_free[l] && (*view.freedom)[v].dofs < 3 && view.surface)
+        if (lp.is_free[l] && view.freedom->dofs(v) < 3 && view.surface)
           trial[l] = view.surface->project((*view.surface_index)[v], trial[l]);
       }
       const PatchStats s = stats_of(trial);

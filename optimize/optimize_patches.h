@@ -13,10 +13,9 @@ namespace hexflow {
 
 // A mesh seen as elements with a fixed node count (8: hex, 4: quad on a surface).
 struct ElementMeshView {
-  int nodes = 8;
-  const std::vector<int>* element_vertices = nullptr;  // flat, nodes per element
+  ElementList elements;                                // hexes (8 nodes) or quads (4)
   const std::vector<Vec3>* quad_normals = nullptr;     // quads: reference normal per element
-  const std::vector<VertexFreedom>* freedom = nullptr; // per vertex (dofs 3: free interior)
+  const FreedomTable* freedom = nullptr;               // per vertex (dofs 3: free interior)
   const SurfaceConstraint* surface = nullptr;          // projects vertices with dofs 1 or 2
   const std::vector<int>* surface_index = nullptr;     // mesh vertex -> surface vertex (or -1)
   // Untangling may move surface vertices (dofs 1 and 2) off the surface, held by a penalty on

@@ -19,11 +19,21 @@ int find_root(std::vector<int>& parent, int a) {
 
 }  // namespace
 
-PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes,
-                             const Csr& vertex_elements, const std::vector<char>& movable,
-                             const std::vector<int>& seeds, int rings,
-                             std::size_t max_elements) {
-  const std::size_t ne = element_vertices.size() / nodes;
+// Hex and Quad are std::array<int, N>, laid out as N ints with no padding, so a vector of them
+// is one flat array of ints.
+static_assert(sizeof(Hex) == 8 * sizeof(int) && sizeof(Quad) == 4 * sizeof(int));
+ElementList element_list(const std::vector<Hex>& hexes) {
+  return {hexes.empty() ? nullptr : hexes.front().data(), hexes.size(), 8};
+}
+ElementList element_list(const std::vector<Quad>& quads) {
+  return {quads.empty() ? nullptr : quads.front().data(), quads.size(), 4};
+}
+
+PatchSelection build_patches(const ElementList& elements, const Csr& vertex_elements,
+                             const std::vector<char>& movable, const std::vector<int>& seeds,
+                             int rings, std::size_t max_elements) {
+  const std::size_t ne = elements.size;
+  const int nodes = elements.nodes;
   PatchSelection out;
   // region_of[e]: id of the region holding element e (-1: none); regions merge by union-find.
   std::unordered_map<int, int> region_of;
@@ -49,7 +59,7 @@ PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes
       next.clear();
       for (int e : front)
         for (int k = 0; k < nodes; ++k) {
-          const int v = element_vertices[static_cast<std::size_t>(e) * nodes + k];
+          const int v = elements(static_cast<std::size_t>(e), k);
           if (!seen_vertex.emplace(v, 1).second) continue;
           for (int f : vertex_elements.row(v))
             if (in_region.emplace(f, 1).second) {
@@ -108,7 +118,7 @@ PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes
     std::sort(p.seeds.begin(), p.seeds.end());
     p.seeds.erase(std::unique(p.seeds.begin(), p.seeds.end()), p.seeds.end());
     for (int e : p.elements)
-      for (int k = 0; k < nodes; ++k) p.vertices.push_back(element_vertices[static_cast<std::size_t>(e) * nodes + k]);
+      for (int k = 0; k < nodes; ++k) p.vertices.push_back(elements(static_cast<std::size_t>(e), k));
     std::sort(p.vertices.begin(), p.vertices.end());
     p.vertices.erase(std::unique(p.vertices.begin(), p.vertices.end()), p.vertices.end());
     for (int v : p.vertices) {
@@ -128,18 +138,16 @@ PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes
   return out;
 }
 
-std::vector<Patch> split_patch(const std::vector<int>& element_vertices, int nodes,
-                               const std::vector<Vec3>& points, const Patch& patch,
-                               std::size_t max_elements, int shift) {
-  const int n = nodes;
-  const std::vector<int>& ev = element_vertices;
+std::vector<Patch> split_patch(const ElementList& elements, const std::vector<Vec3>& points,
+                               const Patch& patch, std::size_t max_elements, int shift) {
+  const int n = elements.nodes;
   const std::size_t m = patch.elements.size();
   if (m <= max_elements || max_elements == 0) return {patch};
   std::vector<Vec3> centre(m);
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (std::size_t i = 0; i < m; ++i) {
     Vec3 c = Vec3::Zero();
-    for (int k = 0; k < n; ++k) c += points[ev[static_cast<std::size_t>(patch.elements[i]) * n + k]];
+    for (int k = 0; k < n; ++k) c += points[elements(static_cast<std::size_t>(patch.elements[i]), k)];
     centre[i] = c / n;
     lo = lo.cwiseMin(centre[i]);
     hi = hi.cwiseMax(centre[i]);
@@ -178,7 +186,7 @@ std::vector<Patch> split_patch(const std::vector<int>& element_vertices, int nod
     const long b = static_cast<long>(pos / run);
     blocks[b].elements.push_back(e);
     for (int k = 0; k < n; ++k) {
-      long& o = owner[ev[static_cast<std::size_t>(e) * n + k]];
+      long& o = owner[elements(static_cast<std::size_t>(e), k)];
       o = o == -1 || o == b ? b : -2;
     }
   }
@@ -189,7 +197,7 @@ std::vector<Patch> split_patch(const std::vector<int>& element_vertices, int nod
   for (Patch& b : blocks) {
     for (int e : b.elements)
       for (int k = 0; k < n; ++k) {
-        const int v = ev[static_cast<std::size_t>(e) * n + k];
+        const int v = elements(static_cast<std::size_t>(e), k);
         if (!seen[v]) seen[v] = 1, b.vertices.push_back(v);
       }
     for (int v : b.vertices) seen[v] = 0;

@@ -19,6 +19,22 @@
 
 namespace hexflow {
 
+// Elements with a fixed number of vertices, stored flat: element e's vertices are
+// vertices[e * nodes .. e * nodes + nodes). A view: the storage (a mesh's hexes or quads)
+// must outlive it and keep its size.
+struct ElementList {
+  const int* vertices = nullptr;
+  std::size_t size = 0;  // number of elements
+  int nodes = 8;
+  int operator()(std::size_t e, int k) const {
+    return vertices[e * static_cast<std::size_t>(nodes) + k];
+  }
+  const int* element(std::size_t e) const { return vertices + e * static_cast<std::size_t>(nodes); }
+};
+// The elements of a hex or quad mesh, without a copy.
+ElementList element_list(const std::vector<Hex>& hexes);
+ElementList element_list(const std::vector<Quad>& quads);
+
 struct Patch {
   std::vector<int> elements;       // element ids, sorted
   std::vector<int> vertices;       // all vertices of the elements, sorted
@@ -31,14 +47,12 @@ struct PatchSelection {
   std::vector<int> deferred;  // seeds left for a later batch, in their original order
 };
 
-// element_vertices: element e's vertices are element_vertices[e*nodes .. e*nodes + nodes).
 // vertex_elements: elements around each vertex. movable[v] != 0 when vertex v may move.
 // seeds: bad element ids, worst first. rings >= 0: vertex rings grown around each seed.
 // max_elements > 0: size above which patches are not merged further.
-PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes,
-                             const Csr& vertex_elements, const std::vector<char>& movable,
-                             const std::vector<int>& seeds, int rings,
-                             std::size_t max_elements);
+PatchSelection build_patches(const ElementList& elements, const Csr& vertex_elements,
+                             const std::vector<char>& movable, const std::vector<int>& seeds,
+                             int rings, std::size_t max_elements);
 
 // A patch too large to solve as one problem cut into blocks of at most max_elements elements
 // (docs/METHOD.md §9.5): its elements in the order of their centroids (points) along a Morton
@@ -49,8 +63,7 @@ PatchSelection build_patches(const std::vector<int>& element_vertices, int nodes
 // share no free vertex and moving one block's free vertices changes no other block's
 // elements. Blocks, their elements and vertices are sorted; ties of the curve's key keep the
 // element order, so the cut does not depend on anything but the input.
-std::vector<Patch> split_patch(const std::vector<int>& element_vertices, int nodes,
-                               const std::vector<Vec3>& points, const Patch& patch,
-                               std::size_t max_elements, int shift);
+std::vector<Patch> split_patch(const ElementList& elements, const std::vector<Vec3>& points,
+                               const Patch& patch, std::size_t max_elements, int shift);
 
 }  // namespace hexflow

@@ -269,7 +269,7 @@ std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& po
   const std::size_t nv = points.size();
   // Boundary vertices (a fixed one goes to its corner of a target surface, or stays).
   auto on_surface = [&](int v) {
-    return (*view.freedom)[v].dofs < 3 && (*view.surface_index)[v] >= 0;
+    return view.freedom->dofs(v) < 3 && (*view.surface_index)[v] >= 0;
   };
   // Broken elements and worst scaled Jacobian around v.
   auto around = [&](int v, int& broken, double& sj) {

@@ -10,6 +10,7 @@
 // Internal to optimize/.
 #pragma once
 #include <memory>
+#include <utility>
 
 #include <vector>
 
@@ -23,6 +24,46 @@ namespace hexflow {
 struct VertexFreedom {
   int dofs = 0;                   // 0 fixed, 1 line, 2 plane, 3 free
   Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // orthonormal directions (a for dofs >= 1, b for 2)
+};
+
+// The freedom of every vertex of a mesh, held compactly (docs/METHOD.md §9.5): one byte of
+// dofs per vertex, and directions only for the vertices that slide (dofs 1 or 2, the
+// boundary), 5 bytes per vertex instead of 56 on a mesh that is mostly interior. A new table
+// has every vertex fixed.
+class FreedomTable {
+ public:
+  FreedomTable() = default;
+  explicit FreedomTable(std::size_t num_vertices)
+      : dofs_(num_vertices, 0), slot_(num_vertices, -1) {}
+  std::size_t size() const { return dofs_.size(); }
+  int dofs(std::size_t v) const { return dofs_[v]; }
+  // Vertex v's freedom; its directions are zero unless it has 1 or 2 dofs.
+  VertexFreedom operator[](std::size_t v) const {
+    VertexFreedom f;
+    f.dofs = dofs_[v];
+    if ((f.dofs == 1 || f.dofs == 2) && slot_[v] >= 0) {
+      f.a = dirs_[slot_[v]].first;
+      f.b = dirs_[slot_[v]].second;
+    }
+    return f;
+  }
+  void set(std::size_t v, const VertexFreedom& f) {
+    dofs_[v] = static_cast<signed char>(f.dofs);
+    if (f.dofs != 1 && f.dofs != 2) return;
+    if (slot_[v] < 0) {
+      slot_[v] = static_cast<int>(dirs_.size());
+      dirs_.emplace_back();
+    }
+    dirs_[slot_[v]] = {f.a, f.b};
+  }
+  void set_dofs(std::size_t v, int dofs) {  // 0 or 3 (no directions)
+    dofs_[v] = static_cast<signed char>(dofs);
+  }
+
+ private:
+  std::vector<signed char> dofs_;
+  std::vector<int> slot_;                    // index into dirs_, -1: none
+  std::vector<std::pair<Vec3, Vec3>> dirs_;  // (a, b) of the sliding vertices
 };
 
 class SurfaceConstraint {

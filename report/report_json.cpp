@@ -105,6 +105,9 @@ nlohmann::json to_json(const SurfaceFlowReport& r) {
     nlohmann::json row = to_json(s.diffusion);
     row["repair"] = to_json(s.repair);
     if (s.largest_curve_move) row["largest_curve_move"] = *s.largest_curve_move;
+    row["move_rms"] = s.shape.rms;
+    row["edge_correlation"] = s.shape.edge_correlation;
+    row["undone"] = s.undone;
     normal_steps.push_back(std::move(row));
   }
   if (r.normal_ran) {
@@ -148,9 +151,13 @@ nlohmann::json to_json(const HexFlowReport& r) {
     row["dt"] = s.dt;
     row["solver_iterations"] = s.solver_iterations;
     row["solver_converged"] = s.solver_converged;
+    row["move_rms"] = s.shape.rms;
+    row["edge_correlation"] = s.shape.edge_correlation;
+    row["undone"] = s.undone;
     normal.push_back(std::move(row));
   }
   d["normal_steps"] = std::move(normal);
+  d["normal_stop_reason"] = to_string(r.normal_stop_reason);
   d["tangent_steps"] = array_json(r.tangent_steps);
   d["interior_steps"] = array_json(r.interior_steps);
   d["moves"] = {{"normal", to_json(r.normal_moves)},

@@ -91,6 +91,10 @@ const std::vector<Option>& options_table() {
             [](Options& o) -> bool& { return o.flow.surface.denoise; }),
       field("normal_steps", "surface diffusion steps (denoise)",
             [](Options& o) -> int& { return o.flow.surface.normal_steps; }),
+      negated("all_normal_steps",
+              "run every normal step (by default a step after the first that moves the shape "
+              "coherently, rather than noise, is undone and ends the steps)",
+              [](Options& o) -> bool& { return o.flow.surface.stop_at_shape; }),
       field("tangent_steps", "tangent mass-centre steps on the surface",
             [](Options& o) -> int& { return o.flow.surface.tangent_steps; }),
       field("interior_steps", "interior mass-centre relaxation steps (hex meshes)",

@@ -217,3 +217,84 @@ TEST_CASE("hex flow --denoise on an O-grid ball with 1 % boundary noise (seeds 1
   CHECK(after.inverted == 0);
   CHECK(after.scaled_jacobian.worst >= worst_before);
 }
+
+TEST_CASE("normal_step_shape: a checkerboard move on a flat grid has edge correlation -1, a "
+          "uniform one +1 and its rms; held vertices and their edges are left out",
+          "[flow][denoise]") {
+  std::vector<Vec3> pts;
+  std::vector<Quad> quads;
+  for (int k = 0; k <= 6; ++k)
+    for (int i = 0; i <= 6; ++i) pts.emplace_back(i, k, 0);
+  for (int k = 0; k < 6; ++k)
+    for (int i = 0; i < 6; ++i)
+      quads.push_back({k * 7 + i, k * 7 + i + 1, (k + 1) * 7 + i + 1, (k + 1) * 7 + i});
+  const QuadMesh grid(pts, quads);
+  const std::vector<Vec3>& before = grid.points();
+  std::vector<Vec3> checker = before, uniform = before;
+  for (std::size_t v = 0; v < before.size(); ++v) {
+    const int i = static_cast<int>(std::lround(before[v].x()));
+    const int k = static_cast<int>(std::lround(before[v].y()));
+    checker[v].z() += (i + k) % 2 ? 0.1 : -0.1;
+    uniform[v].z() += 0.05;
+  }
+  const NormalStepShape c = normal_step_shape(grid, before, checker, {});
+  CHECK(c.edge_correlation == Approx(-1).margin(1e-12));
+  CHECK(c.rms == Approx(0.1).epsilon(1e-12));
+  const NormalStepShape u = normal_step_shape(grid, before, uniform, {});
+  CHECK(u.edge_correlation == Approx(1).margin(1e-12));
+  CHECK(u.rms == Approx(0.05).epsilon(1e-12));
+  // Holding every vertex but one leaves no edge: correlation 0, rms of that vertex alone.
+  std::vector<char> held(before.size(), 1);
+  held[7] = 0;
+  const NormalStepShape one = normal_step_shape(grid, before, checker, held);
+  CHECK(one.edge_correlation == 0);
+  CHECK(one.rms == Approx(0.1).epsilon(1e-12));
+  // The rule: coherent and not small stops; white or small does not.
+  CHECK(removes_shape({0.05, 0.7}, {0.1, 0.2}));
+  CHECK_FALSE(removes_shape({0.05, 0.4}, {0.1, 0.2}));   // not coherent
+  CHECK_FALSE(removes_shape({0.02, 0.9}, {0.1, 0.2}));   // small: a fifth of the first step
+}
+
+TEST_CASE("hex flow --denoise on a noisy molecule isosurface (20 random atoms, noise 5 % of the "
+          "0.35 spacing): the stopping rule ends the normal steps at the shape, and the boundary "
+          "ends >= 10 % closer to the true level set than the noisy input, where running all 20 "
+          "steps ends >= 3x farther",
+          "[flow][hex][denoise]") {
+  const std::vector<Atom> atoms = random_atoms(20, 1);
+  MoleculeOptions mo;
+  mo.spacing = 0.35;
+  HexMesh noisy = make_molecule(atoms, mo);
+  add_boundary_normal_noise(noisy, 0.05, mo.spacing, 1);
+  // Distance of the boundary from the surface phi = 0, to first order |phi| / |grad phi|, rms.
+  auto error = [&](const HexMesh& m) {
+    double sum = 0;
+    std::size_t n = 0;
+    for (int v : m.topology().boundary_vertices) {
+      Vec3 g;
+      const double phi = molecule_level_set(atoms, mo.blobbiness, m.point(v), &g);
+      sum += phi * phi / g.squaredNorm();
+      ++n;
+    }
+    return std::sqrt(sum / static_cast<double>(n));
+  };
+  const double e0 = error(noisy);
+  HexMesh ruled = noisy, all = noisy;
+  HexFlowOptions o;
+  o.surface.denoise = true;
+  const HexFlowReport r = flow_hex(ruled, o);
+  o.surface.stop_at_shape = false;
+  const HexFlowReport ra = flow_hex(all, o);
+  INFO("rms distance from the level set: noisy " << e0 << ", with the rule " << error(ruled)
+                                                 << " (" << r.normal_steps_done
+                                                 << " normal steps), all steps " << error(all));
+  CHECK(r.normal_stop_reason == NormalStop::shape);
+  REQUIRE(!r.normal_steps.empty());
+  CHECK(r.normal_steps.back().undone);
+  CHECK(r.normal_steps_done == static_cast<int>(r.normal_steps.size()) - 1);
+  CHECK(r.normal_steps.front().shape.edge_correlation < 0.5);  // the first step took out noise
+  CHECK(error(ruled) <= 0.9 * e0);
+  CHECK(ra.normal_stop_reason == NormalStop::steps);
+  CHECK(ra.normal_steps_done == 20);
+  CHECK(error(all) >= 3 * e0);
+  CHECK(r.inverted_after <= r.inverted_before);
+}

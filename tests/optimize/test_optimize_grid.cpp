@@ -60,6 +60,29 @@ TEST_CASE("one inverted hex in a grid is fixed with the boundary held, no hex en
   for (int v : t.boundary_vertices) CHECK(m.point(v) == before[v]);
 }
 
+TEST_CASE("start_points: the caller's copy of the start gives the same bytes and the same "
+          "vertices_moved as the run's own copy, and a copy that differs by one coordinate is "
+          "refused with MeshError before anything moves",
+          "[optimize]") {
+  const HexMesh start = grid_with_one_inverted_hex();
+  HexMesh a = start, b = start;
+  OptimizeOptions o;
+  const OptimizeReport ra = optimize_hex(a, o);
+  const std::vector<Vec3> held = start.points();
+  o.start_points = &held;
+  const OptimizeReport rb = optimize_hex(b, o);
+  CHECK(a.points() == b.points());
+  CHECK(ra.vertices_moved == rb.vertices_moved);
+  CHECK(ra.vertices_moved > 0);
+  CHECK(ra.boundary_vertices_moved == rb.boundary_vertices_moved);
+  std::vector<Vec3> wrong = start.points();
+  wrong[7].x() += 1e-12;
+  o.start_points = &wrong;
+  HexMesh c = start;
+  CHECK_THROWS_AS(optimize_hex(c, o), MeshError);
+  CHECK(c.points() == start.points());
+}
+
 TEST_CASE("mesh-unit independence: a perturbed grid scaled by 1e-3, 0.03 and 1e3 is untangled "
           "like the unit one (0 inverted, worst scaled Jacobian within 1e-3, worst condition "
           "within 1 %, positions within 5 % of the mean edge length)",

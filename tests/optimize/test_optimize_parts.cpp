@@ -51,7 +51,7 @@ TEST_CASE("build_patches on pave2.e's 300 worst hexes at 1-3 rings: 0 elements i
                    [&](int a, int b) { return q[a].scaled_jacobian < q[b].scaled_jacobian; });
   seeds.resize(300);
   for (int rings = 1; rings <= 3; ++rings) {
-    const PatchSelection sel = build_patches(ev, 8, topo.vertex_hexes, movable, seeds, rings, 200);
+    const PatchSelection sel = build_patches(element_list(m.hexes()), topo.vertex_hexes, movable, seeds, rings, 200);
     REQUIRE(!sel.patches.empty());
     std::vector<int> owner(m.num_hexes(), -1), free_owner(m.num_vertices(), -1);
     long shared = 0, outside = 0, sees_other = 0;
@@ -82,15 +82,45 @@ TEST_CASE("build_patches on pave2.e's 300 worst hexes at 1-3 rings: 0 elements i
   }
 }
 
+TEST_CASE("FreedomTable: every vertex of a new table is fixed, a sliding vertex gives back its "
+          "directions bit for bit, a vertex set free (3) or fixed (0) has zero directions, and "
+          "re-setting a sliding vertex reuses its slot",
+          "[optimize][parts]") {
+  FreedomTable t(5);
+  REQUIRE(t.size() == 5);
+  for (std::size_t v = 0; v < 5; ++v) CHECK(t.dofs(v) == 0);
+  VertexFreedom plane;
+  plane.dofs = 2;
+  plane.a = Vec3(0.6, 0.8, 0);
+  plane.b = Vec3(0, 0, 1);
+  VertexFreedom line;
+  line.dofs = 1;
+  line.a = Vec3(1, 0, 0);
+  t.set(1, plane);
+  t.set(3, line);
+  t.set_dofs(2, 3);
+  CHECK(t[1].dofs == 2);
+  CHECK(t[1].a == plane.a);
+  CHECK(t[1].b == plane.b);
+  CHECK(t[3].dofs == 1);
+  CHECK(t[3].a == line.a);
+  CHECK(t[2].dofs == 3);
+  CHECK(t[2].a == Vec3::Zero());
+  CHECK(t[0].a == Vec3::Zero());
+  t.set(1, line);  // the same slot, new directions
+  CHECK(t[1].dofs == 1);
+  CHECK(t[1].a == line.a);
+  t.set_dofs(1, 0);  // held: no directions any more
+  CHECK(t.dofs(1) == 0);
+  CHECK(t[1].a == Vec3::Zero());
+}
+
 TEST_CASE("split_patch cuts a 20x20x20 grid into blocks of at most 1,000 hexes: every hex in "
           "exactly one block, 0 free vertices with a hex outside their block, and the two "
           "shifts together free at least 95 % of the patch's free vertices",
           "[optimize][parts]") {
   HexMesh m = make_grid(20, 20, 20, Vec3(0, 0, 0), Vec3(1, 1, 1));
   const HexTopology& topo = m.topology();
-  std::vector<int> ev;
-  for (std::size_t h = 0; h < m.num_hexes(); ++h)
-    for (int k = 0; k < 8; ++k) ev.push_back(m.hex(static_cast<int>(h))[k]);
   Patch whole;
   for (std::size_t h = 0; h < m.num_hexes(); ++h) whole.elements.push_back(static_cast<int>(h));
   for (std::size_t v = 0; v < m.num_vertices(); ++v) {
@@ -99,7 +129,7 @@ TEST_CASE("split_patch cuts a 20x20x20 grid into blocks of at most 1,000 hexes: 
   }
   std::vector<char> freed(m.num_vertices(), 0);
   for (int shift = 0; shift < 2; ++shift) {
-    const std::vector<Patch> blocks = split_patch(ev, 8, m.points(), whole, 1000, shift);
+    const std::vector<Patch> blocks = split_patch(element_list(m.hexes()), m.points(), whole, 1000, shift);
     INFO("shift " << shift);
     CHECK(blocks.size() == 8);
     std::vector<int> owner(m.num_hexes(), -1);
@@ -131,7 +161,7 @@ TEST_CASE("split_patch cuts a 20x20x20 grid into blocks of at most 1,000 hexes: 
   // 96.6 % measured; the rest lie where a cut of one shift crosses a cut of the other.
   CHECK(freed_count >= 0.95 * static_cast<double>(whole.free_vertices.size()));
   // A patch that fits is returned whole.
-  const std::vector<Patch> one = split_patch(ev, 8, m.points(), whole, 8000, 0);
+  const std::vector<Patch> one = split_patch(element_list(m.hexes()), m.points(), whole, 8000, 0);
   REQUIRE(one.size() == 1);
   CHECK(one[0].free_vertices == whole.free_vertices);
 }

@@ -96,10 +96,11 @@ def test_pyvista_round_trip(data):
 
 def test_help_lists_every_option_with_its_default():
     opts = hexflow.options()
-    for name in ("denoise", "normal_steps", "tangent_steps", "interior_steps", "dt",
+    for name in ("denoise", "normal_steps", "all_normal_steps", "tangent_steps", "interior_steps", "dt",
                  "feature_angle", "no_tangent", "free_boundary", "max_seconds",
                  "min_scaled_jacobian", "max_condition", "final_pass_steps"):
         assert name in opts, name
         assert name in hexflow.improve.__doc__
     assert opts["free_boundary"][1] is False and opts["tangent_steps"][1] == 20
+    assert opts["all_normal_steps"][1] is False
     assert hexflow.Quality.__doc__ and hexflow.ImproveReport.__doc__

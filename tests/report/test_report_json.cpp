@@ -100,7 +100,11 @@ TEST_CASE("a hex flow report serialises its per-step records, move totals by kin
   n.moves = moves(5, 0, 1, 0.25);
   n.dt = 0.125;
   n.solver_iterations = 7;
+  n.shape.rms = 0.0625;
+  n.shape.edge_correlation = 0.75;
+  n.undone = true;
   r.normal_steps = {n};
+  r.normal_stop_reason = NormalStop::shape;
   r.tangent_steps = {moves(1, 0, 0, 0.1), moves(2, 0, 0, 0.2)};
   r.interior_steps = {moves(1, 1, 1, 0.3), moves(0, 0, 0, 0), moves(4, 0, 0, 0.4)};
   r.interior_moves = moves(5, 1, 1, 0.4);
@@ -112,14 +116,17 @@ TEST_CASE("a hex flow report serialises its per-step records, move totals by kin
   CHECK(j["moves"]["volume"]["kept"] == 3);
   CHECK(keys(j) == std::set<std::string>{
                        "vertices", "hexes", "boundary_vertices", "interior_vertices", "colours",
-                       "features", "dt", "steps", "normal_steps", "tangent_steps", "interior_steps",
-                       "moves", "volume_offset", "volume_before", "volume_after", "volume_change_relative",
+                       "features", "dt", "steps", "normal_steps", "normal_stop_reason",
+                       "tangent_steps", "interior_steps", "moves", "volume_offset", "volume_before", "volume_after", "volume_change_relative",
                        "max_distance_to_input", "bounding_box_diagonal", "inverted_before",
                        "inverted_after", "quality_before", "quality_after", "seconds"});
   CHECK(j["steps"] == nlohmann::json({{"normal", 1}, {"tangent", 2}, {"interior", 3}}));
   CHECK(j["normal_steps"][0] == nlohmann::json({{"kept", 5}, {"shortened", 0}, {"dropped", 1},
                                                 {"largest_move", 0.25}, {"dt", 0.125},
-                                                {"solver_iterations", 7}, {"solver_converged", true}}));
+                                                {"solver_iterations", 7}, {"solver_converged", true},
+                                                {"move_rms", 0.0625}, {"edge_correlation", 0.75},
+                                                {"undone", true}}));
+  CHECK(j["normal_stop_reason"] == "shape");
   CHECK(j["tangent_steps"].size() == 2);
   CHECK(j["interior_steps"].size() == 3);
   CHECK(j["moves"]["interior"]["kept"] == 5);
@@ -173,7 +180,8 @@ TEST_CASE("a surface flow report writes the normal-stage repairs only when the n
   CHECK(j["normal_steps"][1]["largest_curve_move"] == 0.01);
   CHECK(keys(j["normal_steps"][0]) ==
         std::set<std::string>{"dt", "volume", "area", "largest_move", "solver_iterations",
-                              "solver_error", "solver_converged", "repair"});
+                              "solver_error", "solver_converged", "repair", "move_rms",
+                              "edge_correlation", "undone"});
 }
 
 TEST_CASE("an optimize report writes its stage entries only when set, the stop reason as the "
