@@ -363,11 +363,7 @@ NormalStepShape normal_step_shape(const QuadMesh& surface, const std::vector<Vec
   const std::size_t nv = surface.num_vertices();
   if (before.size() != nv || after.size() != nv || (!held.empty() && held.size() != nv))
     throw MeshError("normal_step_shape: positions or held flags of another surface");
-  std::vector<Vec3> normals(nv, Vec3::Zero());
-  for (const Quad& q : surface.quads()) {
-    const Vec3 n = (before[q[2]] - before[q[0]]).cross(before[q[3]] - before[q[1]]);
-    for (int k = 0; k < 4; ++k) normals[q[k]] += n;
-  }
+  std::vector<Vec3> normals = quad_normal_sums(before, surface.quads());
   for (Vec3& n : normals)
     if (n.squaredNorm() > 0) n.normalize();
   std::vector<double> d(nv, 0.0);

@@ -199,6 +199,15 @@ std::vector<Vec3> vertex_normals(const QuadMesh& mesh) {
   return n;
 }
 
+std::vector<Vec3> quad_normal_sums(const std::vector<Vec3>& points, const std::vector<Quad>& quads) {
+  std::vector<Vec3> n(points.size(), Vec3::Zero());
+  for (const Quad& q : quads) {
+    const Vec3 d = (points[q[2]] - points[q[0]]).cross(points[q[3]] - points[q[1]]);
+    for (int k = 0; k < 4; ++k) n[q[k]] += d;
+  }
+  return n;
+}
+
 Vec3 quad_normal(const QuadMesh& mesh, int q) {
   const Quad& Q = mesh.quad(q);
   const auto& P = mesh.points();

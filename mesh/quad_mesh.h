@@ -80,6 +80,10 @@ std::vector<Vec3> vertex_normals(const QuadMesh& mesh);
 
 // Unit normal of a quad from its diagonals, (p2 - p0) x (p3 - p1), normalised.
 Vec3 quad_normal(const QuadMesh& mesh, int q);
+// Per vertex, the sum over the quads around it of their diagonal normals (p2 - p0) x (p3 - p1)
+// (twice the vector area of a planar quad), not normalised; `points` indexed by the quads'
+// vertex ids. Zero for a vertex of no quad.
+std::vector<Vec3> quad_normal_sums(const std::vector<Vec3>& points, const std::vector<Quad>& quads);
 
 // Signed volume enclosed by a closed surface (divergence theorem on the quads split along their
 // diagonals into triangles averaged over both splits); positive for outward orientation.

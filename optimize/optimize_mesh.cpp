@@ -219,9 +219,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   const int n = view.elements.nodes;
   const ElementList& ev = view.elements;
   const long ne = static_cast<long>(ev.size);
-  const std::size_t nv = points.size();
-  std::vector<char> movable(nv, 0);
-  for (std::size_t v = 0; v < nv; ++v) movable[v] = view.freedom->dofs(v) > 0;
+  const std::vector<char> movable = view.freedom->movable();
 
   // Elements that no move can fix: a non-positive corner whose vertices are all fixed.
   std::vector<char> skip(ne, 0), frozen(ne, 0);
@@ -732,11 +730,7 @@ void diagnose_left_inverted(const HexMesh& mesh, const FreedomTable& freedom,
   const std::vector<Vec3>& p = mesh.points();
   std::vector<char> listed(mesh.num_hexes(), 0);
   for (const UnfixableElement& u : report.unfixable) listed[u.element] = 1;
-  std::vector<Vec3> outward(p.size(), Vec3::Zero());
-  for (const Quad& q : topo.boundary_faces) {
-    const Vec3 n = (p[q[2]] - p[q[0]]).cross(p[q[3]] - p[q[1]]);
-    for (int k = 0; k < 4; ++k) outward[q[k]] += n;
-  }
+  const std::vector<Vec3> outward = quad_normal_sums(p, topo.boundary_faces);
   for (std::size_t h = 0; h < mesh.num_hexes(); ++h) {
     if (listed[h]) continue;
     const Hex& H = mesh.hex(static_cast<int>(h));
@@ -785,8 +779,7 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   if (report.stop_reason == OptimizeStop::max_rounds || report.stop_reason == OptimizeStop::max_seconds) return;
   const double left = options.max_seconds - seconds_since(t0);
   if (!(left > 0)) return;
-  std::vector<char> movable(points.size(), 0);
-  for (std::size_t v = 0; v < points.size(); ++v) movable[v] = view.freedom->dofs(v) > 0;
+  const std::vector<char> movable = view.freedom->movable();
   Patch whole = whole_mesh_patch(view, movable);
   if (whole.free_vertices.empty()) return;
   const std::vector<char> skip(view.elements.size, 0);

@@ -37,6 +37,12 @@ class FreedomTable {
       : dofs_(num_vertices, 0), slot_(num_vertices, -1) {}
   std::size_t size() const { return dofs_.size(); }
   int dofs(std::size_t v) const { return dofs_[v]; }
+  // 1 for every vertex that may move (dofs > 0), else 0: the patches' `movable` flags.
+  std::vector<char> movable() const {
+    std::vector<char> m(dofs_.size());
+    for (std::size_t v = 0; v < m.size(); ++v) m[v] = dofs_[v] > 0;
+    return m;
+  }
   // Vertex v's freedom; its directions are zero unless it has 1 or 2 dofs.
   VertexFreedom operator[](std::size_t v) const {
     VertexFreedom f;
