@@ -202,17 +202,17 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
         normal_stop = NormalStop::solver_failed;
         break;
       }
-      repairs += r;
       if (adaptive)
         step_dt = 100 * (r.halved + r.held) <= mesh.num_vertices() ? std::min(4 * dt, 2 * step_dt)
                                                                    : std::max(dt / 8, step_dt / 2);
       SurfaceNormalStep row;
       row.diffusion = info;
       row.repair = r;
+      FoldRepair curve_r;
       if (!sharp_lines.empty()) {
         const std::vector<Vec3> x0 = mesh.points();
         const std::vector<Vec3> to = smoothed_curve_positions(mesh, sharp_lines, curve_movable);
-        curve_repairs += apply_moves_guarded(mesh, to, input_normals, options.max_halvings);
+        curve_r = apply_moves_guarded(mesh, to, input_normals, options.max_halvings);
         double moved = 0;
         for (std::size_t v = 0; v < x0.size(); ++v)
           moved = std::max(moved, (mesh.point(static_cast<int>(v)) - x0[v]).norm());
@@ -225,8 +225,10 @@ SurfaceFlowReport flow_surface(QuadMesh& mesh, const SurfaceFlowOptions& options
         row.undone = true;
         normal_steps.push_back(row);
         normal_stop = NormalStop::shape;
-        break;
+        break;  // its repairs are undone with it: they do not count in normal_repair
       }
+      repairs += r;
+      curve_repairs += curve_r;
       normal_steps.push_back(row);
       if (options.progress) options.progress("denoise", s + 1, options.normal_steps);
       if (info.largest_move <= options.stop_tolerance * h) {

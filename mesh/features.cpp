@@ -47,7 +47,6 @@ std::vector<Vec3> filtered_quad_normals(const QuadMesh& mesh, const FeatureOptio
     area[q] = a.norm();
     n[q] = area[q] > 0 ? Vec3(a / area[q]) : Vec3::Zero();
   }
-  if (options.smoothing_passes == 0) return n;
   const QuadTopology& t = mesh.topology();
   const double pi = std::acos(-1.0);
   const double s = 2 * std::sin(options.smoothing_angle_deg * pi / 360.0);
@@ -68,6 +67,29 @@ std::vector<Vec3> filtered_quad_normals(const QuadMesh& mesh, const FeatureOptio
     }
     ring.indices = std::move(list);
   }
+  // A quad folded over inside a smooth part of the surface (a pleat of a tangled surface)
+  // counts with its normal turned back, so that the fold is not taken for a sharp edge
+  // (docs/METHOD.md §5): the quads around it agree on a direction (the sum of their area
+  // vectors is at least half the sum of their areas) and its normal is more than 120 degrees
+  // from that direction. Where the quads around disagree (a thin plate's rim, a sharp edge),
+  // nothing is turned.
+  {
+    std::vector<char> flip(nq, 0);
+    for (int q = 0; q < nq; ++q) {
+      Vec3 around = Vec3::Zero();
+      double total = 0;
+      for (int p : ring.row(q))
+        if (p != q) {
+          around += area[p] * n[p];
+          total += area[p];
+        }
+      const double l = around.norm();
+      flip[q] = l > 0 && l >= 0.5 * total && n[q].dot(around) < -0.5 * l;
+    }
+    for (int q = 0; q < nq; ++q)
+      if (flip[q]) n[q] = -n[q];
+  }
+  if (options.smoothing_passes == 0) return n;
   for (int pass = 0; pass < options.smoothing_passes; ++pass) {
 #pragma omp parallel for schedule(static) if (nq > 4096)
     for (int q = 0; q < nq; ++q) {

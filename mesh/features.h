@@ -5,6 +5,9 @@
 //
 // Noise must not make features. So the dihedral angles are judged on filtered quad normals, not
 // on the raw ones:
+//   0. a quad folded over inside a smooth part of the surface (the quads sharing a vertex with it
+//      agree on a direction s, |s| >= half their total area, and its normal is more than 120
+//      degrees from s) counts with its normal turned back: a fold is not a feature;
 //   1. every quad's unit normal n_q (from its diagonals, quad_normal()) is filtered
 //      FeatureOptions::smoothing_passes times by a bilateral average over the quads that share a
 //      vertex with it (itself included),
@@ -71,7 +74,7 @@ Features detect_features(const QuadMesh& mesh, const FeatureOptions& options = {
 // at the end.
 std::vector<std::vector<int>> feature_polylines(const QuadMesh& mesh, const Features& features);
 
-// The filtered unit quad normals of step 1 above (one per quad; zero for a degenerate quad).
+// The filtered unit quad normals of steps 0 and 1 above (one per quad; zero for a degenerate quad).
 std::vector<Vec3> filtered_quad_normals(const QuadMesh& mesh, const FeatureOptions& options = {});
 
 }  // namespace hexflow

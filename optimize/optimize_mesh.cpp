@@ -585,10 +585,13 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // connected region, no size cap, all threads), the guard's floor raised kRaise above the
   // region's worst: the continuation of a target scaled Jacobian over the whole band.
   constexpr double kGlobalBand = 0.1;
+  // Their cap is a multiple of the worst condition number as they start (one taken from each
+  // round's own worst would compound, round after round: on mount2 it reached 299).
+  double global_start_condition = 0;
+  worst_valid(&global_start_condition);
   while (mm_stop == MaxMinStop::no_improvement) {
     if (round >= options.max_rounds || seconds_since(t0) >= options.max_seconds) break;
-    double kworst = 0;
-    const double worst = worst_valid(&kworst);
+    const double worst = worst_valid(nullptr);
     if (!std::isfinite(worst) || worst >= options.target_scaled_jacobian || worst >= 1 - 1e-12)
       break;
     const double band = narrowed_band(kGlobalBand, worst);
@@ -608,7 +611,8 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     settings.shape = true;
     settings.shape_iterations = 4 * options.solver_iterations;
     settings.sj_raise = kRaise;
-    settings.condition_cap = global_condition_factor * std::max(options.max_condition, kworst);
+    settings.condition_cap =
+        global_condition_factor * std::max(options.max_condition, global_start_condition);
     {
       // The round may spend what is left of the stage's average budget, shared out over the
       // patches' elements.
@@ -900,41 +904,94 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
   // A target surface (--surface): the boundary is put onto it first, where that breaks nothing.
   if (surface && domain->has_target())
     settle_on_surface(view, mesh.points(), topo.vertex_hexes, 1e-12 * domain->diagonal());
-  // Untangling with the boundary held first (docs/METHOD.md §8.5): when the boundary slides
-  // and elements are inverted, the rounds run once with every boundary vertex fixed and no
-  // max-min stage; the run proper then starts from there with the boundary sliding, for the
-  // folds that need it and for the shape. On gmsh's all-hex meshes most folds are inside, and
-  // solving them with the boundary sliding left far more (a stepped torus: 47 of 1,075 instead
-  // of 8, in more time).
-  if (surface && !view.soft_surface) {  // surface is null with --fixed-boundary
-    if (count_broken(view, mesh.points()) > 0) {
-      FreedomTable held = freedom;
-      for (int v : topo.boundary_vertices) held.set_dofs(v, 0);
-      ElementMeshView hv = view;
-      hv.freedom = &held;
-      hv.surface = nullptr;
-      OptimizeOptions ho = options;
-      ho.max_min = false;
-      ho.shape = false;  // only what untangles: a region it cannot untangle stays as it was
-      OptimizeReport hr;
-      run_rounds(hv, mesh.points(), topo.vertex_hexes, ho, hr, t0, 1.0);
-      report.held_boundary_rounds = hr.rounds;
-      report.patches_solved += hr.patches_solved;
-      report.patches_accepted += hr.patches_accepted;
+  // The stages, on `view` (its soft_surface says how the boundary moves), into `r`.
+  auto run = [&](const ElementMeshView& rv, OptimizeReport& r) {
+    // The boundary unfolded first (docs/METHOD.md §8.6): where boundary quads are folded in the
+    // surface (inverted against the orientation of the quads around them), the boundary is
+    // untangled as a quad surface, its vertices sliding on the same surface domain, before any
+    // hex is; undone if more hexes are broken after it than before.
+    if (surface && !rv.soft_surface) {
+      const std::vector<Vec3> normals = quad_reference_normals(mesh.boundary_surface());
+      ElementMeshView qv = rv;
+      qv.elements = element_list(topo.boundary_faces);
+      qv.quad_normals = &normals;
+      if (count_broken(qv, mesh.points()) > 0) {
+        const Csr vertex_faces = build_csr(nv, [&](auto put) {
+          for (std::size_t f = 0; f < topo.boundary_faces.size(); ++f)
+            for (int v : topo.boundary_faces[f]) put(v, static_cast<int>(f));
+        });
+        OptimizeOptions uo = options;
+        uo.max_min = false;
+        uo.shape = false;  // only what untangles
+        OptimizeReport ur;
+        const long broken_hexes = count_broken(rv, mesh.points());
+        const std::vector<Vec3> folded = mesh.points();
+        run_rounds(qv, mesh.points(), vertex_faces, uo, ur, t0, 1.0);
+        // Kept only when no more hexes are broken than before it.
+        if (count_broken(rv, mesh.points()) > broken_hexes) mesh.points() = folded;
+        r.boundary_unfold_rounds = ur.rounds;
+        r.patches_solved += ur.patches_solved;
+        r.patches_accepted += ur.patches_accepted;
+      }
+    }
+    // Untangling with the boundary held first (docs/METHOD.md §8.5): when the boundary slides
+    // and elements are inverted, the rounds run once with every boundary vertex fixed and no
+    // max-min stage; the run proper then starts from there with the boundary sliding, for the
+    // folds that need it and for the shape. On gmsh's all-hex meshes most folds are inside, and
+    // solving them with the boundary sliding left far more (a stepped torus: 47 of 1,075 instead
+    // of 8, in more time).
+    if (surface && !rv.soft_surface) {  // surface is null with --fixed-boundary
+      if (count_broken(rv, mesh.points()) > 0) {
+        FreedomTable held = freedom;
+        for (int v : topo.boundary_vertices) held.set_dofs(v, 0);
+        ElementMeshView hv = rv;
+        hv.freedom = &held;
+        hv.surface = nullptr;
+        OptimizeOptions ho = options;
+        ho.max_min = false;
+        ho.shape = false;  // only what untangles: a region it cannot untangle stays as it was
+        OptimizeReport hr;
+        run_rounds(hv, mesh.points(), topo.vertex_hexes, ho, hr, t0, 1.0);
+        r.held_boundary_rounds = hr.rounds;
+        r.patches_solved += hr.patches_solved;
+        r.patches_accepted += hr.patches_accepted;
+      }
+    }
+    run_passes(rv, mesh.points(), topo.vertex_hexes, options, r, t0);
+    raise_average(rv, mesh.points(), options, r, t0);
+  };
+  const OptimizeReport before_run = report;
+  run(view, report);
+  // A soft surface (--surface-tolerance, docs/METHOD.md §10.2): the vertices that the
+  // untangling lifted off the surface go back within the tolerance wherever that breaks
+  // nothing. If some cannot, the result would break the user's bound (a vertex farther off the
+  // surface than allowed) or, put at the bound, break elements: then the run is redone from the
+  // start with the boundary exactly on the surface.
+  if (surface && view.soft_surface) {
+    settle_on_surface(view, mesh.points(), topo.vertex_hexes, options.surface_tolerance);
+    const long broken = count_broken(view, mesh.points());
+    // (Not when the budget is spent: the clamped result is then kept, within the tolerance.)
+    if (clamp_to_surface(view, mesh.points(), options.surface_tolerance) > 0 &&
+        count_broken(view, mesh.points()) > broken && seconds_since(t0) < options.max_seconds) {
+      OptimizeReport soft = std::move(report);
+      report = before_run;
+      mesh.points() = input;
+      ElementMeshView exact = view;
+      exact.soft_surface = false;
+      if (domain->has_target())
+        settle_on_surface(exact, mesh.points(), topo.vertex_hexes, 1e-12 * domain->diagonal());
+      run(exact, report);
+      report.rounds += soft.rounds;
+      report.patches_solved += soft.patches_solved;
+      report.patches_accepted += soft.patches_accepted;
+      report.exact_surface_rerun = true;
     }
   }
-  run_passes(view, mesh.points(), topo.vertex_hexes, options, report, t0);
-  raise_average(view, mesh.points(), options, report, t0);
-
   for (std::size_t v = 0; v < nv; ++v)
     if (mesh.points()[v] != input[v]) ++report.vertices_moved;
   // Only when the run ended by itself: a run cut short leaves folds it could still fix.
   if (report.stop_reason == OptimizeStop::no_improvement || report.stop_reason == OptimizeStop::converged)
     diagnose_left_inverted(mesh, freedom, !options.fixed_boundary, report);
-  // Vertices lifted off the surface by a soft-surface untangling go back within the tolerance
-  // wherever that breaks nothing.
-  if (surface && view.soft_surface)
-    settle_on_surface(view, mesh.points(), topo.vertex_hexes, options.surface_tolerance);
   if (surface) {
     // Distance of the new boundary from the input surface: moved boundary vertices and the
     // centres of the boundary faces around them.

@@ -187,6 +187,11 @@ struct OptimizeReport {
   std::optional<int> passes;                     // 2 when the second pass ran
   std::optional<std::vector<AverageRun>> average_stage;
   std::optional<int> held_boundary_rounds;       // hex: the untangling with the boundary held
+  std::optional<int> boundary_unfold_rounds;     // hex: the boundary untangled as quads first
+  // Hex, surface_tolerance > 0: the soft-surface run left vertices that could not go back
+  // within the tolerance without breaking elements, so the run was redone from the start with
+  // the boundary exactly on the surface (docs/METHOD.md §10.2).
+  std::optional<bool> exact_surface_rerun;
   // Vertices on feature curves and feature corners of the surface constraint (sliding
   // boundary; quads always).
   std::optional<int> feature_curve_vertices, feature_corner_vertices;

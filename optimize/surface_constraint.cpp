@@ -307,4 +307,23 @@ std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& po
   return off;
 }
 
+std::size_t clamp_to_surface(const ElementMeshView& view, std::vector<Vec3>& points,
+                             double tolerance) {
+  if (!view.surface || !(tolerance > 0)) return 0;
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    if (view.freedom->dofs(v) >= 3) continue;
+    const int s = (*view.surface_index)[v];
+    if (s < 0) continue;
+    const Vec3 on = view.surface->project(s, points[v]);
+    const double d = (points[v] - on).norm();
+    if (!(d > tolerance)) continue;
+    // The closest point of the surface is at most as far as `on`, so the vertex ends within
+    // the tolerance whatever rounding does to the last digit.
+    points[v] = on + (points[v] - on) * ((1 - 1e-9) * tolerance / d);
+    ++moved;
+  }
+  return moved;
+}
+
 }  // namespace hexflow

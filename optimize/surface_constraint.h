@@ -127,4 +127,11 @@ struct ElementMeshView;
 std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& points,
                               const Csr& vertex_elements, double tolerance, int sweeps = 4);
 
+// Moves every boundary vertex (as settle_on_surface) that is farther than `tolerance` > 0 from
+// where project() puts it to the point of that segment a little within `tolerance` of it,
+// whatever that does to the elements around it: the last step of a soft-surface run, so that no
+// vertex is left farther from the surface than the user allowed. Returns the number moved.
+std::size_t clamp_to_surface(const ElementMeshView& view, std::vector<Vec3>& points,
+                             double tolerance);
+
 }  // namespace hexflow

@@ -255,6 +255,18 @@ TEST_CASE("normal_step_shape: a checkerboard move on a flat grid has edge correl
   CHECK_FALSE(removes_shape({0.02, 0.9}, {0.1, 0.2}));   // small: a fifth of the first step
 }
 
+namespace {
+// 20 random atoms (seed 1) at spacing 0.35, the boundary moved along its normals by noise of 5 %
+// of the spacing (seed 1).
+HexMesh noisy_molecule() {
+  MoleculeOptions mo;
+  mo.spacing = 0.35;
+  HexMesh m = make_molecule(random_atoms(20, 1), mo);
+  add_boundary_normal_noise(m, 0.05, mo.spacing, 1);
+  return m;
+}
+}  // namespace
+
 TEST_CASE("hex flow --denoise on a noisy molecule isosurface (20 random atoms, noise 5 % of the "
           "0.35 spacing): the stopping rule ends the normal steps at the shape, and the boundary "
           "ends >= 10 % closer to the true level set than the noisy input, where running all 20 "
@@ -263,8 +275,7 @@ TEST_CASE("hex flow --denoise on a noisy molecule isosurface (20 random atoms, n
   const std::vector<Atom> atoms = random_atoms(20, 1);
   MoleculeOptions mo;
   mo.spacing = 0.35;
-  HexMesh noisy = make_molecule(atoms, mo);
-  add_boundary_normal_noise(noisy, 0.05, mo.spacing, 1);
+  HexMesh noisy = noisy_molecule();
   // Distance of the boundary from the surface phi = 0, to first order |phi| / |grad phi|, rms.
   auto error = [&](const HexMesh& m) {
     double sum = 0;
@@ -297,4 +308,24 @@ TEST_CASE("hex flow --denoise on a noisy molecule isosurface (20 random atoms, n
   CHECK(ra.normal_steps_done == 20);
   CHECK(error(all) >= 3 * e0);
   CHECK(r.inverted_after <= r.inverted_before);
+}
+
+TEST_CASE("surface flow --denoise on the noisy molecule's boundary quads: the stopping rule "
+          "undoes its last step, and normal_repair counts the fold repairs of the kept steps "
+          "only",
+          "[flow][surface][denoise]") {
+  QuadMesh q = noisy_molecule().boundary_surface();
+  SurfaceFlowOptions o;
+  o.denoise = true;
+  const SurfaceFlowReport r = flow_surface(q, o);
+  REQUIRE(r.normal_stop_reason == NormalStop::shape);
+  REQUIRE(!r.normal_steps.empty());
+  CHECK(r.normal_steps.back().undone);
+  FoldRepair kept, undone;
+  for (const SurfaceNormalStep& s : r.normal_steps) (s.undone ? undone : kept) += s.repair;
+  INFO("repairs: kept steps " << kept.halved << " halved, " << kept.held << " held; the undone "
+                              << "step " << undone.halved << " halved, " << undone.held << " held");
+  CHECK(r.normal_repair.halved == kept.halved);
+  CHECK(r.normal_repair.held == kept.held);
+  CHECK(r.normal_repair.folding_quads == kept.folding_quads);
 }

@@ -108,6 +108,59 @@ TEST_CASE("features of a cube: 12 curves of feature edges, 8 fixed corners, face
   CHECK(detect_features(make_cube_sphere(8, 1.0)).num_feature_edges() == 0);
 }
 
+TEST_CASE("features of a cube with one quad folded over inside a face: its normal counts turned "
+          "back, the edges it shares with its unfolded neighbours are not features, the cube's 8 "
+          "corners stay",
+          "[flow][features]") {
+  const int n = 6;
+  QuadMesh m = make_cube_surface(n, 2.0);
+  // Mirror the quad [0, 1/3] x [0, 1/3] of the face z = 1 in x: a pleat, its normal now -z
+  // against the +z of the quads around it (the quads above and below it become bow ties, with
+  // a zero normal: their edges are features whatever the rule). Before the fold rule its sides
+  // were feature edges too (180 degrees).
+  auto at = [&](double x, double y) {
+    for (std::size_t v = 0; v < m.num_vertices(); ++v)
+      if ((m.point(static_cast<int>(v)) - Vec3(x, y, 1)).norm() < 1e-12) return static_cast<int>(v);
+    return -1;
+  };
+  const int a0 = at(0, 0), b0 = at(1.0 / 3, 0), a1 = at(0, 1.0 / 3), b1 = at(1.0 / 3, 1.0 / 3);
+  REQUIRE(std::min({a0, b0, a1, b1}) >= 0);
+  std::swap(m.points()[a0], m.points()[b0]);
+  std::swap(m.points()[a1], m.points()[b1]);
+  const QuadTopology& t = m.topology();
+  int folded = -1;
+  for (std::size_t q = 0; q < m.num_quads(); ++q) {
+    int hits = 0;
+    for (int v : m.quad(static_cast<int>(q))) hits += v == a0 || v == b0 || v == a1 || v == b1;
+    if (hits == 4) folded = static_cast<int>(q);
+  }
+  REQUIRE(folded >= 0);
+  FeatureOptions raw;
+  raw.smoothing_passes = 0;
+  CHECK(filtered_quad_normals(m, raw)[folded].dot(Vec3(0, 0, 1)) > 0.999);
+  const Features f = detect_features(m);
+  int side_features = 0, sides = 0;
+  for (int k = 0; k < 4; ++k) {
+    const int e = t.quad_edges[folded][k];
+    const int other = t.edge_quads[e][0] == folded ? t.edge_quads[e][1] : t.edge_quads[e][0];
+    const Quad& Q = m.quad(other);
+    const Vec3 nq = (m.point(Q[2]) - m.point(Q[0])).cross(m.point(Q[3]) - m.point(Q[1]));
+    if (nq.norm() < 1e-12) continue;  // a bow tie
+    ++sides;
+    side_features += f.edge_is_feature[e];
+  }
+  CHECK(sides == 2);
+  CHECK(side_features == 0);
+  CHECK(f.count(kCorner) >= 8);
+  for (const Vec3& c : {Vec3(1, 1, 1), Vec3(-1, -1, -1), Vec3(1, -1, 1)}) {
+    int v = -1;
+    for (std::size_t w = 0; w < m.num_vertices(); ++w)
+      if ((m.point(static_cast<int>(w)) - c).norm() < 1e-12) v = static_cast<int>(w);
+    REQUIRE(v >= 0);
+    CHECK(f.vertex_kind[v] == kCorner);
+  }
+}
+
 TEST_CASE("features of an open square: the boundary is one set of curves, its 4 corners fixed",
           "[flow][features]") {
   const QuadMesh m = graded_plane(8, 1.0, 0.0, 1);

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <string>
 
 #include "io_test_util.h"
@@ -120,7 +121,9 @@ TEST_CASE("CAD4 --surface CAD4.obj: every boundary vertex within 1e-6 of the sur
 // HexOpt's workflow on one of its published meshes: `improve X.vtk --surface X.obj` with no
 // budget reaches 0 inverted, a worst scaled Jacobian of at least `worst` (HexOpt's result) from
 // an input below `input_below`, an average at least the input's - 0.005, and a boundary within
-// 1e-6 of the target's diagonal.
+// 1e-6 of the target's diagonal. The worst condition number may rise for a higher worst scaled
+// Jacobian, but by at most the global max-min rounds' cap: 4 max(8, its value) (docs/METHOD.md
+// §9.3; a cap taken from each round's own worst compounded to 48.7 on mount2, from 10.6).
 namespace {
 void check_hexopt_mesh(const std::string& name, double input_below, double worst) {
   TempDir t;
@@ -136,19 +139,21 @@ void check_hexopt_mesh(const std::string& name, double input_below, double worst
         b["scaled_jacobian"]["average"].get<double>() - 0.005);
   CHECK(a["inverted"] == 0);
   CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
+  CHECK(a["condition"]["worst"].get<double>() <=
+        4 * std::max(8.0, b["condition"]["worst"].get<double>()));
 }
 }  // namespace
 
 TEST_CASE("CAD4 --surface CAD4.obj, no budget: worst scaled Jacobian >= 0.12 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
           "[surface_domain][cli][maxmin]") {
-  // Measured: 0.069 -> 0.206, average 0.8065 -> 0.8069.
+  // Measured: 0.069 -> 0.253, average 0.8065 -> 0.8083, worst condition 31.2 -> 55.4.
   check_hexopt_mesh("CAD4", 0.07, 0.12);
 }
 
 TEST_CASE("mount2 --surface mount2.obj, no budget: worst scaled Jacobian >= 0.37 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
           "[surface_domain][cli][maxmin]") {
-  // Measured: 0.137 -> 0.406, average 0.7824 -> 0.8278, boundary 1.6e-7 of the diagonal off the
-  // .obj (single-precision coordinates).
+  // Measured: 0.137 -> 0.406, average 0.7824 -> 0.8419, worst condition 10.6 -> 30.0, boundary
+  // 1.6e-7 of the diagonal off the .obj (single-precision coordinates).
   check_hexopt_mesh("mount2", 0.14, 0.37);
 }
 

@@ -226,6 +226,30 @@ TEST_CASE("molecule, boundary fixed: 89 inverted -> at most 2, and every hex lef
   CHECK(listed == r.inverted_after);
 }
 
+TEST_CASE("molecule, no budget, boundary exactly on its own surface: its folded boundary quads "
+          "are unfolded first, 89 inverted -> 0, worst scaled Jacobian >= 0.5, every boundary "
+          "vertex within 1e-9 of the diagonal, no feature found on its smooth isosurface",
+          "[optimize][data]") {
+  // Measured: 0 inverted, worst 0.674, average 0.886, 1 round of the boundary stage; before the
+  // fold rule of detect_features and the boundary stage, 2 hexes stayed inverted (-0.248) with
+  // 10 "corners" and 10 "curve vertices" that were folds of the isosurface.
+  const HexMesh input = read_hex_mesh(data("molecule.vtk"));
+  HexMesh m = input;
+  OptimizeOptions o;
+  const OptimizeReport r = optimize_hex(m, o);
+  CHECK(r.inverted_before == 89);
+  REQUIRE(r.boundary_unfold_rounds);
+  CHECK(*r.boundary_unfold_rounds >= 1);
+  CHECK(r.inverted_after == 0);
+  CHECK(inverted_hexes(m) == 0);
+  CHECK(r.worst_scaled_jacobian_after >= 0.5);
+  REQUIRE(r.surface_domain);
+  CHECK(r.surface_domain->corners == 0);
+  CHECK(r.surface_domain->curve_vertices == 0);
+  REQUIRE(r.max_surface_distance_diagonal);
+  CHECK(*r.max_surface_distance_diagonal <= 1e-9);
+}
+
 TEST_CASE("molecule --surface-tolerance 1: 89 inverted -> 0, boundary within 0.3 mean edge lengths of "
           "the input surface, at most 30 boundary vertices off it",
           "[optimize][data]") {

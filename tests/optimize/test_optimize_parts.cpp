@@ -2,16 +2,20 @@
 // acceptance rule of a patch, and the stopping rules of the rounds.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <set>
 #include <string>
 
 #include "mesh/generators.h"
 #include "mesh/io/mesh_io.h"
+#include "mesh/surface_domain.h"
 #include "metrics/mesh_quality.h"
 #include "optimize/optimize_mesh.h"
 #include "optimize/optimize_patches.h"
 #include "optimize/patches.h"
+#include "optimize/surface_constraint.h"
 
 using namespace hexflow;
 
@@ -208,4 +212,76 @@ TEST_CASE("stopping rules: a grid of cubes takes 0 rounds, pave2.e with a target
   CHECK(rb.inverted_after == 0);
   CHECK(rb.max_min_stop == MaxMinStop::no_improvement);
   CHECK(rb.worst_scaled_jacobian_after >= ra.worst_scaled_jacobian_after);
+}
+
+TEST_CASE("clamp_to_surface: a face vertex 0.1 off a box ends 0.01 (the tolerance) from its "
+          "closest point, on the segment to it, and a vertex within the tolerance and an interior "
+          "vertex do not move",
+          "[optimize][parts]") {
+  HexMesh m = make_grid(3, 3, 3, Vec3(0, 0, 0), Vec3(1, 1, 1));
+  const HexTopology& topo = m.topology();
+  const SurfaceDomain domain(m, {});
+  const SurfaceConstraint surface(domain);
+  FreedomTable freedom(m.num_vertices());
+  for (std::size_t v = 0; v < m.num_vertices(); ++v)
+    if (!topo.is_boundary_vertex[v]) freedom.set_dofs(v, 3);
+  for (std::size_t s = 0; s < topo.surface_to_mesh.size(); ++s)
+    freedom.set(topo.surface_to_mesh[s], surface.freedom(static_cast<int>(s)));
+  ElementMeshView view;
+  view.elements = element_list(m.hexes());
+  view.freedom = &freedom;
+  view.surface = &surface;
+  view.surface_index = &topo.mesh_to_surface;
+  auto vertex_at = [&](const Vec3& x) {
+    for (std::size_t v = 0; v < m.num_vertices(); ++v)
+      if ((m.point(static_cast<int>(v)) - x).norm() < 1e-12) return static_cast<int>(v);
+    return -1;
+  };
+  const Vec3 a_on(1.0 / 3, 1.0 / 3, 0), b_on(2.0 / 3, 1.0 / 3, 0), c(1.0 / 3, 1.0 / 3, 1.0 / 3);
+  const int a = vertex_at(a_on), b = vertex_at(b_on), i = vertex_at(c);
+  REQUIRE(a >= 0);
+  REQUIRE(b >= 0);
+  REQUIRE(i >= 0);
+  REQUIRE(freedom.dofs(a) == 2);
+  REQUIRE(freedom.dofs(i) == 3);
+  std::vector<Vec3> p = m.points();
+  p[a] = a_on + Vec3(0, 0, -0.1);  // 0.1 from its closest point a_on, outside the box
+  p[b] = b_on + Vec3(0, 0, -0.005);    // within the tolerance
+  p[i] = c + Vec3(0.05, 0.05, 0.05);
+  const std::vector<Vec3> before = p;
+  CHECK(clamp_to_surface(view, p, 0.01) == 1);
+  CHECK((p[a] - a_on).norm() <= 0.01);
+  CHECK((p[a] - a_on).norm() >= 0.01 * (1 - 1e-6));
+  CHECK((p[a] - a_on).cross(before[a] - a_on).norm() <= 1e-12);  // on the segment
+  CHECK(domain.distance(p[a]) <= 0.01);
+  CHECK(p[b] == before[b]);
+  CHECK(p[i] == before[i]);
+  // A tolerance of 0 clamps nothing (exactly on the surface is the exact run's business).
+  CHECK(clamp_to_surface(view, p, 0.0) == 0);
+}
+
+TEST_CASE("bunny, no budget, --surface-tolerance 1e-4: no boundary vertex ends farther than "
+          "1e-4 from the surface, and where the soft run cannot do that without breaking hexes the "
+          "result is the exact run's, bit for bit",
+          "[optimize][data]") {
+  // Measured: the soft run left 60 vertices up to 0.01 off the surface (100 times the
+  // tolerance) before the clamp; put at the tolerance they broke 9 hexes, so the run is redone
+  // with the boundary on the surface (1 hex left inverted, as the exact run).
+  const HexMesh input = read_hex_mesh(data("bunny.vtk"));
+  HexMesh exact = input, soft = input;
+  OptimizeOptions o;
+  const OptimizeReport re = optimize_hex(exact, o);
+  o.surface_tolerance = 1e-4;
+  const OptimizeReport rs = optimize_hex(soft, o);
+  REQUIRE(rs.exact_surface_rerun);
+  CHECK(*rs.exact_surface_rerun);
+  CHECK(!re.exact_surface_rerun);
+  const SurfaceDomain domain(input, {});
+  double dmax = 0;
+  for (int v : input.topology().boundary_vertices) dmax = std::max(dmax, domain.distance(soft.point(v)));
+  CHECK(dmax <= 1e-4);
+  REQUIRE(rs.boundary_vertices_off_surface);
+  CHECK(*rs.boundary_vertices_off_surface == 0);
+  CHECK(soft.points() == exact.points());
+  CHECK(rs.inverted_after == re.inverted_after);
 }

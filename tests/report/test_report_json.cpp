@@ -193,6 +193,8 @@ TEST_CASE("an optimize report writes its stage entries only when set, the stop r
   CHECK(j.count("max_min_stop") == 0);
   CHECK(j.count("surface_domain") == 0);
   CHECK(j.count("average_stage") == 0);
+  CHECK(j.count("exact_surface_rerun") == 0);
+  CHECK(j.count("boundary_unfold_rounds") == 0);
   CHECK(j["unfixable"] == nlohmann::json::array());
   CHECK(j["before"]["element"] == "hex");
 
@@ -208,6 +210,8 @@ TEST_CASE("an optimize report writes its stage entries only when set, the stop r
   d.feature_angle = 30;
   r.surface_domain = d;
   r.boundary_vertices_off_surface = 3;
+  r.exact_surface_rerun = true;
+  r.boundary_unfold_rounds = 6;
   r.unfixable = {{12, 3, "hex 12: corner 3 ..."}};
   j = to_json(r);
   CHECK(j["stop_reason"] == "no_improvement");
@@ -225,6 +229,8 @@ TEST_CASE("an optimize report writes its stage entries only when set, the stop r
                               "target", "feature_angle", "diagonal"});
   CHECK(j["surface_domain"]["feature_angle"] == 30.0);
   CHECK(j["boundary_vertices_off_surface"] == 3);
+  CHECK(j["exact_surface_rerun"] == true);
+  CHECK(j["boundary_unfold_rounds"] == 6);
   CHECK(j["unfixable"] == nlohmann::json::array({{{"element", 12}, {"corner", 3}, {"reason", "hex 12: corner 3 ..."}}}));
 }
 
