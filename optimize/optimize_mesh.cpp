@@ -960,7 +960,9 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     run_passes(rv, mesh.points(), topo.vertex_hexes, options, r, t0);
     raise_average(rv, mesh.points(), options, r, t0);
   };
-  const OptimizeReport before_run = report;
+  // The report as the stages start, for a soft run that has to be redone (below).
+  const std::optional<OptimizeReport> before_run =
+      view.soft_surface ? std::optional<OptimizeReport>(report) : std::nullopt;
   run(view, report);
   // A soft surface (--surface-tolerance, docs/METHOD.md §10.2): the vertices that the
   // untangling lifted off the surface go back within the tolerance wherever that breaks
@@ -974,7 +976,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     if (clamp_to_surface(view, mesh.points(), options.surface_tolerance) > 0 &&
         count_broken(view, mesh.points()) > broken && seconds_since(t0) < options.max_seconds) {
       OptimizeReport soft = std::move(report);
-      report = before_run;
+      report = *before_run;
       mesh.points() = input;
       ElementMeshView exact = view;
       exact.soft_surface = false;

@@ -263,14 +263,17 @@ SurfaceDomainCounts surface_domain_counts(const SurfaceDomain& d) {
   return c;
 }
 
+namespace {
+// A boundary vertex of the view (a fixed one goes to its corner of a target surface, or stays).
+bool on_surface(const ElementMeshView& view, std::size_t v) {
+  return view.freedom->dofs(v) < 3 && (*view.surface_index)[v] >= 0;
+}
+}  // namespace
+
 std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& points,
                               const Csr& vertex_elements, double tolerance, int sweeps) {
   if (!view.surface) return 0;
   const std::size_t nv = points.size();
-  // Boundary vertices (a fixed one goes to its corner of a target surface, or stays).
-  auto on_surface = [&](int v) {
-    return view.freedom->dofs(v) < 3 && (*view.surface_index)[v] >= 0;
-  };
   // Broken elements and worst scaled Jacobian around v.
   auto around = [&](int v, int& broken, double& sj) {
     broken = 0;
@@ -284,7 +287,7 @@ std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& po
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     bool changed = false;
     for (std::size_t v = 0; v < nv; ++v) {
-      if (!on_surface(static_cast<int>(v))) continue;
+      if (!on_surface(view, v)) continue;
       const int s = (*view.surface_index)[v];
       const Vec3 old = points[v];
       const Vec3 on = view.surface->project(s, old);
@@ -301,7 +304,7 @@ std::size_t settle_on_surface(const ElementMeshView& view, std::vector<Vec3>& po
   }
   std::size_t off = 0;
   for (std::size_t v = 0; v < nv; ++v)
-    if (on_surface(static_cast<int>(v)) &&
+    if (on_surface(view, v) &&
         view.surface->distance((*view.surface_index)[v], points[v]) > tolerance)
       ++off;
   return off;
@@ -312,10 +315,8 @@ std::size_t clamp_to_surface(const ElementMeshView& view, std::vector<Vec3>& poi
   if (!view.surface || !(tolerance > 0)) return 0;
   std::size_t moved = 0;
   for (std::size_t v = 0; v < points.size(); ++v) {
-    if (view.freedom->dofs(v) >= 3) continue;
-    const int s = (*view.surface_index)[v];
-    if (s < 0) continue;
-    const Vec3 on = view.surface->project(s, points[v]);
+    if (!on_surface(view, v)) continue;
+    const Vec3 on = view.surface->project((*view.surface_index)[v], points[v]);
     const double d = (points[v] - on).norm();
     if (!(d > tolerance)) continue;
     // The closest point of the surface is at most as far as `on`, so the vertex ends within
