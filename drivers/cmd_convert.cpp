@@ -34,7 +34,7 @@ void setup(CLI::App& root) {
       ->check(CLI::IsMember({"2.2", "4.1"}))
       ->capture_default_str();
   cmd->add_flag("--fix-orientation", args->fix_orientation,
-                "Flip the elements when all are negatively oriented (or a closed surface faces inward)");
+                "Flip the elements when all are negatively oriented (or a closed surface faces inward), and reorder hexes numbered mirrored against their neighbours");
   cmd->add_flag("--no-fields", args->no_fields, "Do not write point and cell fields");
   cmd->add_flag("--drop-other-cells", args->drop_other_cells,
                 "Drop the non-hex cells of a hex mesh (tetra, pyramid, wedge, ...) instead of writing them");

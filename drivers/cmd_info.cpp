@@ -65,6 +65,7 @@ nlohmann::ordered_json info_json(const ReadResult& r, const std::string& path) {
     j["orientation"] = {{"positive", o.positive}, {"negative", o.negative}, {"tangled", o.tangled},
                         {"degenerate", o.degenerate}};
     j["flipped"] = r.validation.flipped;
+    j["mirrored_hexes"] = r.validation.mirrored;
     j["nonmanifold_boundary_edges"] = r.validation.nonmanifold_edges.size();
     j["point_fields"] = fields_json(m.point_fields());
     j["cell_fields"] = fields_json(m.cell_fields());
@@ -147,6 +148,8 @@ void print_table(const nlohmann::ordered_json& j) {
                                     "(tangled), {} with a zero corner Jacobian or edge",
                                     o["positive"].get<std::size_t>(), o["negative"].get<std::size_t>(),
                                     o["tangled"].get<std::size_t>(), o["degenerate"].get<std::size_t>()));
+    row("mirrored hexes", std::to_string(j["mirrored_hexes"].get<std::size_t>()) +
+                              " (numbered mirrored against the hexes around them)");
   }
   auto names = [](const nlohmann::ordered_json& a) {
     std::string s;

@@ -7,6 +7,70 @@
 
 namespace hexflow {
 
+namespace {
+
+// Calls visit(ids, count) once for every distinct face of the hexes (faces with the same sorted
+// vertex set are one face), ids[0..count) the hex * 6 + side of the hexes that have it, in id
+// order. Faces are bucketed by their smallest vertex; the visits come in that vertex's order.
+template <class Visit>
+void for_each_face(std::size_t nv, const std::vector<Hex>& hexes, Visit&& visit) {
+  struct FaceKey {
+    std::array<int, 4> s;
+    int id;  // hex * 6 + side
+  };
+  const int nh = static_cast<int>(hexes.size());
+  std::vector<int> bucket_off(nv + 1, 0);
+  auto face_of = [&](int h, int f) {
+    std::array<int, 4> s;
+    for (int k = 0; k < 4; ++k) s[k] = hexes[h][kHexFaces[f][k]];
+    std::sort(s.begin(), s.end());
+    return s;
+  };
+  for (int h = 0; h < nh; ++h)
+    for (int f = 0; f < 6; ++f) ++bucket_off[face_of(h, f)[0] + 1];
+  for (std::size_t i = 0; i < nv; ++i) bucket_off[i + 1] += bucket_off[i];
+  std::vector<FaceKey> faces(bucket_off[nv]);
+  {
+    std::vector<int> fill(bucket_off.begin(), bucket_off.end() - 1);
+    for (int h = 0; h < nh; ++h)
+      for (int f = 0; f < 6; ++f) {
+        auto s = face_of(h, f);
+        faces[fill[s[0]]++] = {s, h * 6 + f};
+      }
+  }
+  std::vector<char> matched;
+  std::vector<int> ids;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const int b = bucket_off[v], e = bucket_off[v + 1];
+    matched.assign(e - b, 0);
+    for (int i = b; i < e; ++i) {
+      if (matched[i - b]) continue;
+      ids.assign(1, faces[i].id);
+      for (int j = i + 1; j < e; ++j)
+        if (!matched[j - b] && faces[j].s == faces[i].s) {
+          matched[j - b] = 1;
+          ids.push_back(faces[j].id);
+        }
+      visit(ids.data(), static_cast<int>(ids.size()));
+    }
+  }
+}
+
+// Whether the faces a and b (hex * 6 + side, the same four vertices) run around their vertices in
+// the same direction. Two hexes of one consistently ordered mesh run around a face they share in
+// opposite directions (each face of kHexFaces is ordered outward for its hex).
+bool traversed_alike(const std::vector<Hex>& hexes, int a, int b) {
+  const Hex& ha = hexes[a / 6];
+  const Hex& hb = hexes[b / 6];
+  const int* fa = kHexFaces[a % 6];
+  const int* fb = kHexFaces[b % 6];
+  int k = 0;
+  while (k < 4 && hb[fb[k]] != ha[fa[0]]) ++k;
+  return k < 4 && hb[fb[(k + 1) % 4]] == ha[fa[1]];
+}
+
+}  // namespace
+
 HexTopology build_hex_topology(std::size_t nv, const std::vector<Hex>& hexes) {
   HexTopology t;
   const int nh = static_cast<int>(hexes.size());
@@ -52,54 +116,20 @@ HexTopology build_hex_topology(std::size_t nv, const std::vector<Hex>& hexes) {
     std::copy(tmp.begin(), tmp.end(), vv.indices.begin() + vv.offsets[v]);
   }
 
-  // Faces bucketed by their smallest vertex; faces with the same sorted vertex set match.
-  struct FaceKey {
-    std::array<int, 4> s;
-    int id;  // hex * 6 + side
-  };
-  std::vector<int> bucket_off(nv + 1, 0);
-  auto face_of = [&](int h, int f) {
-    std::array<int, 4> s;
-    for (int k = 0; k < 4; ++k) s[k] = hexes[h][kHexFaces[f][k]];
-    std::sort(s.begin(), s.end());
-    return s;
-  };
-  for (int h = 0; h < nh; ++h)
-    for (int f = 0; f < 6; ++f) ++bucket_off[face_of(h, f)[0] + 1];
-  for (std::size_t i = 0; i < nv; ++i) bucket_off[i + 1] += bucket_off[i];
-  std::vector<FaceKey> faces(bucket_off[nv]);
-  {
-    std::vector<int> fill(bucket_off.begin(), bucket_off.end() - 1);
-    for (int h = 0; h < nh; ++h)
-      for (int f = 0; f < 6; ++f) {
-        auto s = face_of(h, f);
-        faces[fill[s[0]]++] = {s, h * 6 + f};
-      }
-  }
-  std::vector<char> matched;
-  for (std::size_t v = 0; v < nv; ++v) {
-    const int b = bucket_off[v], e = bucket_off[v + 1];
-    matched.assign(e - b, 0);
-    for (int i = b; i < e; ++i) {
-      if (matched[i - b]) continue;
-      int count = 1;
-      for (int j = i + 1; j < e; ++j)
-        if (!matched[j - b] && faces[j].s == faces[i].s) {
-          matched[j - b] = 1;
-          ++count;
-        }
-      if (count == 1) {
-        const int h = faces[i].id / 6, f = faces[i].id % 6;
-        Quad q;
-        for (int k = 0; k < 4; ++k) q[k] = hexes[h][kHexFaces[f][k]];
-        t.boundary_faces.push_back(q);
-        t.boundary_face_hex.push_back(h);
-        t.boundary_face_side.push_back(static_cast<char>(f));
-      } else if (count > 2) {
-        t.nonmanifold_face_hexes.push_back(faces[i].id / 6);
-      }
+  for_each_face(nv, hexes, [&](const int* ids, int count) {
+    if (count == 1) {
+      const int h = ids[0] / 6, f = ids[0] % 6;
+      Quad q;
+      for (int k = 0; k < 4; ++k) q[k] = hexes[h][kHexFaces[f][k]];
+      t.boundary_faces.push_back(q);
+      t.boundary_face_hex.push_back(h);
+      t.boundary_face_side.push_back(static_cast<char>(f));
+    } else if (count == 2) {
+      if (traversed_alike(hexes, ids[0], ids[1])) ++t.mirrored_faces;
+    } else {
+      t.nonmanifold_face_hexes.push_back(ids[0] / 6);
     }
-  }
+  });
   // Deterministic order: by owning hex, then side.
   {
     std::vector<int> order(t.boundary_faces.size());
@@ -135,6 +165,80 @@ HexTopology build_hex_topology(std::size_t nv, const std::vector<Hex>& hexes) {
   for (std::size_t i = 0; i < t.boundary_faces.size(); ++i)
     for (int k = 0; k < 4; ++k) t.surface_quads[i][k] = t.mesh_to_surface[t.boundary_faces[i][k]];
   return t;
+}
+
+std::vector<int> mirrored_hexes(const HexMesh& mesh, std::size_t* unresolved) {
+  if (unresolved) *unresolved = 0;
+  const HexTopology& t = mesh.topology();
+  if (t.mirrored_faces == 0) return {};
+  const std::vector<Hex>& hexes = mesh.hexes();
+  const std::size_t nh = hexes.size();
+  // Face neighbours of each hex, with 1 where the shared face runs the same way in both.
+  struct Link {
+    int other;
+    char alike;
+  };
+  std::vector<std::array<int, 2>> pairs;
+  std::vector<char> alike;
+  pairs.reserve(3 * nh);
+  for_each_face(mesh.num_vertices(), hexes, [&](const int* ids, int count) {
+    if (count != 2) return;
+    pairs.push_back({ids[0] / 6, ids[1] / 6});
+    alike.push_back(traversed_alike(hexes, ids[0], ids[1]) ? 1 : 0);
+  });
+  std::vector<int> off(nh + 1, 0);
+  for (const auto& p : pairs) ++off[p[0] + 1], ++off[p[1] + 1];
+  for (std::size_t h = 0; h < nh; ++h) off[h + 1] += off[h];
+  std::vector<Link> links(off[nh]);
+  {
+    std::vector<int> fill(off.begin(), off.end() - 1);
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      links[fill[pairs[i][0]]++] = {pairs[i][1], alike[i]};
+      links[fill[pairs[i][1]]++] = {pairs[i][0], alike[i]};
+    }
+  }
+  // Each face-connected set from its lowest hex, breadth first: a neighbour across a face run
+  // the same way has the opposite flag.
+  std::vector<signed char> flip(nh, -1);
+  std::vector<int> queue, set;
+  std::vector<int> out;
+  for (std::size_t seed = 0; seed < nh; ++seed) {
+    if (flip[seed] >= 0) continue;
+    flip[seed] = 0;
+    queue.assign(1, static_cast<int>(seed));
+    set.clear();
+    bool consistent = true;
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const int h = queue[head];
+      set.push_back(h);
+      for (int i = off[h]; i < off[h + 1]; ++i) {
+        const int o = links[i].other;
+        const signed char want = static_cast<signed char>(flip[h] ^ links[i].alike);
+        if (flip[o] < 0) {
+          flip[o] = want;
+          queue.push_back(o);
+        } else if (flip[o] != want) {
+          consistent = false;
+        }
+      }
+    }
+    if (!consistent) {
+      if (unresolved) ++*unresolved;
+      continue;
+    }
+    // The set's two consistent orderings: the flags applied (signed volume `volume`) or every
+    // other hex reordered (volume -volume); the one with the larger volume is kept.
+    double volume = 0;
+    for (int h : set) {
+      const double v = hex_volume(hex_points(mesh, h));
+      volume += flip[h] ? -v : v;
+    }
+    const bool invert = -volume > volume;
+    for (int h : set)
+      if ((flip[h] != 0) != invert) out.push_back(h);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 const HexTopology& HexMesh::topology() const {

@@ -28,6 +28,10 @@ struct HexTopology {
   std::vector<int> mesh_to_surface;
   // Faces shared by three or more hexes (non-manifold), as hex ids of the first such face's owner.
   std::vector<int> nonmanifold_face_hexes;
+  // Faces of two hexes that both run around it in the same direction: one of the two has its
+  // node order mirrored against the other (mirrored_hexes() says which). 0 in a consistently
+  // ordered mesh.
+  std::size_t mirrored_faces = 0;
 };
 
 HexTopology build_hex_topology(std::size_t num_vertices, const std::vector<Hex>& hexes);
@@ -97,6 +101,14 @@ double hex_volume(const std::array<Vec3, 8>& p);
 // unit); 0 without edges. The second form measures `points` (one per vertex) over the topology.
 double mean_edge_length(const HexMesh& mesh);
 double mean_edge_length(const std::vector<Vec3>& points, const HexTopology& topology);
+
+// Hexes whose node order is mirrored against the hexes around them (docs/METHOD.md §1), sorted:
+// reordering them (bottom and top faces swapped) makes every face shared by two hexes run
+// opposite ways in the two. Each set of hexes connected through shared faces keeps the
+// orientation in which its signed volumes (hex_volume) sum to more (on a tie, that of its
+// lowest-numbered hex). A set that no reordering makes consistent is left as it is and counted
+// in *unresolved. Empty when topology().mirrored_faces is 0.
+std::vector<int> mirrored_hexes(const HexMesh& mesh, std::size_t* unresolved = nullptr);
 
 // Boundary faces turned against the surface around them, one flag per topology().boundary_faces
 // entry: the face's outward normal (its bilinear centre normal, (p2 - p0) x (p3 - p1)) points

@@ -226,7 +226,8 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
 
   r.orientation = hex_orientation(mesh);
   const OrientationCounts oc = r.orientation;  // as read (r.orientation is updated by a flip)
-  if (oc.negative > 0 && oc.positive == 0 && oc.tangled == 0) {
+  const bool all_negative = oc.negative > 0 && oc.positive == 0 && oc.tangled == 0;
+  if (all_negative) {
     if (o.fix_orientation) {
       std::vector<Hex> flipped = mesh.hexes();
       for (Hex& h : flipped) h = {h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]};
@@ -239,10 +240,36 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
       r.warnings.push_back(prefix(o) + "all " + std::to_string(oc.negative) +
                            " hexes are negatively oriented (mirrored); use fix_orientation to flip them");
     }
-  } else if (oc.negative > 0 || oc.tangled > 0) {
-    r.warnings.push_back(prefix(o) + "hex orientation is mixed: " + std::to_string(oc.positive) + " positive, " +
-                         std::to_string(oc.negative) + " negative, " + std::to_string(oc.tangled) +
-                         " tangled, " + std::to_string(oc.degenerate) + " degenerate");
+  } else if (o.topology && mesh.topology().mirrored_faces > 0) {
+    // Hexes ordered against their neighbours (gmsh's all-hex subdivision writes some): their
+    // "inverted" corners are a numbering error, not a shape; reordered, the optimiser sees the
+    // shape the mesh has (docs/METHOD.md §1).
+    std::size_t unresolved = 0;
+    const std::vector<int> m = mirrored_hexes(mesh, &unresolved);
+    r.mirrored = m.size();
+    if (!m.empty() && o.fix_orientation) {
+      std::vector<Hex> h = mesh.hexes();
+      for (int e : m) h[e] = {h[e][4], h[e][5], h[e][6], h[e][7], h[e][0], h[e][1], h[e][2], h[e][3]};
+      mesh.set_hexes(std::move(h));
+      r.reoriented = true;
+      r.orientation = hex_orientation(mesh);
+    }
+    if (!m.empty())
+      r.warnings.push_back(prefix(o) + std::to_string(m.size()) +
+                           " hexes are numbered mirrored against the hexes around them (a face they "
+                           "share runs the same way in both; hexes " + id_list(m) + ")" +
+                           (o.fix_orientation ? "; reordered (top and bottom faces swapped)"
+                                              : ": use fix_orientation to reorder them"));
+    if (unresolved > 0)
+      r.warnings.push_back(prefix(o) + std::to_string(unresolved) +
+                           " face-connected parts have hexes numbered so that no reordering makes "
+                           "their shared faces run opposite ways; left as they are");
+  }
+  const OrientationCounts& now = r.orientation;
+  if (!all_negative && (now.negative > 0 || now.tangled > 0)) {
+    r.warnings.push_back(prefix(o) + "hex orientation is mixed: " + std::to_string(now.positive) + " positive, " +
+                         std::to_string(now.negative) + " negative, " + std::to_string(now.tangled) +
+                         " tangled, " + std::to_string(now.degenerate) + " degenerate");
   }
   if (oc.degenerate > 0 && !(oc.negative > 0 || oc.tangled > 0))
     r.warnings.push_back(prefix(o) + std::to_string(oc.degenerate) +

@@ -6,8 +6,9 @@
 //             that meet only at a vertex), unused vertices, groups of coincident vertices (points
 //             never merged: the elements there are not connected), hex orientation mixed (counts
 //             of positive, negative, tangled and degenerate hexes), all hexes negatively oriented
-//             (flipped when ValidationOptions::fix_orientation), quads whose orientation is
-//             inconsistent with their neighbours.
+//             (flipped when ValidationOptions::fix_orientation), hexes whose node order is
+//             mirrored against their face neighbours (reordered when fix_orientation; needs
+//             topology), quads whose orientation is inconsistent with their neighbours.
 #pragma once
 #include <string>
 #include <vector>
@@ -19,7 +20,8 @@ namespace hexflow {
 
 struct ValidationOptions {
   // When every non-degenerate hex is negatively oriented, reorder each hex to positive
-  // orientation (swap the bottom and top faces) instead of only warning.
+  // orientation (swap the bottom and top faces) instead of only warning; and (with topology)
+  // reorder the hexes whose node order is mirrored against their face neighbours.
   bool fix_orientation = false;
   // Name of the file, used in messages ("file: hex 12: ...").
   std::string source;
@@ -42,7 +44,11 @@ struct OrientationCounts {
 struct ValidationReport {
   std::vector<std::string> warnings;
   OrientationCounts orientation;
-  bool flipped = false;                  // fix_orientation was applied
+  bool flipped = false;                  // fix_orientation was applied to all (all negative)
+  // Hexes whose node order was mirrored against their face neighbours (mirrored_hexes) and
+  // were reordered by fix_orientation; without it, the number found (left as they are).
+  std::size_t mirrored = 0;
+  bool reoriented = false;
   std::vector<int> nonmanifold_edges;    // boundary edges (surface edge ids) not shared by 2 faces
   // Hex meshes: vertices where hexes meet only at that vertex (the boundary surface around it
   // is not one fan) and on no non-manifold edge. Mesh vertex ids.

@@ -67,5 +67,5 @@ set(HEXFLOW_SLOW_TESTS
   "^install\\." "between 1 and 2 threads" "^molecule" "within 1e-9 of the diagonal"
   "combined keeps the average" "clean sphere \\(24578" "^stopping rules" "^cub_fru"
   "^python_test_(improve|compare)" "^CAD4 --surface CAD4.obj, no budget"
-  "^mount2 --surface mount2.obj, no budget" "^bunny, no budget" "whole boundary sliding")
+  "^mount2 --surface mount2.obj, no budget" "^bunny, no budget" "whole boundary sliding" "^gmsh's all-hex plate with a hole, no budget")
 hexflow_label_tests()

@@ -85,16 +85,76 @@ TEST_CASE("all-negative hexes: a warning by default, flipped to all positive wit
   CHECK(b.topology().boundary_faces.size() == 16);
 }
 
-TEST_CASE("mixed orientation is a warning with the counts and is never flipped", "[validate]") {
+namespace {
+Hex mirrored(const Hex& h) { return {h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]}; }
+}  // namespace
+
+TEST_CASE("a hex numbered mirrored against its neighbour: counted and left without fix_orientation, reordered with it", "[validate]") {
   const HexMesh good = hexflow::test::grid_hex(2, 1, 1, false);
   std::vector<Hex> h = good.hexes();
-  h[1] = {h[1][4], h[1][5], h[1][6], h[1][7], h[1][0], h[1][1], h[1][2], h[1][3]};
+  h[1] = mirrored(h[1]);
   HexMesh m(good.points(), h);
-  const ValidationReport r = validate(m, ValidationOptions{true, ""});
-  CHECK_FALSE(r.flipped);
+  CHECK(m.topology().mirrored_faces == 1);
+  const ValidationReport r = validate(m);
+  CHECK(r.mirrored == 1);
+  CHECK_FALSE(r.reoriented);
+  CHECK(m.hexes() == h);
   CHECK(r.orientation.positive == 1);
   CHECK(r.orientation.negative == 1);
+  CHECK(has(r.warnings, "1 hexes are numbered mirrored against the hexes around them"));
   CHECK(has(r.warnings, "mixed: 1 positive, 1 negative, 0 tangled, 0 degenerate"));
+
+  HexMesh f(good.points(), h);
+  const ValidationReport fr = validate(f, ValidationOptions{true, ""});
+  CHECK_FALSE(fr.flipped);  // not every hex: only the mirrored one
+  CHECK(fr.reoriented);
+  CHECK(f.hexes() == good.hexes());
+  CHECK(fr.orientation.positive == 2);
+  CHECK(f.topology().mirrored_faces == 0);
+  CHECK(f.topology().boundary_faces.size() == 10);
+  CHECK_FALSE(has(fr.warnings, "mixed"));
+}
+
+TEST_CASE("mirrored_hexes keeps, in each face-connected part, the orientation of the larger signed volume", "[validate]") {
+  // A row of three hexes, the first two numbered mirrored: they are the ones reordered, though
+  // the lowest-numbered hex is one of them.
+  const HexMesh good = hexflow::test::grid_hex(3, 1, 1, false);
+  std::vector<Hex> h = good.hexes();
+  h[0] = mirrored(h[0]);
+  h[1] = mirrored(h[1]);
+  HexMesh row(good.points(), h);
+  CHECK(row.topology().mirrored_faces == 1);
+  CHECK(mirrored_hexes(row) == std::vector<int>{0, 1});
+
+  // The centre hex of a 3x3x3 grid numbered mirrored: all six of its faces run the same way as
+  // in its neighbours.
+  const HexMesh g3 = hexflow::test::grid_hex(3, 3, 3, false);
+  std::vector<Hex> c = g3.hexes();
+  c[13] = mirrored(c[13]);
+  HexMesh centre(g3.points(), c);
+  CHECK(centre.topology().mirrored_faces == 6);
+  std::size_t unresolved = 7;
+  CHECK(mirrored_hexes(centre, &unresolved) == std::vector<int>{13});
+  CHECK(unresolved == 0);
+  const ValidationReport r = validate(centre, ValidationOptions{true, ""});
+  CHECK(r.orientation.positive == 27);
+  CHECK(r.warnings.size() == 1);
+}
+
+TEST_CASE("an inverted hex numbered like its neighbours is a shape, not a numbering error: never reordered", "[validate]") {
+  // The centre vertex of a 2x2x2 grid pushed through a corner of the grid: its hexes tangle, but
+  // every shared face still runs opposite ways.
+  HexMesh m = hexflow::test::grid_hex(2, 2, 2, false);
+  const Hex before = m.hex(0);
+  m.points()[13] = Vec3(-0.5, -0.5, -0.5);
+  const std::vector<Hex> hexes = m.hexes();
+  const ValidationReport r = validate(m, ValidationOptions{true, ""});
+  CHECK(r.mirrored == 0);
+  CHECK_FALSE(r.reoriented);
+  CHECK(m.hexes() == hexes);
+  CHECK(m.hex(0) == before);
+  CHECK(r.orientation.positive < 8);
+  CHECK(has(r.warnings, "orientation is mixed"));
 }
 
 TEST_CASE("Mesquite's hex_5_tangled reads with 89 positive and 36 tangled hexes as a warning", "[validate]") {
