@@ -256,7 +256,8 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
     }
     if (!m.empty())
       r.warnings.push_back(prefix(o) + std::to_string(m.size()) +
-                           " hexes are numbered mirrored against the hexes around them (a face they "
+                           (m.size() == 1 ? " hex is" : " hexes are") +
+                           " numbered mirrored against the hexes around them (a face they "
                            "share runs the same way in both; hexes " + id_list(m) + ")" +
                            (o.fix_orientation ? "; reordered (top and bottom faces swapped)"
                                               : ": use fix_orientation to reorder them"));

@@ -101,7 +101,7 @@ TEST_CASE("a hex numbered mirrored against its neighbour: counted and left witho
   CHECK(m.hexes() == h);
   CHECK(r.orientation.positive == 1);
   CHECK(r.orientation.negative == 1);
-  CHECK(has(r.warnings, "1 hexes are numbered mirrored against the hexes around them"));
+  CHECK(has(r.warnings, "1 hex is numbered mirrored against the hexes around them"));
   CHECK(has(r.warnings, "mixed: 1 positive, 1 negative, 0 tangled, 0 degenerate"));
 
   HexMesh f(good.points(), h);
