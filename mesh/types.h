@@ -13,6 +13,9 @@ using Vec3 = Eigen::Vector3d;
 // Hex in VTK node order: [0 1 2 3] bottom (counter-clockwise seen from below... i.e. right-handed
 // with 4 above 0), [4 5 6 7] top. See docs/METHOD.md §1.
 using Hex = std::array<int, 8>;
+// The same hex with its bottom and top faces swapped: the mirror numbering, whose corner
+// Jacobians are those of h negated (docs/METHOD.md §1).
+inline Hex mirrored(const Hex& h) { return {h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]}; }
 // Quad in VTK order [0 1 2 3], counter-clockwise seen from outside.
 using Quad = std::array<int, 4>;
 

@@ -230,7 +230,7 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
   if (all_negative) {
     if (o.fix_orientation) {
       std::vector<Hex> flipped = mesh.hexes();
-      for (Hex& h : flipped) h = {h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]};
+      for (Hex& h : flipped) h = mirrored(h);
       mesh.set_hexes(std::move(flipped));
       r.flipped = true;
       r.orientation = hex_orientation(mesh);
@@ -249,7 +249,7 @@ ValidationReport validate(HexMesh& mesh, const ValidationOptions& o) {
     r.mirrored = m.size();
     if (!m.empty() && o.fix_orientation) {
       std::vector<Hex> h = mesh.hexes();
-      for (int e : m) h[e] = {h[e][4], h[e][5], h[e][6], h[e][7], h[e][0], h[e][1], h[e][2], h[e][3]};
+      for (int e : m) h[e] = mirrored(h[e]);
       mesh.set_hexes(std::move(h));
       r.reoriented = true;
       r.orientation = hex_orientation(mesh);

@@ -209,6 +209,10 @@ Patch whole_mesh_patch(const ElementMeshView& view, const std::vector<char>& mov
 // (docs/METHOD.md §9.5); larger ones are solved in blocks, so that the solver's memory (about
 // 2.5 kB per element) stops growing with the mesh.
 constexpr std::size_t kMaxSolveElements = 65536;
+// The average stage's pairs of solves (docs/METHOD.md §9.4): another pair while the last one
+// raised the average scaled Jacobian by more than kAverageRepeatGain, at most kMaxAveragePairs.
+constexpr double kAverageRepeatGain = 5e-4;
+constexpr int kMaxAveragePairs = 10;
 
 // The main loop shared by hexes and quads; `report` gets rounds, patches, stop reason. The
 // global max-min rounds may let the worst condition number rise up to global_condition_factor
@@ -777,6 +781,16 @@ void diagnose_left_inverted(const HexMesh& mesh, const FreedomTable& freedom,
 // kMaxSolveElements such elements is solved in blocks (split_patch), one after the other, in
 // two sweeps; each block is judged by the same rule against its own worst values, so the
 // mesh's worst values cannot fall either.
+// Average scaled Jacobian of the view's elements as the judge sees them (degenerate ones at
+// min(sj, 0)): what the average stage's pairs of solves are measured by.
+double average_judged_sj(const ElementMeshView& view, const std::vector<Vec3>& points) {
+  const long ne = static_cast<long>(view.elements.size);
+  if (ne == 0) return 0;
+  double sum = 0;
+  for (long e = 0; e < ne; ++e) sum += judge_element(view, points, static_cast<int>(e)).sj;
+  return sum / static_cast<double>(ne);
+}
+
 void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
                    const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
   if (!options.shape || !options.average) return;
@@ -799,43 +813,66 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   // Two objectives, each kept only by the average rule: the squared condition numbers (the
   // mean-ratio family of Mesquite's shape improver; on paving meshes the larger gain), then
   // the scaled Jacobians themselves (where the first trades scaled Jacobian for condition).
+  // The pair is repeated while the last one raised the average scaled Jacobian by more than
+  // kAverageRepeatGain, at most kMaxAveragePairs times (docs/METHOD.md §9.4): the solves are
+  // cut at a fixed number of iterations and each acceptance puts back the elements that would
+  // fall below the old worst, so a later pair goes on from there with the new mesh's guard and
+  // condition cap. An objective refused in two pairs in a row is left out of the later ones.
   std::vector<AverageRun> runs;
-  for (const double p : {2.0, optimize_detail::kSjAverageP}) {
-    settings.average_p = p;
-    AverageRun r{p == 2.0 ? AverageRun::Objective::condition : AverageRun::Objective::scaled_jacobian,
-                 false, 0};
-    bool out_of_time = false, solved = false;
-    std::vector<char> moved(blocked ? points.size() : 0, 0);
-    for (int shift = 0; shift < (blocked ? 2 : 1) && !out_of_time; ++shift) {
-      std::vector<Patch> blocks;
-      if (blocked)
-        blocks = split_patch(view.elements, points, whole, kMaxSolveElements, shift);
-      else
-        blocks.push_back(std::move(whole));
-      for (const Patch& b : blocks) {
-        settings.seconds = options.max_seconds - seconds_since(t0);
-        if (!(settings.seconds > 0)) {
-          out_of_time = true;
-          break;
-        }
-        if (b.free_vertices.empty()) continue;
-        std::vector<Vec3> was;  // blocks: a vertex moved in both sweeps counts once
+  bool out_of_time = false;
+  double average = average_judged_sj(view, points);
+  int refused_in_a_row[2] = {0, 0};
+  for (int pair = 1; pair <= kMaxAveragePairs && !out_of_time; ++pair) {
+    bool accepted_any = false;
+    for (int objective = 0; objective < 2; ++objective) {
+      if (refused_in_a_row[objective] >= 2) continue;  // refused in the last two pairs
+      const double p = objective == 0 ? 2.0 : optimize_detail::kSjAverageP;
+      settings.average_p = p;
+      AverageRun r{p == 2.0 ? AverageRun::Objective::condition
+                            : AverageRun::Objective::scaled_jacobian,
+                   false, 0, pair, 0};
+      bool solved = false;
+      std::vector<char> moved(blocked ? points.size() : 0, 0);
+      for (int shift = 0; shift < (blocked ? 2 : 1) && !out_of_time; ++shift) {
+        std::vector<Patch> blocks;
         if (blocked)
-          for (int v : b.free_vertices) was.push_back(points[v]);
-        const PatchOutcome o = solve_patch(view, b, points, skip, settings);
-        solved = true;
-        ++report.patches_solved;
-        report.patches_accepted += o.accepted;
-        r.accepted = r.accepted || o.accepted;
-        if (!blocked) r.vertices_moved = o.moved;
-        for (std::size_t i = 0; i < was.size(); ++i)
-          if (points[b.free_vertices[i]] != was[i]) moved[b.free_vertices[i]] = 1;
+          blocks = split_patch(view.elements, points, whole, kMaxSolveElements, shift);
+        else
+          blocks.push_back(std::move(whole));
+        for (const Patch& b : blocks) {
+          settings.seconds = options.max_seconds - seconds_since(t0);
+          if (!(settings.seconds > 0)) {
+            out_of_time = true;
+            break;
+          }
+          if (b.free_vertices.empty()) continue;
+          std::vector<Vec3> was;  // blocks: a vertex moved in both sweeps counts once
+          if (blocked)
+            for (int v : b.free_vertices) was.push_back(points[v]);
+          const PatchOutcome o = solve_patch(view, b, points, skip, settings);
+          solved = true;
+          ++report.patches_solved;
+          report.patches_accepted += o.accepted;
+          r.accepted = r.accepted || o.accepted;
+          if (!blocked) r.vertices_moved = o.moved;
+          for (std::size_t i = 0; i < was.size(); ++i)
+            if (points[b.free_vertices[i]] != was[i]) moved[b.free_vertices[i]] = 1;
+        }
+        if (!blocked) whole = std::move(blocks.front());
       }
-      if (!blocked) whole = std::move(blocks.front());
+      if (blocked) r.vertices_moved = static_cast<int>(std::count(moved.begin(), moved.end(), 1));
+      r.average_scaled_jacobian = r.accepted ? average_judged_sj(view, points)
+                                  : runs.empty() ? average : runs.back().average_scaled_jacobian;
+      if (solved) runs.push_back(r);
+      accepted_any = accepted_any || r.accepted;
+      refused_in_a_row[objective] = r.accepted ? 0 : refused_in_a_row[objective] + 1;
+      if (out_of_time) break;
     }
-    if (blocked) r.vertices_moved = static_cast<int>(std::count(moved.begin(), moved.end(), 1));
-    if (solved) runs.push_back(r);
-    if (out_of_time) break;
+    if (!accepted_any || runs.empty()) break;
+    const double now = runs.back().average_scaled_jacobian;
+    const bool go_on = now > average + kAverageRepeatGain;
+    average = now;
+    if (!go_on) break;
   }
   report.average_stage = std::move(runs);
 }

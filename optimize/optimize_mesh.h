@@ -160,6 +160,10 @@ struct AverageRun {
   Objective objective = Objective::condition;
   bool accepted = false;
   int vertices_moved = 0;
+  int pair = 1;  // the pair of solves (1, 2, ...) it belongs to
+  // The mesh's average scaled Jacobian after it (as the optimiser judges elements: a
+  // degenerate one counts min(sj, 0)).
+  double average_scaled_jacobian = 0;
 };
 const char* to_string(AverageRun::Objective objective);  // "condition", "scaled_jacobian"
 

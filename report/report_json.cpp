@@ -211,7 +211,9 @@ nlohmann::json to_json(const OptimizeReport& r) {
     for (const AverageRun& a : *r.average_stage)
       runs.push_back({{"objective", to_string(a.objective)},
                       {"accepted", a.accepted},
-                      {"vertices_moved", a.vertices_moved}});
+                      {"vertices_moved", a.vertices_moved},
+                      {"pair", a.pair},
+                      {"average_scaled_jacobian", a.average_scaled_jacobian}});
     j["average_stage"] = std::move(runs);
   }
   if (r.held_boundary_rounds) j["held_boundary_rounds"] = *r.held_boundary_rounds;

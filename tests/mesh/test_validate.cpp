@@ -70,24 +70,20 @@ TEST_CASE("errors: out-of-range index, non-finite coordinate, repeated vertex, d
 
 TEST_CASE("all-negative hexes: a warning by default, flipped to all positive with fix_orientation", "[validate]") {
   const HexMesh good = hexflow::test::grid_hex(2, 2, 1);
-  std::vector<Hex> mirrored = good.hexes();
-  for (Hex& h : mirrored) h = {h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]};
-  HexMesh a(good.points(), mirrored);
+  std::vector<Hex> flipped = good.hexes();
+  for (Hex& h : flipped) h = mirrored(h);
+  HexMesh a(good.points(), flipped);
   const ValidationReport r = validate(a);
   CHECK(r.orientation.negative == 4);
   CHECK_FALSE(r.flipped);
   CHECK(has(r.warnings, "negatively oriented"));
-  HexMesh b(good.points(), mirrored);
+  HexMesh b(good.points(), flipped);
   const ValidationReport f = validate(b, ValidationOptions{true, ""});
   CHECK(f.flipped);
   CHECK(f.orientation.positive == 4);
   CHECK(f.orientation.negative == 0);
   CHECK(b.topology().boundary_faces.size() == 16);
 }
-
-namespace {
-Hex mirrored(const Hex& h) { return {h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]}; }
-}  // namespace
 
 TEST_CASE("a hex numbered mirrored against its neighbour: counted and left without fix_orientation, reordered with it", "[validate]") {
   const HexMesh good = hexflow::test::grid_hex(2, 1, 1, false);

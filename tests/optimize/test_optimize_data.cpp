@@ -35,6 +35,39 @@ void check_boundary_fixed(const HexMesh& before, const HexMesh& after) {
   for (int v : before.topology().boundary_vertices) REQUIRE(after.point(v) == before.point(v));
 }
 
+// The average stage's stopping rule (docs/METHOD.md §9.4): runs come in pairs numbered 1, 2,
+// ... (condition, then scaled Jacobian; an objective refused in two pairs in a row is left out
+// of the later ones); every pair but the last raised the average scaled Jacobian by more than
+// 5e-4, the last by at most that (or it was the 10th); no run lowers it.
+void check_average_pairs(const std::vector<AverageRun>& runs, double start) {
+  REQUIRE(!runs.empty());
+  CHECK(runs.front().pair == 1);
+  const int pairs = runs.back().pair;
+  CHECK(pairs <= 10);
+  double before = start, pair_start = start;
+  int refused[2] = {0, 0};
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const AverageRun& r = runs[i];
+    const int o = r.objective == AverageRun::Objective::condition ? 0 : 1;
+    if (i > 0) {
+      const AverageRun& q = runs[i - 1];
+      // consecutive pairs; within a pair the condition solve first
+      CHECK((r.pair == q.pair ? (o == 1 && q.objective == AverageRun::Objective::condition)
+                              : r.pair == q.pair + 1));
+      if (r.pair != q.pair) {
+        CHECK(q.average_scaled_jacobian > pair_start + 5e-4);  // a pair that went on gained
+        pair_start = q.average_scaled_jacobian;
+      }
+    }
+    CHECK(refused[o] < 2);  // left out after two refusals in a row
+    refused[o] = r.accepted ? 0 : refused[o] + 1;
+    CHECK(r.average_scaled_jacobian >= before - 1e-12);
+    if (!r.accepted) CHECK(r.average_scaled_jacobian == Approx(before).margin(1e-12));
+    before = r.average_scaled_jacobian;
+  }
+  if (pairs < 10) CHECK(before <= pair_start + 5e-4);
+}
+
 }  // namespace
 
 // The optimiser with the boundary held (--fixed-boundary).
@@ -141,7 +174,7 @@ TEST_CASE("pave2.e, whole boundary sliding: the average stage raises the average
   CHECK(b.worst_scaled_jacobian_after >= a.worst_scaled_jacobian_after);
   CHECK(b.worst_condition_after <= a.worst_condition_after);
   REQUIRE(b.average_stage);
-  CHECK(b.average_stage->size() == 2);
+  check_average_pairs(*b.average_stage, a.after.scaled_jacobian.average);
   // Everything before the stage is the same run: the stage alone moved the vertices.
   CHECK(b.rounds == a.rounds);
 }

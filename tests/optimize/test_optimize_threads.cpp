@@ -99,8 +99,9 @@ TEST_CASE("combined keeps the average scaled Jacobian within 0.005 of the input'
   }
 }
 
-TEST_CASE("cub_fru, combined with no budget: the worst and the average scaled Jacobian are not "
-          "below the input's, and the worst condition number is not above it",
+TEST_CASE("cub_fru, combined with no budget: the worst scaled Jacobian and the worst condition "
+          "number are not worse than the input's, and the average stage's repeated pairs take "
+          "the average scaled Jacobian from 0.9231 to > 0.94",
           "[optimize][pipeline]") {
   HexMesh m = read_hex_mesh(data("cub_fru.vtk"));
   const QualitySummary before = mesh_summary(m);
@@ -113,5 +114,13 @@ TEST_CASE("cub_fru, combined with no budget: the worst and the average scaled Ja
   CHECK(after.inverted == 0);
   CHECK(after.scaled_jacobian.worst >= before.scaled_jacobian.worst);
   CHECK(after.scaled_jacobian.average >= before.scaled_jacobian.average);
+  CHECK(after.scaled_jacobian.average > 0.94);  // 0.9426 measured; one pair of solves: 0.9305
   CHECK(after.condition.worst <= before.condition.worst);
+  const PipelineStage* opt = nullptr;
+  for (const PipelineStage& st : r.stages)
+    if (st.name == "optimize") opt = &st;
+  REQUIRE(opt);
+  REQUIRE(opt->optimize);
+  REQUIRE(opt->optimize->average_stage);
+  CHECK(opt->optimize->average_stage->back().pair >= 3);
 }

@@ -16,10 +16,11 @@ def test_compare_rows_equal_the_cli_meshes_and_table_json(data, tmp_path):
     (tmp_path / "in").mkdir()
     plain = tmp_path / "in" / MESH
     hexflow.write(plain, hexflow.read(data / MESH), fields=False)
-    run_cli("compare", plain, "--out", tmp_path, "--quiet", "--free-boundary")
+    # Boundary held, which makes the four modes' runs shorter; the rows are compared all the same.
+    run_cli("compare", plain, "--out", tmp_path, "--quiet", "--fixed-boundary")
     table = json.loads((tmp_path / "table.json").read_text())
     mesh = hexflow.read(data / MESH)
-    comparison = hexflow.compare(mesh.points, mesh.cells, free_boundary=True)
+    comparison = hexflow.compare(mesh.points, mesh.cells, fixed_boundary=True)
     assert [r.mode for r in comparison] == ["original", "optimize", "flow", "combined"]
     for row in comparison:
         cli = hexflow.read(tmp_path / "pave2.e-{}.vtu".format(row.mode))

@@ -18,8 +18,8 @@ MESH = "pave2.e.vtk"  # 2,704 hexes, 4 inverted, 1 degenerate (Mesquite tangled 
     ("combined", ["--free-boundary", "--denoise", "--tangent-steps", "5"],
      {"free_boundary": True, "denoise": True, "tangent_steps": 5}),
     ("flow", ["--no-tangent", "--interior-steps", "7"], {"no_tangent": True, "interior_steps": 7}),
-    ("optimize", ["--min-scaled-jacobian", "0.3", "--max-condition", "5"],
-     {"min_scaled_jacobian": 0.3, "max_condition": 5.0}),
+    ("optimize", ["--min-scaled-jacobian", "0.3", "--max-condition", "5", "--fixed-boundary"],
+     {"min_scaled_jacobian": 0.3, "max_condition": 5.0, "fixed_boundary": True}),
 ])
 def test_improve_points_equal_the_cli_output_bit_for_bit(data, tmp_path, mode, flags, kwargs):
     # The arrays carry no point field `fixed`, which the CLI would honour: the CLI runs on the
@@ -52,7 +52,9 @@ def test_improve_points_equal_the_cli_output_bit_for_bit(data, tmp_path, mode, f
 def test_progress_callback_sees_every_stage_and_its_exception_stops_the_run(data):
     mesh = hexflow.read(data / MESH)
     seen = []
-    hexflow.improve(mesh.points, mesh.cells, progress=lambda *a: seen.append(a))
+    # Boundary held: the run is shorter (a quarter of the time on pave2.e), its stages the same.
+    hexflow.improve(mesh.points, mesh.cells, fixed_boundary=True,
+                    progress=lambda *a: seen.append(a))
     stages = {s for s, _, _ in seen}
     assert {"flow", "optimize", "smart"} <= stages
     assert all(isinstance(step, int) and isinstance(total, int) for _, step, total in seen)
@@ -65,7 +67,7 @@ def test_progress_callback_sees_every_stage_and_its_exception_stops_the_run(data
             raise Stop("stopped at " + stage)
 
     with pytest.raises(Stop, match="stopped at optimize"):
-        hexflow.improve(mesh.points, mesh.cells, progress=stop)
+        hexflow.improve(mesh.points, mesh.cells, fixed_boundary=True, progress=stop)
 
 
 def test_the_gil_is_released_so_another_thread_runs_100_times_during_improve(data):
@@ -74,7 +76,7 @@ def test_the_gil_is_released_so_another_thread_runs_100_times_during_improve(dat
     result = {}
 
     def work():
-        result["out"] = hexflow.improve(mesh.points, mesh.cells)
+        result["out"] = hexflow.improve(mesh.points, mesh.cells, fixed_boundary=True)
         done.set()
 
     ticks = 0

@@ -203,8 +203,8 @@ TEST_CASE("an optimize report writes its stage entries only when set, the stop r
   r.max_min_rounds = 4;
   r.passes = 2;
   r.global_untangle = {{0, 5, 3}, {1, 3, 0}};
-  r.average_stage = std::vector<AverageRun>{{AverageRun::Objective::condition, true, 10},
-                                            {AverageRun::Objective::scaled_jacobian, false, 0}};
+  r.average_stage = std::vector<AverageRun>{{AverageRun::Objective::condition, true, 10, 1, 0.75},
+                                            {AverageRun::Objective::scaled_jacobian, false, 0, 2, 0.75}};
   SurfaceDomainCounts d;
   d.corners = 8;
   d.feature_angle = 30;
@@ -221,8 +221,8 @@ TEST_CASE("an optimize report writes its stage entries only when set, the stop r
   CHECK(j["global_untangle_broken_before_0"] == 5);
   CHECK(j["global_untangle_broken_after_1"] == 0);
   CHECK(j["average_stage"] ==
-        nlohmann::json::array({{{"objective", "condition"}, {"accepted", true}, {"vertices_moved", 10}},
-                               {{"objective", "scaled_jacobian"}, {"accepted", false}, {"vertices_moved", 0}}}));
+        nlohmann::json::array({{{"objective", "condition"}, {"accepted", true}, {"vertices_moved", 10}, {"pair", 1}, {"average_scaled_jacobian", 0.75}},
+                               {{"objective", "scaled_jacobian"}, {"accepted", false}, {"vertices_moved", 0}, {"pair", 2}, {"average_scaled_jacobian", 0.75}}}));
   CHECK(keys(j["surface_domain"]) ==
         std::set<std::string>{"corners", "curve_vertices", "face_vertices", "pinned",
                               "interior_vertices", "reference_corners", "reference_curves",

@@ -1,6 +1,7 @@
 # Run by ctest after it has read every test below tests/ (see hexflow_label_tests in
 # tests/CMakeLists.txt). Gives each test the labels its name asks for: interop and/or slow when
-# it matches one of _hexflow_interop_patterns / _hexflow_slow_patterns, else unit.
+# it matches one of _hexflow_interop_patterns / _hexflow_slow_patterns, else unit, and the
+# passive OpenMP wait policy.
 # Test names: _hexflow_direct_tests (add_test) and the <target>_TESTS lists that Catch's
 # discovery defines.
 set(_hexflow_names ${_hexflow_direct_tests})
@@ -24,5 +25,9 @@ foreach(_hexflow_n IN LISTS _hexflow_names)
   if(NOT _hexflow_labels)
     set(_hexflow_labels unit)
   endif()
-  set_tests_properties("${_hexflow_n}" PROPERTIES LABELS "${_hexflow_labels}")
+  # OpenMP's threads sleep while they wait instead of spinning: under ctest -j2 on two cores
+  # two spinning test processes slowed each other six-fold (the two Python suites: 3.3 min
+  # side by side, 19 s and 60 s alone; 26 s and 66 s side by side with the passive policy).
+  set_tests_properties("${_hexflow_n}" PROPERTIES LABELS "${_hexflow_labels}"
+                       ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=set:PASSIVE")
 endforeach()
