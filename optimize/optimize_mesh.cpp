@@ -771,6 +771,17 @@ void diagnose_left_inverted(const HexMesh& mesh, const FreedomTable& freedom,
   }
 }
 
+// Average scaled Jacobian of the view's elements as the judge sees them (degenerate ones at
+// min(sj, 0)): what the average stage's pairs of solves are measured by. Serial, so that the
+// sum, and with it the stopping rule, is the same on any thread count.
+double average_judged_sj(const ElementMeshView& view, const std::vector<Vec3>& points) {
+  const long ne = static_cast<long>(view.elements.size);
+  if (ne == 0) return 0;
+  double sum = 0;
+  for (long e = 0; e < ne; ++e) sum += judge_element(view, points, static_cast<int>(e)).sj;
+  return sum / static_cast<double>(ne);
+}
+
 // The average stage (docs/METHOD.md §9.4), after the passes: the whole mesh (every element with
 // a movable vertex) as one patch, the shape objective with p = 2 under the guard at the mesh's
 // worst valid scaled Jacobian, so that the shape of every element improves, not only of the
@@ -781,16 +792,6 @@ void diagnose_left_inverted(const HexMesh& mesh, const FreedomTable& freedom,
 // kMaxSolveElements such elements is solved in blocks (split_patch), one after the other, in
 // two sweeps; each block is judged by the same rule against its own worst values, so the
 // mesh's worst values cannot fall either.
-// Average scaled Jacobian of the view's elements as the judge sees them (degenerate ones at
-// min(sj, 0)): what the average stage's pairs of solves are measured by.
-double average_judged_sj(const ElementMeshView& view, const std::vector<Vec3>& points) {
-  const long ne = static_cast<long>(view.elements.size);
-  if (ne == 0) return 0;
-  double sum = 0;
-  for (long e = 0; e < ne; ++e) sum += judge_element(view, points, static_cast<int>(e)).sj;
-  return sum / static_cast<double>(ne);
-}
-
 void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
                    const OptimizeOptions& options, OptimizeReport& report, Clock::time_point t0) {
   if (!options.shape || !options.average) return;
@@ -820,16 +821,17 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   // condition cap. An objective refused in two pairs in a row is left out of the later ones.
   std::vector<AverageRun> runs;
   bool out_of_time = false;
-  double average = average_judged_sj(view, points);
+  double average = average_judged_sj(view, points);  // the mesh's, after the last accepted solve
   int refused_in_a_row[2] = {0, 0};
   for (int pair = 1; pair <= kMaxAveragePairs && !out_of_time; ++pair) {
+    const double pair_start = average;
     bool accepted_any = false;
     for (int objective = 0; objective < 2; ++objective) {
       if (refused_in_a_row[objective] >= 2) continue;  // refused in the last two pairs
-      const double p = objective == 0 ? 2.0 : optimize_detail::kSjAverageP;
-      settings.average_p = p;
-      AverageRun r{p == 2.0 ? AverageRun::Objective::condition
-                            : AverageRun::Objective::scaled_jacobian,
+      const bool condition = objective == 0;
+      settings.average_p = condition ? 2.0 : optimize_detail::kSjAverageP;
+      AverageRun r{condition ? AverageRun::Objective::condition
+                             : AverageRun::Objective::scaled_jacobian,
                    false, 0, pair, 0};
       bool solved = false;
       std::vector<char> moved(blocked ? points.size() : 0, 0);
@@ -861,18 +863,14 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
         if (!blocked) whole = std::move(blocks.front());
       }
       if (blocked) r.vertices_moved = static_cast<int>(std::count(moved.begin(), moved.end(), 1));
-      r.average_scaled_jacobian = r.accepted ? average_judged_sj(view, points)
-                                  : runs.empty() ? average : runs.back().average_scaled_jacobian;
+      if (r.accepted) average = average_judged_sj(view, points);
+      r.average_scaled_jacobian = average;
       if (solved) runs.push_back(r);
       accepted_any = accepted_any || r.accepted;
       refused_in_a_row[objective] = r.accepted ? 0 : refused_in_a_row[objective] + 1;
       if (out_of_time) break;
     }
-    if (!accepted_any || runs.empty()) break;
-    const double now = runs.back().average_scaled_jacobian;
-    const bool go_on = now > average + kAverageRepeatGain;
-    average = now;
-    if (!go_on) break;
+    if (!accepted_any || !(average > pair_start + kAverageRepeatGain)) break;
   }
   report.average_stage = std::move(runs);
 }
