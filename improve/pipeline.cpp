@@ -177,8 +177,8 @@ std::vector<UnfixableElement> left_inverted(const Mesh& mesh, const std::vector<
     u.reason = kind + std::to_string(e) +
                ": still inverted; no patch the optimiser tried (its tangled region as a whole, "
                "then up to " + std::to_string(options.optimize.max_rings) +
-               " vertex rings around it) has a position of its free vertices with every corner "
-               "positive" +
+               " vertex rings around it, with the barrier and then by its scaled Jacobians) has "
+               "a position of its free vertices with every corner positive" +
                (on_boundary && options.optimize.fixed_boundary
                     ? " (it has a vertex on the fixed boundary: try without --fixed-boundary)"
                     : "");

@@ -207,20 +207,24 @@ inline constexpr double kNegligibleAverageGain = 1e-4;
 //   dkappa/da = kappa (dF/da / (2F) + dG/da / (2G) - dD/da / D)   (cyclic for b, c);
 //   dsj/da = (b x c) / (|a| |b| |c|) - sj a / |a|^2.
 // Returns false when D <= 0 (the corner is inverted or flat). condition = false: the guard only
-// (the hex centre frame).
+// (the hex centre frame). signed_guard: the guard alone for any sign of D (scaled-Jacobian
+// untangling, docs/METHOD.md §8.7: sj is smooth through D = 0 while no edge is zero); false
+// only when an edge has length 0.
 inline bool hex_corner_shape(const double* a, const double* b, const double* c, double inv_ref,
                              double p, double floor, double w, double* value, double* ga,
-                             double* gb, double* gc, bool condition = true) {
+                             double* gb, double* gc, bool condition = true,
+                             bool signed_guard = false) {
   double bc[3], ca[3], ab[3];
   cross3(b, c, bc);
   cross3(c, a, ca);
   cross3(a, b, ab);
   const double D = dot3(a, bc);
-  if (!(D > 0)) return false;
+  if (!(D > 0) && !signed_guard) return false;
   const double aa = dot3(a, a), bb = dot3(b, b), cc = dot3(c, c);
   const double ab_ = dot3(a, b), bc_ = dot3(b, c), ca_ = dot3(c, a);
   double v = 0;
   for (int i = 0; i < 3; ++i) ga[i] = gb[i] = gc[i] = 0;
+  if (signed_guard) condition = false;
   if (condition && p != kSjAverageP) {
     const double F = aa + bb + cc;
     const double G = dot3(bc, bc) + dot3(ca, ca) + dot3(ab, ab);
@@ -240,9 +244,10 @@ inline bool hex_corner_shape(const double* a, const double* b, const double* c, 
     }
   }
   const double L = std::sqrt(aa * bb * cc);
+  if (!(L > 0) || !std::isfinite(L)) return false;
   const double sj = D / L;
   double s = 0;  // d/dsj
-  if (p == kSjAverageP) {
+  if (p == kSjAverageP && !signed_guard) {
     v += 0.5 * (1 - sj) * (1 - sj);
     s -= 1 - sj;
   }
@@ -265,17 +270,17 @@ inline bool hex_corner_shape(const double* a, const double* b, const double* c, 
 // D = n . (e1 x e2), sj = D / (|e1| |e2|); same objective as hex_corner_shape.
 inline bool quad_corner_shape(const double* e1, const double* e2, const double* n, double inv_ref,
                               double p, double floor, double w, double* value, double* g1,
-                              double* g2) {
+                              double* g2, bool signed_guard = false) {
   double e2n[3], ne1[3];
   cross3(e2, n, e2n);
   cross3(n, e1, ne1);
   const double D = e1[0] * e2n[0] + e1[1] * e2n[1] + e1[2] * e2n[2];
-  if (!(D > 0)) return false;
+  if (!(D > 0) && !signed_guard) return false;
   const double l1 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
   const double l2 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
   double v = 0;
   for (int i = 0; i < 3; ++i) g1[i] = g2[i] = 0;
-  if (p != kSjAverageP) {
+  if (p != kSjAverageP && !signed_guard) {
     const double kappa = (l1 + l2) / (2 * D);
     const double rp = power_p(kappa * inv_ref, p);
     v += 0.5 * rp;
@@ -286,9 +291,10 @@ inline bool quad_corner_shape(const double* e1, const double* e2, const double* 
     }
   }
   const double L = std::sqrt(l1 * l2);
+  if (!(L > 0) || !std::isfinite(L)) return false;
   const double sj = D / L;
   double t = 0;  // d/dsj
-  if (p == kSjAverageP) {
+  if (p == kSjAverageP && !signed_guard) {
     v += 0.5 * (1 - sj) * (1 - sj);
     t -= 1 - sj;
   }
@@ -309,16 +315,20 @@ inline bool quad_corner_shape(const double* e1, const double* e2, const double* 
 
 // Shape objective of one hex (corner frames and, with bit 8, the centre frame's guard, for the
 // frames in `mask`), positions x[8][3]; adds the gradient into g[8][3]. False when a frame in
-// the mask has D <= 0.
+// the mask has D <= 0 (signed_guard: the guard alone, for frames of any sign; false when an
+// edge of a frame has length 0).
 inline bool hex_shape_energy(const double (*x)[3], unsigned mask, double inv_ref, double p,
-                             double floor, double w, double* value, double (*g)[3]) {
+                             double floor, double w, double* value, double (*g)[3],
+                             bool signed_guard = false) {
   const auto& nb = kHexCornerNeighbors;
   double total = 0, J[9], G[9], v;
   for (int c = 0; c < 8; ++c) {
     if (!(mask >> c & 1u)) continue;
     for (int k = 0; k < 3; ++k)
       for (int i = 0; i < 3; ++i) J[3 * k + i] = x[nb[c][k]][i] - x[c][i];
-    if (!hex_corner_shape(J, J + 3, J + 6, inv_ref, p, floor, w, &v, G, G + 3, G + 6)) return false;
+    if (!hex_corner_shape(J, J + 3, J + 6, inv_ref, p, floor, w, &v, G, G + 3, G + 6, true,
+                          signed_guard))
+      return false;
     total += v;
     for (int k = 0; k < 3; ++k)
       for (int i = 0; i < 3; ++i) {
@@ -333,7 +343,8 @@ inline bool hex_shape_energy(const double (*x)[3], unsigned mask, double inv_ref
         for (int q = 0; q < 8; ++q) s += kCentreCoeff[k][q] * x[q][i];
         J[3 * k + i] = s;
       }
-    if (!hex_corner_shape(J, J + 3, J + 6, inv_ref, p, floor, w, &v, G, G + 3, G + 6, false))
+    if (!hex_corner_shape(J, J + 3, J + 6, inv_ref, p, floor, w, &v, G, G + 3, G + 6, false,
+                          signed_guard))
       return false;
     total += v;
     for (int q = 0; q < 8; ++q)
@@ -348,7 +359,7 @@ inline bool hex_shape_energy(const double (*x)[3], unsigned mask, double inv_ref
 // Shape objective of one quad on a surface (corners in `mask`), normal n; adds into g[4][3].
 inline bool quad_shape_energy(const double (*x)[3], const double* n, unsigned mask,
                               double inv_ref, double p, double floor, double w, double* value,
-                              double (*g)[3]) {
+                              double (*g)[3], bool signed_guard = false) {
   double total = 0, e1[3], e2[3], g1[3], g2[3], v;
   for (int c = 0; c < 4; ++c) {
     if (!(mask >> c & 1u)) continue;
@@ -357,7 +368,7 @@ inline bool quad_shape_energy(const double (*x)[3], const double* n, unsigned ma
       e1[i] = x[a][i] - x[c][i];
       e2[i] = x[b][i] - x[c][i];
     }
-    if (!quad_corner_shape(e1, e2, n, inv_ref, p, floor, w, &v, g1, g2)) return false;
+    if (!quad_corner_shape(e1, e2, n, inv_ref, p, floor, w, &v, g1, g2, signed_guard)) return false;
     total += v;
     for (int i = 0; i < 3; ++i) {
       g[a][i] += g1[i];

@@ -205,6 +205,45 @@ Patch whole_mesh_patch(const ElementMeshView& view, const std::vector<char>& mov
   return whole;
 }
 
+// Scaled-Jacobian untangling (docs/METHOD.md §8.7): the folds in `folds` (broken elements that
+// neither local patches nor the whole mesh's barrier could undo) as seeds of patches of 1, 2,
+// ..., max_rings vertex rings (overlapping ones merged; disjoint ones solved in parallel, so the
+// result does not depend on the thread count), solved with the guard alone on every frame,
+// inverted ones included; a seed is solved again with one ring more while it is broken.
+// Returns how many broken elements fewer there are.
+int untangle_by_scaled_jacobian(const ElementMeshView& view, std::vector<Vec3>& points,
+                                const Csr& vertex_elements, const std::vector<char>& movable,
+                                const std::vector<char>& skip, const std::vector<char>& folds,
+                                const OptimizeOptions& options, int threads,
+                                Clock::time_point t0, OptimizeReport& report) {
+  const long ne = static_cast<long>(view.elements.size);
+  auto broken = [&](int e) { return judge_element(view, points, e).broken; };
+  auto count = [&]() {
+    int c = 0;
+    for (long e = 0; e < ne; ++e) c += broken(static_cast<int>(e));
+    return c;
+  };
+  // The folds are in the comparison (and their frames in the objective).
+  std::vector<char> local_skip = skip;
+  for (long e = 0; e < ne; ++e)
+    if (folds[e]) local_skip[e] = 0;
+  PatchSettings settings;
+  settings.untangle = false;
+  settings.sj_untangle = true;
+  settings.shape_iterations = options.solver_iterations;
+  const int before = count();
+  for (int rings = 1; rings <= options.max_rings; ++rings) {
+    std::vector<int> seeds;
+    for (long e = 0; e < ne; ++e)
+      if (folds[e] && broken(static_cast<int>(e))) seeds.push_back(static_cast<int>(e));
+    if (seeds.empty() || seconds_since(t0) >= options.max_seconds) break;
+    solve_batches(view, points, vertex_elements, movable, std::move(seeds), {}, rings, options,
+                  settings, threads, t0, local_skip, broken, [](const Patch&, const PatchOutcome&) {},
+                  report);
+  }
+  return before - count();
+}
+
 // The largest patch solved as one problem by the average stage and the global max-min rounds
 // (docs/METHOD.md §9.5); larger ones are solved in blocks, so that the solver's memory (about
 // 2.5 kB per element) stops growing with the mesh.
@@ -416,10 +455,37 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // room for them. The whole mesh is then untangled at once (docs/METHOD.md §8: the barrier
   // with its eps continuation on every frame of the mesh, every movable vertex free), with
   // those folds back in the energy; if that removes folds, the local rounds run again from
-  // there (once).
-  if (given_up == 0 || !options.untangle || global_pass >= 1 ||
+  // there (once). The folds still left after that are untangled by their scaled Jacobians
+  // (the last resort, §8.7), the local rounds again after each step that removes some.
+  if (given_up == 0 || !options.untangle ||
       report.stop_reason == OptimizeStop::max_rounds || report.stop_reason == OptimizeStop::max_seconds)
     break;
+  // The local rounds start again (after folds were removed by a global or last-resort step).
+  auto restart_rounds = [&]() {
+    for (long e = 0; e < ne; ++e)
+      if (gave_up[e]) skip[e] = gave_up[e] = 0;
+    broken_only = false;
+    round_done = false;
+    given_up = 0;
+    shape_reopened = false;
+    rings = options.rings;
+    std::fill(stalled_at.begin(), stalled_at.end(), -1);
+    report.stop_reason = OptimizeStop::converged;
+  };
+  // The last resort (docs/METHOD.md §8.7): the folds left, untangled by their scaled
+  // Jacobians; the local rounds run again from there while that removes folds.
+  auto last_resort = [&]() {
+    const int fixed = untangle_by_scaled_jacobian(view, points, vertex_elements, movable, skip,
+                                                  gave_up, options, threads, t0, report);
+    report.sj_untangle_fixed += fixed;
+    if (fixed == 0) return false;
+    restart_rounds();
+    return true;
+  };
+  if (global_pass >= 1) {
+    if (last_resort()) continue;
+    break;
+  }
   for (long e = 0; e < ne; ++e)
     if (gave_up[e]) skip[e] = gave_up[e] = 0;
   const Patch whole = whole_mesh_patch(view, movable);
@@ -441,15 +507,10 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       if (!skip[e] && !frozen[e] && judge_element(view, points, static_cast<int>(e)).broken &&
           stalled_at[e] >= options.max_rings)
         skip[e] = gave_up[e] = 1;
+    if (last_resort()) continue;
     break;
   }
-  broken_only = false;
-  round_done = false;
-  given_up = 0;
-  shape_reopened = false;
-  rings = options.rings;
-  std::fill(stalled_at.begin(), stalled_at.end(), -1);
-  report.stop_reason = OptimizeStop::converged;
+  restart_rounds();
   }
   const bool ended_by_itself = report.stop_reason == OptimizeStop::converged ||
                                report.stop_reason == OptimizeStop::no_improvement ||

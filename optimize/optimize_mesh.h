@@ -36,7 +36,9 @@
 //      max_rings for seeds that did not improve; a seed that failed with max_rings, and an
 //      unfixable element (below), is never solved again, and is from then on judged only by its
 //      count of bad corners (which may not grow); if some were given up so, the shape work runs
-//      once more around them. Also stops at max_rounds, max_seconds.
+//      once more around them. Folds given up so are then untangled with the whole mesh as one
+//      patch, and those still left by their scaled Jacobians (the guard alone on every frame,
+//      inverted ones included: docs/METHOD.md §8.7). Also stops at max_rounds, max_seconds.
 //      At the end, an inverted hex left with a corner whose boundary face is not convex there
 //      (its Jacobian is positive only if an interior vertex crosses the boundary's plane) is
 //      listed as unfixable, with that reason (only when the run ended by itself).
@@ -185,6 +187,7 @@ struct OptimizeReport {
 
   // What the stages did; empty where a stage did not run.
   std::vector<GlobalUntangle> global_untangle;   // in the order they ran
+  int sj_untangle_fixed = 0;  // broken elements the scaled-Jacobian untangling fixed (§8.7)
   std::optional<double> max_min_worst_before;    // worst valid scaled Jacobian at its start
   std::optional<int> max_min_rounds;             // over both passes
   std::optional<MaxMinStop> max_min_stop;        // of the last pass

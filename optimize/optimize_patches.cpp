@@ -236,10 +236,12 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
   }
 
   // Switches to the shape objective: frames in mask[i] of element i, reference and exponent read
-  // through pointers, scaled-Jacobian floor `floor`.
+  // through pointers, scaled-Jacobian floor `floor`; signed_guard: the guard alone, on frames
+  // of any sign (docs/METHOD.md §8.7).
   void set_shape(std::vector<unsigned> mask, const double* inv_ref, const double* p,
-                 double floor) {
+                 double floor, bool signed_guard = false) {
     shape_ = true;
+    signed_guard_ = signed_guard;
     shape_mask_ = std::move(mask);
     inv_ref_ = inv_ref;
     p_ = p;
@@ -289,11 +291,12 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
         const unsigned m = shape_mask_[i];
         const bool ok =
             !m || (n == 8 ? optimize_detail::hex_shape_energy(x, m, inv_ref, p, floor_,
-                                                             optimize_detail::kSjGuardWeight, &e, g)
+                                                             optimize_detail::kSjGuardWeight, &e, g,
+                                                             signed_guard_)
                           : optimize_detail::quad_shape_energy(x, lp_.normal[i], m, inv_ref, p,
                                                                floor_,
                                                                optimize_detail::kSjGuardWeight,
-                                                               &e, g));
+                                                               &e, g, signed_guard_));
         if (!ok) ++failed;
         else elem_energy_[i] = 2 * e;  // halved below with the untangling energy
       } else {
@@ -363,6 +366,7 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
   mutable std::vector<double> elem_grad_, elem_energy_;
   std::vector<int> slot_start_, slots_;
   bool shape_ = false;
+  bool signed_guard_ = false;
   std::vector<unsigned> shape_mask_;
   const double* inv_ref_ = nullptr;
   const double* p_ = nullptr;
@@ -575,22 +579,26 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
 // L-BFGS; the objective is undefined where a frame inverts, so the line search never goes there.
 void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
                    const PatchSettings& settings, Clock::time_point deadline, double sj_floor) {
-  std::vector<unsigned> mask = positive_frames(lp);
-  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] &= lp.frame_var[i];
-  double kref = max_corner_condition(lp, mask);
+  // Scaled-Jacobian untangling (docs/METHOD.md §8.7): every frame, inverted ones included, in
+  // the guard alone.
+  const bool signed_guard = settings.sj_untangle;
+  std::vector<unsigned> mask = signed_guard ? lp.frame_var : positive_frames(lp);
+  if (!signed_guard)
+    for (std::size_t i = 0; i < mask.size(); ++i) mask[i] &= lp.frame_var[i];
+  double kref = signed_guard ? 1.0 : max_corner_condition(lp, mask);
   if (!std::isfinite(kref)) return;
   // Max-min with guard_only: the guard alone (inv_ref 0 removes the condition term): the sum of
   // the squared shortfalls of the frames' scaled Jacobians below the raised floor, a smooth
   // soft-min.
-  const bool guard_only = settings.sj_raise > 0 && settings.guard_only;
+  const bool guard_only = (settings.sj_raise > 0 && settings.guard_only) || signed_guard;
   double p = 4, inv_ref = guard_only ? 0.0 : 1.0 / kref;
   // Max-min on a sliding boundary (docs/METHOD.md §9.3): after each solve the sliding
   // vertices go back onto the surface and the next solve starts in the tangent planes there,
   // as in untangle(); the guard alone gets up to four such solves. A projection that inverts a
   // frame of the objective is undone and ends the solves (solve_patch then projects with
   // shorter steps).
-  const bool project_steps =
-      (settings.sj_raise > 0 || settings.average) && view.surface && !view.soft_surface;
+  const bool project_steps = (settings.sj_raise > 0 || settings.average || signed_guard) &&
+                             view.surface && !view.soft_surface;
   PatchEnergy* fn = nullptr;
   std::unique_ptr<ceres::GradientProblem> problem;
   std::vector<double> t;
@@ -602,7 +610,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     sliding = project_steps ? sliding_vertices(vars) : std::vector<int>();
     fn = new PatchEnergy(lp, std::move(vars), nullptr, 0.5, 0.0,
                          std::max(1, settings.ceres_threads));
-    fn->set_shape(mask, &inv_ref, &p, sj_floor);
+    fn->set_shape(mask, &inv_ref, &p, sj_floor, signed_guard);
     problem = std::make_unique<ceres::GradientProblem>(fn);  // owns fn
     t.assign(nparams, 0.0);
     return true;
@@ -617,7 +625,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) break;
     p = pp;
-    if (step > 0) {  // positions moved in the previous solve
+    if (step > 0 && !guard_only) {  // positions moved in the previous solve
       kref = max_corner_condition(lp, mask);
       if (!std::isfinite(kref)) break;
     }
@@ -647,6 +655,10 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     const std::vector<double> unprojected = lp.x;
     project_sliding(lp, view, verts, sliding);
     bool positive = true;
+    if (signed_guard) {  // frames of any sign are in the objective: the projection is kept
+      if (!build()) break;
+      continue;
+    }
     for (std::size_t i = 0; i < mask.size() && positive; ++i)
       for (int f = 0; f < num_frames(lp.nodes) && positive; ++f)
         if ((mask[i] >> f & 1u) && !(frame_det(lp, i, f) > 0)) positive = false;
@@ -830,7 +842,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   }
 
   const auto tt0 = Clock::now();
-  if (settings.untangle && min_relative_det(lp) <= 0) {
+  if (settings.untangle && !settings.sj_untangle && min_relative_det(lp) <= 0) {
     // A large hex region is untangled on its corner frames only (the centre frame costs a
     // sixth of the energy's time and is positive whenever the corners are, but for rare
     // twisted hexes, which the small patches after it then fix).
@@ -850,7 +862,9 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   // (2e-3) above the worst valid value, so that the result keeps that value.
   // Max-min (settings.sj_raise > 0, docs/METHOD.md §9): the floor is raised above the patch's
   // worst, so the guard lifts the worst frames towards it.
-  if (settings.shape)
+  if (settings.sj_untangle)
+    improve_shape(lp, view, verts, settings, deadline, settings.sj_untangle_floor);
+  else if (settings.shape)
     improve_shape(lp, view, verts, settings, deadline,
                   std::isfinite(before.sj_valid)
                       ? std::min(before.sj_valid + std::max(2e-3, settings.sj_raise), 1.0)
@@ -996,7 +1010,8 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
     }
   }
   if (!better(after, before) &&
-      (after.broken == before.broken || settings.sj_raise > 0 || settings.average)) {
+      (after.broken == before.broken || settings.sj_raise > 0 || settings.average ||
+       settings.sj_untangle)) {
     // Shorter steps toward the optimiser's point (max-min: also when the projection onto the
     // surface broke an element, which a shorter tangent step may not).
     std::vector<Vec3> trial(verts.size());

@@ -202,6 +202,7 @@ nlohmann::json to_json(const OptimizeReport& r) {
     j["global_untangle_broken_before_" + std::to_string(g.pass)] = g.broken_before;
     j["global_untangle_broken_after_" + std::to_string(g.pass)] = g.broken_after;
   }
+  if (r.sj_untangle_fixed > 0) j["sj_untangle_fixed"] = r.sj_untangle_fixed;
   if (r.max_min_worst_before) j["max_min_worst_before"] = *r.max_min_worst_before;
   if (r.max_min_rounds) j["max_min_rounds"] = *r.max_min_rounds;
   if (r.max_min_stop) j["max_min_stop"] = to_string(*r.max_min_stop);

@@ -157,6 +157,31 @@ TEST_CASE("mount2 --surface mount2.obj, no budget: worst scaled Jacobian >= 0.37
   check_hexopt_mesh("mount2", 0.14, 0.37);
 }
 
+TEST_CASE("bunny --surface hexopt-bunny.obj (HexOpt's workflow), no budget: 45 inverted -> 0 "
+          "(the last fold needs the scaled-Jacobian untangling), average >= 0.7468 (HexOpt's), "
+          "boundary within 1e-6 of the surface's diagonal",
+          "[surface_domain][cli][maxmin]") {
+  TempDir t;
+  const std::string in = data_file("bunny.vtk"), obj = data_file("hexopt-bunny.obj");
+  // Measured: 45 -> 0 inverted, worst 0.034 (HexOpt: 0.0698), average 0.7488 -> 0.821; hex 81,
+  // with two boundary faces meeting where the surface is smooth, is valid only as a near-wedge,
+  // which the barrier does not reach (it ended at -0.0012).
+  REQUIRE(improve(t, in, "--surface " + q(obj)) == 0);  // exit 0: nothing is left inverted
+  const nlohmann::json r = report(t);
+  const nlohmann::json& a = r["quality_after"];
+  INFO("worst " << a["scaled_jacobian"]["worst"] << ", average " << a["scaled_jacobian"]["average"]);
+  CHECK(r["quality_before"]["inverted"] == 45);
+  CHECK(a["inverted"] == 0);
+  CHECK(a["degenerate"] == 0);
+  CHECK(a["scaled_jacobian"]["worst"].get<double>() > 0.01);
+  CHECK(a["scaled_jacobian"]["average"].get<double>() >= 0.7468);
+  CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
+  int fixed = 0;
+  for (const nlohmann::json& s : r["stages"])
+    if (s.contains("report")) fixed += s["report"].value("sj_untangle_fixed", 0);
+  CHECK(fixed >= 1);
+}
+
 TEST_CASE("bunny, no budget, on its own surface: 45 inverted -> 0, every boundary vertex within 1e-9 of the diagonal of the input's boundary",
           "[surface_domain][cli]") {
   TempDir t;

@@ -767,6 +767,75 @@ TEST_CASE("2. frame energies: analytic gradients equal the autodiff gradients of
   }
 }
 
+TEST_CASE("2. frame energies: the signed guard (docs/METHOD.md §8.7) is defined on inverted and "
+          "mirrored frames, equals 1/2 sum over the frames of (w max(0, t - sj))^2 within 1e-12, "
+          "and its gradient matches finite differences (within 1e-6); false only for an edge of "
+          "length 0",
+          "[optimize][frame_energy]") {
+  // 1/2 sum of (w max(0, t - sj))^2 over the frames' values sj.
+  auto guard_sum = [](const std::vector<double>& sj, double floor) {
+    double sum = 0;
+    for (double s : sj) {
+      const double gap = std::max(0.0, floor - s);
+      sum += 0.5 * kSjGuardWeight * kSjGuardWeight * gap * gap;
+    }
+    return sum;
+  };
+  ErrorTally hex_tally, quad_tally;
+  int inverted_hexes = 0, inverted_quads = 0;
+  for (const Hex8& h : test_hexes(0.05)) {
+    std::vector<double> sj;
+    bool inverted = false;
+    for (int f = 0; f < 9; ++f) {
+      sj.push_back(hex_frame_sj(h, f));
+      inverted = inverted || hex_frame_det(h, f) <= 0;
+    }
+    inverted_hexes += inverted;
+    for (const auto& [floor_name, floor] : guard_floors(sj)) {
+      const double expected = guard_sum(sj, floor);
+      double v = -1, g[8][3] = {};
+      INFO(h.name << ", " << floor_name);
+      // inv_ref and p do not matter: the condition term is off.
+      REQUIRE(hex_shape_energy(h.x, 0x1FF, 1.0, 8.0, floor, kSjGuardWeight, &v, g, true));
+      CHECK(std::abs(v - expected) <= 1e-12 * std::max(1.0, expected));
+      const EnergyCost cost(8, [floor = floor](const double (*x)[3], double* e, double (*gr)[3]) {
+        return hex_shape_energy(x, 0x1FF, 1.0, 8.0, floor, kSjGuardWeight, e, gr, true);
+      });
+      probe(cost, h.x, 8, h.name + ", signed guard, " + floor_name, &hex_tally);
+    }
+  }
+  const Plane P = test_plane();
+  for (const Quad4& q : test_quads(P, 0.05)) {
+    std::vector<double> sj;
+    bool inverted = false;
+    for (int c = 0; c < 4; ++c) {
+      sj.push_back(quad_frame_sj(q, P.n, c));
+      inverted = inverted || quad_frame_det(q, P.n, c) <= 0;
+    }
+    inverted_quads += inverted;
+    for (const auto& [floor_name, floor] : guard_floors(sj)) {
+      const double expected = guard_sum(sj, floor);
+      double v = -1, g[4][3] = {};
+      INFO(q.name << ", " << floor_name);
+      REQUIRE(quad_shape_energy(q.x, P.n, 0xF, 1.0, 8.0, floor, kSjGuardWeight, &v, g, true));
+      CHECK(std::abs(v - expected) <= 1e-12 * std::max(1.0, expected));
+      const EnergyCost cost(4, [&, floor = floor](const double (*x)[3], double* e, double (*gr)[3]) {
+        return quad_shape_energy(x, P.n, 0xF, 1.0, 8.0, floor, kSjGuardWeight, e, gr, true);
+      });
+      probe(cost, q.x, 4, q.name + ", signed guard, " + floor_name, &quad_tally);
+    }
+  }
+  CHECK(inverted_hexes == 2);  // the inverted and the mirrored hex
+  CHECK(inverted_quads == 2);  // the folded quad and the bow-tie
+  check_tally("hex_shape_energy (signed guard)", hex_tally);
+  check_tally("quad_shape_energy (signed guard)", quad_tally);
+  // An edge of length 0 leaves sj undefined: false.
+  Hex8 collapsed = test_hexes()[1];
+  for (int i = 0; i < 3; ++i) collapsed.x[1][i] = collapsed.x[0][i];
+  double v = 0, g[8][3] = {};
+  CHECK_FALSE(hex_shape_energy(collapsed.x, 0x001, 1.0, 8.0, 0.1, kSjGuardWeight, &v, g, true));
+}
+
 TEST_CASE("3. frame energies: shape energies return false iff a frame in the mask has det <= 0 "
           "(inverted corner, flat centre frame) and true with those frames left out",
           "[optimize][frame_energy]") {
