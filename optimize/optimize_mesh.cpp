@@ -127,6 +127,23 @@ double corner_det(const ElementMeshView& view, const std::vector<Vec3>& pts, int
 // (their bad elements then get small shape patches of their own, which cost far less than a
 // shape solve over the whole region). `outcome` is called for every solved patch, in patch
 // order, after its batch.
+// Every element of the view judged, in parallel (each entry depends on its own element only).
+void judge_elements(const ElementMeshView& view, const std::vector<Vec3>& points, int threads,
+                    std::vector<ElementJudgement>& judged) {
+  const long ne = static_cast<long>(view.elements.size);
+  judged.resize(ne);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (long e = 0; e < ne; ++e) judged[e] = judge_element(view, points, static_cast<int>(e));
+}
+
+// Mean of the judged scaled Jacobians (degenerate elements at min(sj, 0)), summed in element
+// order, so the same bits on any thread count.
+double mean_judged_sj(const std::vector<ElementJudgement>& judged) {
+  double sum = 0;
+  for (const ElementJudgement& j : judged) sum += j.sj;
+  return judged.empty() ? 0.0 : sum / static_cast<double>(judged.size());
+}
+
 void solve_batches(const ElementMeshView& view, std::vector<Vec3>& points,
                    const Csr& vertex_elements, const std::vector<char>& movable,
                    std::vector<int> first, std::vector<int> second, int rings,
@@ -342,8 +359,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       report.stop_reason = OptimizeStop::max_seconds;
       break;
     }
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (long e = 0; e < ne; ++e) judged[e] = judge_element(view, points, static_cast<int>(e));
+    judge_elements(view, points, threads, judged);
     const RoundState state = state_of();
     auto broken_left = [&]() {  // broken elements that may still be solved (at some ring)
       for (long e = 0; e < ne; ++e)
@@ -552,15 +568,8 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     if (cond) *cond = k;
     return w;
   };
-  auto judge_all = [&]() {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (long e = 0; e < ne; ++e) judged[e] = judge_element(view, points, static_cast<int>(e));
-  };
-  auto average_sj = [&]() {
-    double sum = 0;
-    for (long e = 0; e < ne; ++e) sum += judged[e].sj;
-    return ne ? sum / static_cast<double>(ne) : 0.0;
-  };
+  auto judge_all = [&]() { judge_elements(view, points, threads, judged); };
+  auto average_sj = [&]() { return mean_judged_sj(judged); };
   judge_all();
   const double mm_average = average_sj();
   report.max_min_worst_before = worst_valid(nullptr);
@@ -832,16 +841,6 @@ void diagnose_left_inverted(const HexMesh& mesh, const FreedomTable& freedom,
   }
 }
 
-// Average scaled Jacobian of the view's elements as the judge sees them (degenerate ones at
-// min(sj, 0)): what the average stage's pairs of solves are measured by. Serial, so that the
-// sum, and with it the stopping rule, is the same on any thread count.
-double average_judged_sj(const ElementMeshView& view, const std::vector<Vec3>& points) {
-  const long ne = static_cast<long>(view.elements.size);
-  if (ne == 0) return 0;
-  double sum = 0;
-  for (long e = 0; e < ne; ++e) sum += judge_element(view, points, static_cast<int>(e)).sj;
-  return sum / static_cast<double>(ne);
-}
 
 // The average stage (docs/METHOD.md §9.4), after the passes: the whole mesh (every element with
 // a movable vertex) as one patch, the shape objective with p = 2 under the guard at the mesh's
@@ -882,7 +881,13 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
   // condition cap. An objective refused in two pairs in a row is left out of the later ones.
   std::vector<AverageRun> runs;
   bool out_of_time = false;
-  double average = average_judged_sj(view, points);  // the mesh's, after the last accepted solve
+  // The mesh's average scaled Jacobian as the judge sees it, after the last accepted solve.
+  std::vector<ElementJudgement> judged;
+  auto mesh_average = [&]() {
+    judge_elements(view, points, settings.ceres_threads, judged);
+    return mean_judged_sj(judged);
+  };
+  double average = mesh_average();
   int refused_in_a_row[2] = {0, 0};
   for (int pair = 1; pair <= kMaxAveragePairs && !out_of_time; ++pair) {
     const double pair_start = average;
@@ -924,7 +929,7 @@ void raise_average(const ElementMeshView& view, std::vector<Vec3>& points,
         if (!blocked) whole = std::move(blocks.front());
       }
       if (blocked) r.vertices_moved = static_cast<int>(std::count(moved.begin(), moved.end(), 1));
-      if (r.accepted) average = average_judged_sj(view, points);
+      if (r.accepted) average = mesh_average();
       r.average_scaled_jacobian = average;
       if (solved) runs.push_back(r);
       accepted_any = accepted_any || r.accepted;
