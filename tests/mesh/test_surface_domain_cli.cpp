@@ -152,7 +152,7 @@ TEST_CASE("CAD4 --surface CAD4.obj, no budget: worst scaled Jacobian >= 0.12 (He
 
 TEST_CASE("mount2 --surface mount2.obj, no budget: worst scaled Jacobian >= 0.37 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
           "[surface_domain][cli][maxmin]") {
-  // Measured: 0.137 -> 0.406, average 0.7824 -> 0.8419, worst condition 10.6 -> 30.0, boundary
+  // Measured: 0.137 -> 0.406, average 0.7824 -> 0.8548, worst condition 10.6 -> 27.9, boundary
   // 1.6e-7 of the diagonal off the .obj (single-precision coordinates).
   check_hexopt_mesh("mount2", 0.14, 0.37);
 }
