@@ -114,19 +114,6 @@ double corner_det(const ElementMeshView& view, const std::vector<Vec3>& pts, int
   return corner_jacobian(view, e, p, c);
 }
 
-// One round's solves (docs/METHOD.md §12): the seeds' patches (optimize/patches.h) in batches of
-// disjoint patches. `first` (broken seeds) go first, in patches of any size (untangling with
-// L-BFGS costs time linear in the patch size, and a tangled region can only be untangled as a
-// whole); then `second`, in patches of at most max_patch_elements (small patches, so that one
-// element that cannot improve does not block the gains around others). Seeds whose patch would
-// overlap a full one wait for the next batch (and are solved then if still_seed says so).
-// Patches of a batch share no element and no free vertex: the small ones are solved in
-// parallel, one per thread, and each writes only its own free vertices, so the result does not
-// depend on the number of threads or on the order in which the threads finish. The large ones
-// (untangling regions) are solved one after the other, each by all threads, untangled only
-// (their bad elements then get small shape patches of their own, which cost far less than a
-// shape solve over the whole region). `outcome` is called for every solved patch, in patch
-// order, after its batch.
 // Every element of the view judged, in parallel (each entry depends on its own element only).
 void judge_elements(const ElementMeshView& view, const std::vector<Vec3>& points, int threads,
                     std::vector<ElementJudgement>& judged) {
@@ -144,6 +131,19 @@ double mean_judged_sj(const std::vector<ElementJudgement>& judged) {
   return judged.empty() ? 0.0 : sum / static_cast<double>(judged.size());
 }
 
+// One round's solves (docs/METHOD.md §12): the seeds' patches (optimize/patches.h) in batches of
+// disjoint patches. `first` (broken seeds) go first, in patches of any size (untangling with
+// L-BFGS costs time linear in the patch size, and a tangled region can only be untangled as a
+// whole); then `second`, in patches of at most max_patch_elements (small patches, so that one
+// element that cannot improve does not block the gains around others). Seeds whose patch would
+// overlap a full one wait for the next batch (and are solved then if still_seed says so).
+// Patches of a batch share no element and no free vertex: the small ones are solved in
+// parallel, one per thread, and each writes only its own free vertices, so the result does not
+// depend on the number of threads or on the order in which the threads finish. The large ones
+// (untangling regions) are solved one after the other, each by all threads, untangled only
+// (their bad elements then get small shape patches of their own, which cost far less than a
+// shape solve over the whole region). `outcome` is called for every solved patch, in patch
+// order, after its batch.
 void solve_batches(const ElementMeshView& view, std::vector<Vec3>& points,
                    const Csr& vertex_elements, const std::vector<char>& movable,
                    std::vector<int> first, std::vector<int> second, int rings,
@@ -235,10 +235,11 @@ int untangle_by_scaled_jacobian(const ElementMeshView& view, std::vector<Vec3>& 
                                 Clock::time_point t0, OptimizeReport& report) {
   const long ne = static_cast<long>(view.elements.size);
   auto broken = [&](int e) { return judge_element(view, points, e).broken; };
+  std::vector<ElementJudgement> judged;
   auto count = [&]() {
-    int c = 0;
-    for (long e = 0; e < ne; ++e) c += broken(static_cast<int>(e));
-    return c;
+    judge_elements(view, points, threads, judged);
+    return static_cast<int>(std::count_if(judged.begin(), judged.end(),
+                                          [](const ElementJudgement& j) { return j.broken; }));
   };
   // The folds are in the comparison (and their frames in the objective).
   std::vector<char> local_skip = skip;
@@ -476,10 +477,14 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   if (given_up == 0 || !options.untangle ||
       report.stop_reason == OptimizeStop::max_rounds || report.stop_reason == OptimizeStop::max_seconds)
     break;
-  // The local rounds start again (after folds were removed by a global or last-resort step).
-  auto restart_rounds = [&]() {
+  // The given-up folds are solved again like any broken element.
+  auto release_given_up = [&]() {
     for (long e = 0; e < ne; ++e)
       if (gave_up[e]) skip[e] = gave_up[e] = 0;
+  };
+  // The local rounds start again (after folds were removed by a global or last-resort step).
+  auto restart_rounds = [&]() {
+    release_given_up();
     broken_only = false;
     round_done = false;
     given_up = 0;
@@ -502,8 +507,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     if (last_resort()) continue;
     break;
   }
-  for (long e = 0; e < ne; ++e)
-    if (gave_up[e]) skip[e] = gave_up[e] = 0;
+  release_given_up();
   const Patch whole = whole_mesh_patch(view, movable);
   PatchSettings gs;
   gs.shape = false;
@@ -840,7 +844,6 @@ void diagnose_left_inverted(const HexMesh& mesh, const FreedomTable& freedom,
     }
   }
 }
-
 
 // The average stage (docs/METHOD.md §9.4), after the passes: the whole mesh (every element with
 // a movable vertex) as one patch, the shape objective with p = 2 under the guard at the mesh's

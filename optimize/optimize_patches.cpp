@@ -576,7 +576,8 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
 }
 
 // Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, minimised with
-// L-BFGS; the objective is undefined where a frame inverts, so the line search never goes there.
+// L-BFGS; the objective is undefined where a frame inverts, so the line search never goes there
+// (but for the scaled-Jacobian untangling, docs/METHOD.md §8.7, whose guard is defined there).
 void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
                    const PatchSettings& settings, Clock::time_point deadline, double sj_floor) {
   // Scaled-Jacobian untangling (docs/METHOD.md §8.7): every frame, inverted ones included, in
@@ -596,7 +597,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
   // vertices go back onto the surface and the next solve starts in the tangent planes there,
   // as in untangle(); the guard alone gets up to four such solves. A projection that inverts a
   // frame of the objective is undone and ends the solves (solve_patch then projects with
-  // shorter steps).
+  // shorter steps); the scaled-Jacobian untangling keeps it, its guard being defined there.
   const bool project_steps = (settings.sj_raise > 0 || settings.average || signed_guard) &&
                              view.surface && !view.soft_surface;
   PatchEnergy* fn = nullptr;
