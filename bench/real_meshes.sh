@@ -3,7 +3,8 @@
 # Jacobian, worst condition number (valid elements), seconds; each run twice (and on 1 and 2
 # threads) to check that the output bytes are the same.
 # Usage: bench/real_meshes.sh HEXFLOW OUTDIR [MESH...] (extra improve options in $IMPROVE_OPTS)
-# Default meshes: data/pave2.e.vtk data/cub_fru.vtk data/bunny.vtk data/molecule.vtk and, when
+# Default meshes: data/pave2.e.vtk data/cub_fru.vtk data/bunny.vtk data/molecule.vtk
+# data/ball_noise.vtk and, when
 # present, ../shared/data/hexopt/{CAD4,mount2,bunny}.vtk. A mesh X.vtk with an X.obj beside it is
 # improved with --surface X.obj (HexOpt's workflow: the hex mesh and its CAD's triangulated surface). The gmsh meshes of bench/geo/*.geo are
 # made with: gmsh X.geo -3 -setnumber Mesh.SubdivisionAlgorithm 2 -setnumber Mesh.RecombineAll 1 -o X.msh
@@ -12,7 +13,8 @@ exe=$1; out=$2; shift 2
 here=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
 if [ $# -eq 0 ]; then
-  set -- "$here/data/pave2.e.vtk" "$here/data/cub_fru.vtk" "$here/data/bunny.vtk" "$here/data/molecule.vtk"
+  set -- "$here/data/pave2.e.vtk" "$here/data/cub_fru.vtk" "$here/data/bunny.vtk" "$here/data/molecule.vtk" \
+    "$here/data/ball_noise.vtk"
   for m in CAD4 mount2 bunny; do
     f="$here/../shared/data/hexopt/$m.vtk"
     [ -f "$f" ] && set -- "$@" "$f"

@@ -237,11 +237,14 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
 
   // Switches to the shape objective: frames in mask[i] of element i, reference and exponent read
   // through pointers, scaled-Jacobian floor `floor`; signed_guard: the guard alone, on frames
-  // of any sign (docs/METHOD.md §8.7).
+  // of any sign, for the elements i with signed_elems[i] != 0 (all when it is empty); the
+  // others' frames may not invert (docs/METHOD.md §8.7).
   void set_shape(std::vector<unsigned> mask, const double* inv_ref, const double* p,
-                 double floor, bool signed_guard = false) {
+                 double floor, bool signed_guard = false,
+                 std::vector<char> signed_elems = {}) {
     shape_ = true;
     signed_guard_ = signed_guard;
+    signed_elems_ = std::move(signed_elems);
     shape_mask_ = std::move(mask);
     inv_ref_ = inv_ref;
     p_ = p;
@@ -289,14 +292,15 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
       double e = 0;
       if (shape_) {
         const unsigned m = shape_mask_[i];
+        const bool signed_guard = signed_guard_ && (signed_elems_.empty() || signed_elems_[i]);
         const bool ok =
             !m || (n == 8 ? optimize_detail::hex_shape_energy(x, m, inv_ref, p, floor_,
                                                              optimize_detail::kSjGuardWeight, &e, g,
-                                                             signed_guard_)
+                                                             signed_guard)
                           : optimize_detail::quad_shape_energy(x, lp_.normal[i], m, inv_ref, p,
                                                                floor_,
                                                                optimize_detail::kSjGuardWeight,
-                                                               &e, g, signed_guard_));
+                                                               &e, g, signed_guard));
         if (!ok) ++failed;
         else elem_energy_[i] = 2 * e;  // halved below with the untangling energy
       } else {
@@ -367,6 +371,7 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
   std::vector<int> slot_start_, slots_;
   bool shape_ = false;
   bool signed_guard_ = false;
+  std::vector<char> signed_elems_;
   std::vector<unsigned> shape_mask_;
   const double* inv_ref_ = nullptr;
   const double* p_ = nullptr;
@@ -577,21 +582,40 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
 
 // Shape: smooth maximum of the corner condition numbers, p continued 4, 8, 16, minimised with
 // L-BFGS; the objective is undefined where a frame inverts, so the line search never goes there
-// (but for the scaled-Jacobian untangling, docs/METHOD.md §8.7, whose guard is defined there).
+// (but for the folded elements of the scaled-Jacobian untangling, docs/METHOD.md §8.7, whose
+// guard is defined there).
 void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vector<int>& verts,
                    const PatchSettings& settings, Clock::time_point deadline, double sj_floor) {
-  // Scaled-Jacobian untangling (docs/METHOD.md §8.7): every frame, inverted ones included, in
-  // the guard alone.
+  // Scaled-Jacobian untangling (docs/METHOD.md §8.7): every frame that can change is in the
+  // objective, inverted ones included; an element with an inverted frame takes the guard alone
+  // for any sign, the others the guard and their condition numbers (which grow without bound as
+  // a frame flattens or an edge shrinks to nothing).
   const bool signed_guard = settings.sj_untangle;
   std::vector<unsigned> mask = signed_guard ? lp.frame_var : positive_frames(lp);
   if (!signed_guard)
     for (std::size_t i = 0; i < mask.size(); ++i) mask[i] &= lp.frame_var[i];
-  double kref = signed_guard ? 1.0 : max_corner_condition(lp, mask);
+  // Scaled-Jacobian untangling: the elements with an inverted frame at the current positions,
+  // and the frames of the others (the reference of their condition numbers).
+  std::vector<char> signed_elems;
+  std::vector<unsigned> valid_mask;
+  auto find_signed = [&] {
+    signed_elems.assign(mask.size(), 0);
+    valid_mask = mask;
+    for (std::size_t i = 0; i < mask.size(); ++i)
+      for (int f = 0; f < num_frames(lp.nodes) && !signed_elems[i]; ++f)
+        if ((mask[i] >> f & 1u) && !(frame_det(lp, i, f) > 0)) {
+          signed_elems[i] = 1;
+          valid_mask[i] = 0;
+        }
+  };
+  if (signed_guard) find_signed();
+  double kref = max_corner_condition(lp, signed_guard ? valid_mask : mask);
   if (!std::isfinite(kref)) return;
   // Max-min with guard_only: the guard alone (inv_ref 0 removes the condition term): the sum of
   // the squared shortfalls of the frames' scaled Jacobians below the raised floor, a smooth
-  // soft-min.
-  const bool guard_only = (settings.sj_raise > 0 && settings.guard_only) || signed_guard;
+  // soft-min. The scaled-Jacobian untangling follows the same schedule of solves.
+  const bool guard_only = settings.sj_raise > 0 && settings.guard_only;
+  const bool guard_steps = guard_only || signed_guard;
   double p = 4, inv_ref = guard_only ? 0.0 : 1.0 / kref;
   // Max-min on a sliding boundary (docs/METHOD.md §9.3): after each solve the sliding
   // vertices go back onto the surface and the next solve starts in the tangent planes there,
@@ -611,7 +635,10 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     sliding = project_steps ? sliding_vertices(vars) : std::vector<int>();
     fn = new PatchEnergy(lp, std::move(vars), nullptr, 0.5, 0.0,
                          std::max(1, settings.ceres_threads));
-    fn->set_shape(mask, &inv_ref, &p, sj_floor, signed_guard);
+    // Scaled-Jacobian untangling: only the elements with a frame inverted now take the signed
+    // guard; the others keep every frame positive (the line search does not cross them), so no
+    // valid element is traded for a fold.
+    fn->set_shape(mask, &inv_ref, &p, sj_floor, signed_guard, signed_elems);
     problem = std::make_unique<ceres::GradientProblem>(fn);  // owns fn
     t.assign(nparams, 0.0);
     return true;
@@ -619,7 +646,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
   if (!build()) return;
   const std::vector<double> powers =
       settings.average ? std::vector<double>(project_steps ? 4 : 2, settings.average_p)
-      : guard_only     ? std::vector<double>(project_steps ? 4 : 1, 4.0)
+      : guard_steps    ? std::vector<double>(project_steps ? 4 : 1, 4.0)
                        : std::vector<double>{4.0, 8.0, 16.0};
   for (std::size_t step = 0; step < powers.size(); ++step) {
     const double pp = powers[step];
@@ -627,7 +654,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     if (left <= 0) break;
     p = pp;
     if (step > 0 && !guard_only) {  // positions moved in the previous solve
-      kref = max_corner_condition(lp, mask);
+      kref = max_corner_condition(lp, signed_guard ? valid_mask : mask);
       if (!std::isfinite(kref)) break;
     }
     inv_ref = guard_only ? 0.0 : 1.0 / kref;
@@ -649,7 +676,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     if (!gained) t = keep;
     fn->apply(t.data());
     OPT_TRACE("TRACE  shape p %.0f iters %zu cost %.4g -> %.4g %.3fs %s\n", pp, summary.iterations.size(), summary.initial_cost, summary.final_cost, summary.total_time_in_seconds, summary.message.c_str());
-    if ((guard_only || settings.average) &&
+    if ((guard_steps || settings.average) &&
         !(summary.final_cost < summary.initial_cost * (1 - 1e-3)))
       break;
     if (sliding.empty() || step + 1 == powers.size()) continue;
@@ -657,6 +684,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     project_sliding(lp, view, verts, sliding);
     bool positive = true;
     if (signed_guard) {  // frames of any sign are in the objective: the projection is kept
+      find_signed();
       if (!build()) break;
       continue;
     }
@@ -872,6 +900,9 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
                       : -1.0);
   const auto tt2 = Clock::now();
   (void)tt0, (void)tt1, (void)tt2;
+  OPT_TRACE("TRACE seeds %zu: %d %d %d sj_untangle %d\n", patch.seeds.size(),
+            patch.seeds.size() > 0 ? patch.seeds[0] : -1, patch.seeds.size() > 1 ? patch.seeds[1] : -1,
+            patch.seeds.size() > 2 ? patch.seeds[2] : -1, static_cast<int>(settings.sj_untangle));
   OPT_TRACE("TRACE patch elems %zu free %d untangle %.3f shape %.3f\n", lp.elems.size(), free_count, std::chrono::duration<double>(tt1-tt0).count(), std::chrono::duration<double>(tt2-tt1).count());
 
   // Back to mesh units; vertices on the surface go back onto it (with a soft surface, the

@@ -110,10 +110,11 @@ struct PatchSettings {
   bool average = false;
   double average_p = 2;
   // Scaled-Jacobian untangling (docs/METHOD.md §8.7), for folds that the barrier could not
-  // undo: no barrier solve; the objective is the guard alone, sum over every frame (inverted
-  // ones included) of 1/2 (w max(0, t - sj))^2 with t = sj_untangle_floor, which is smooth
-  // through sj = 0; up to four solves, projected onto the surface between them. Accepted by the
-  // usual rule (fewer broken elements).
+  // undo: no barrier solve; an element with an inverted frame takes the guard alone, sum over
+  // its frames of 1/2 (w max(0, t - sj))^2 with t = sj_untangle_floor, which is smooth through
+  // sj = 0; every other element its condition numbers and the guard, which keep its frames
+  // positive; up to four solves, projected onto the surface between them. Accepted by the usual
+  // rule (fewer broken elements).
   bool sj_untangle = false;
   double sj_untangle_floor = 0.1;
 };

@@ -163,9 +163,11 @@ TEST_CASE("bunny --surface hexopt-bunny.obj (HexOpt's workflow), no budget: 45 i
           "[surface_domain][cli][maxmin]") {
   TempDir t;
   const std::string in = data_file("bunny.vtk"), obj = data_file("hexopt-bunny.obj");
-  // Measured: 45 -> 0 inverted, worst 0.034 (HexOpt: 0.0698), average 0.7488 -> 0.821; hex 81,
-  // with two boundary faces meeting where the surface is smooth, is valid only as a near-wedge,
-  // which the barrier does not reach (it ended at -0.0012).
+  // Measured: 45 -> 0 inverted, worst 0.067 (HexOpt: 0.0698), average 0.7488 -> 0.807, worst
+  // condition number 22.1; hex 81, with two boundary faces meeting where the surface is smooth,
+  // is valid only as a near-wedge, which the barrier does not reach (it ended at -0.0012). With
+  // every element of the last resort's patches in the signed guard, the worst was 0.034 and
+  // the worst condition number 82.9 (docs/METHOD.md §8.7).
   REQUIRE(improve(t, in, "--surface " + q(obj)) == 0);  // exit 0: nothing is left inverted
   const nlohmann::json r = report(t);
   const nlohmann::json& a = r["quality_after"];
@@ -173,7 +175,8 @@ TEST_CASE("bunny --surface hexopt-bunny.obj (HexOpt's workflow), no budget: 45 i
   CHECK(r["quality_before"]["inverted"] == 45);
   CHECK(a["inverted"] == 0);
   CHECK(a["degenerate"] == 0);
-  CHECK(a["scaled_jacobian"]["worst"].get<double>() > 0.01);
+  CHECK(a["scaled_jacobian"]["worst"].get<double>() > 0.05);
+  CHECK(a["condition"]["worst"].get<double>() < 50);
   CHECK(a["scaled_jacobian"]["average"].get<double>() >= 0.7468);
   CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
   int fixed = 0;
@@ -182,7 +185,25 @@ TEST_CASE("bunny --surface hexopt-bunny.obj (HexOpt's workflow), no budget: 45 i
   CHECK(fixed >= 1);
 }
 
-TEST_CASE("bunny, no budget, on its own surface: 45 inverted -> 0, every boundary vertex within 1e-9 of the diagonal of the input's boundary",
+TEST_CASE("noisy ball, defaults: 204 inverted -> 0 (the last resort keeps the valid elements valid), worst scaled Jacobian > 0.05, worst condition number < 1000, boundary within 1e-9 of the diagonal",
+          "[surface_domain][cli]") {
+  TempDir t;
+  const std::string in = data_file("ball_noise.vtk");
+  // Measured: 204 -> 0 inverted, worst 0.073, average 0.514 -> 0.720, worst condition number 217;
+  // 16 folds removed by the scaled-Jacobian untangling. With every element of its patches in
+  // the signed guard (docs/METHOD.md §8.7), 1 hex was left inverted (-0.18).
+  REQUIRE(improve(t, in, "") == 0);  // exit 0: nothing is left inverted
+  const nlohmann::json r = report(t);
+  const nlohmann::json& a = r["quality_after"];
+  CHECK(r["quality_before"]["inverted"] == 204);
+  CHECK(a["inverted"] == 0);
+  CHECK(a["degenerate"] == 0);
+  CHECK(a["scaled_jacobian"]["worst"].get<double>() > 0.05);
+  CHECK(a["condition"]["worst"].get<double>() < 1000);
+  CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-9);
+}
+
+TEST_CASE("bunny, no budget, on its own surface: 45 inverted -> 0, worst condition number < 1000 (no collapsed edge), every boundary vertex within 1e-9 of the diagonal of the input's boundary",
           "[surface_domain][cli]") {
   TempDir t;
   const std::string in = data_file("bunny.vtk");
@@ -192,6 +213,10 @@ TEST_CASE("bunny, no budget, on its own surface: 45 inverted -> 0, every boundar
   const nlohmann::json r = report(t);
   CHECK(r["quality_before"]["inverted"] == 45);
   CHECK(r["quality_after"]["inverted"] == 0);
+  // Measured: worst condition number 262 (worst scaled Jacobian 0.0045). With the guard alone
+  // on the valid elements of the last resort's patches, an edge collapsed to 4e-10 of its
+  // neighbours' 0.07 (condition 1.1e8; docs/METHOD.md §8.7).
+  CHECK(r["quality_after"]["condition"]["worst"].get<double>() < 1000);
   const HexMesh b = read_hex_mesh(t.file("out.vtk"));
   CHECK(boundary_distance(b, d) <= 1e-9);
 }
