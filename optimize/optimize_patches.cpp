@@ -236,14 +236,12 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
   }
 
   // Switches to the shape objective: frames in mask[i] of element i, reference and exponent read
-  // through pointers, scaled-Jacobian floor `floor`; signed_guard: the guard alone, on frames
-  // of any sign, for the elements i with signed_elems[i] != 0 (all when it is empty); the
-  // others' frames may not invert (docs/METHOD.md §8.7).
+  // through pointers, scaled-Jacobian floor `floor`. The elements i with signed_elems[i] != 0
+  // (none when it is empty) take the guard alone, on frames of any sign; the others' frames may
+  // not invert (docs/METHOD.md §8.7).
   void set_shape(std::vector<unsigned> mask, const double* inv_ref, const double* p,
-                 double floor, bool signed_guard = false,
-                 std::vector<char> signed_elems = {}) {
+                 double floor, std::vector<char> signed_elems = {}) {
     shape_ = true;
-    signed_guard_ = signed_guard;
     signed_elems_ = std::move(signed_elems);
     shape_mask_ = std::move(mask);
     inv_ref_ = inv_ref;
@@ -292,7 +290,7 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
       double e = 0;
       if (shape_) {
         const unsigned m = shape_mask_[i];
-        const bool signed_guard = signed_guard_ && (signed_elems_.empty() || signed_elems_[i]);
+        const bool signed_guard = !signed_elems_.empty() && signed_elems_[i];
         const bool ok =
             !m || (n == 8 ? optimize_detail::hex_shape_energy(x, m, inv_ref, p, floor_,
                                                              optimize_detail::kSjGuardWeight, &e, g,
@@ -370,7 +368,6 @@ class PatchEnergy final : public ceres::FirstOrderFunction {
   mutable std::vector<double> elem_grad_, elem_energy_;
   std::vector<int> slot_start_, slots_;
   bool shape_ = false;
-  bool signed_guard_ = false;
   std::vector<char> signed_elems_;
   std::vector<unsigned> shape_mask_;
   const double* inv_ref_ = nullptr;
@@ -594,22 +591,25 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
   std::vector<unsigned> mask = signed_guard ? lp.frame_var : positive_frames(lp);
   if (!signed_guard)
     for (std::size_t i = 0; i < mask.size(); ++i) mask[i] &= lp.frame_var[i];
-  // Scaled-Jacobian untangling: the elements with an inverted frame at the current positions,
-  // and the frames of the others (the reference of their condition numbers).
+  // Scaled-Jacobian untangling: the elements with a frame of the objective not positive at the
+  // current positions (they take the signed guard).
   std::vector<char> signed_elems;
-  std::vector<unsigned> valid_mask;
   auto find_signed = [&] {
+    const std::vector<unsigned> positive = positive_frames(lp);
     signed_elems.assign(mask.size(), 0);
-    valid_mask = mask;
-    for (std::size_t i = 0; i < mask.size(); ++i)
-      for (int f = 0; f < num_frames(lp.nodes) && !signed_elems[i]; ++f)
-        if ((mask[i] >> f & 1u) && !(frame_det(lp, i, f) > 0)) {
-          signed_elems[i] = 1;
-          valid_mask[i] = 0;
-        }
+    for (std::size_t i = 0; i < mask.size(); ++i) signed_elems[i] = (mask[i] & ~positive[i]) != 0;
   };
   if (signed_guard) find_signed();
-  double kref = max_corner_condition(lp, signed_guard ? valid_mask : mask);
+  // The reference of the condition numbers: the largest over the frames that have them (with
+  // the signed guard, those of the other elements).
+  auto reference_condition = [&] {
+    if (!signed_guard) return max_corner_condition(lp, mask);
+    std::vector<unsigned> valid = mask;
+    for (std::size_t i = 0; i < valid.size(); ++i)
+      if (signed_elems[i]) valid[i] = 0;
+    return max_corner_condition(lp, valid);
+  };
+  double kref = reference_condition();
   if (!std::isfinite(kref)) return;
   // Max-min with guard_only: the guard alone (inv_ref 0 removes the condition term): the sum of
   // the squared shortfalls of the frames' scaled Jacobians below the raised floor, a smooth
@@ -635,10 +635,8 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     sliding = project_steps ? sliding_vertices(vars) : std::vector<int>();
     fn = new PatchEnergy(lp, std::move(vars), nullptr, 0.5, 0.0,
                          std::max(1, settings.ceres_threads));
-    // Scaled-Jacobian untangling: only the elements with a frame inverted now take the signed
-    // guard; the others keep every frame positive (the line search does not cross them), so no
-    // valid element is traded for a fold.
-    fn->set_shape(mask, &inv_ref, &p, sj_floor, signed_guard, signed_elems);
+    // No valid element is traded for a fold: only the folded ones take the signed guard.
+    fn->set_shape(mask, &inv_ref, &p, sj_floor, signed_elems);
     problem = std::make_unique<ceres::GradientProblem>(fn);  // owns fn
     t.assign(nparams, 0.0);
     return true;
@@ -654,7 +652,7 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     if (left <= 0) break;
     p = pp;
     if (step > 0 && !guard_only) {  // positions moved in the previous solve
-      kref = max_corner_condition(lp, signed_guard ? valid_mask : mask);
+      kref = reference_condition();
       if (!std::isfinite(kref)) break;
     }
     inv_ref = guard_only ? 0.0 : 1.0 / kref;
@@ -682,15 +680,14 @@ void improve_shape(LocalPatch& lp, const ElementMeshView& view, const std::vecto
     if (sliding.empty() || step + 1 == powers.size()) continue;
     const std::vector<double> unprojected = lp.x;
     project_sliding(lp, view, verts, sliding);
-    bool positive = true;
     if (signed_guard) {  // frames of any sign are in the objective: the projection is kept
       find_signed();
       if (!build()) break;
       continue;
     }
-    for (std::size_t i = 0; i < mask.size() && positive; ++i)
-      for (int f = 0; f < num_frames(lp.nodes) && positive; ++f)
-        if ((mask[i] >> f & 1u) && !(frame_det(lp, i, f) > 0)) positive = false;
+    const std::vector<unsigned> now_positive = positive_frames(lp);
+    bool positive = true;
+    for (std::size_t i = 0; i < mask.size(); ++i) positive = positive && !(mask[i] & ~now_positive[i]);
     if (!positive) {
       lp.x = unprojected;
       break;
