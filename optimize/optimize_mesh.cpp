@@ -442,6 +442,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     for (int e : seeds) (judged[e].broken ? pending : later).push_back(e);
     PatchSettings settings;
     settings.untangle = options.untangle;
+    settings.patient = options.patient_untangle;
     settings.shape = options.shape;
     settings.untangle_iterations = options.solver_iterations;
     settings.shape_iterations = options.solver_iterations;
@@ -512,6 +513,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   PatchSettings gs;
   gs.shape = false;
   gs.whole_mesh = true;
+  gs.patient = options.patient_untangle;
   gs.untangle_iterations = options.solver_iterations;
   gs.ceres_threads = threads;
   gs.seconds = options.max_seconds - seconds_since(t0);
@@ -1054,6 +1056,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
         OptimizeOptions ho = options;
         ho.max_min = false;
         ho.shape = false;  // only what untangles: a region it cannot untangle stays as it was
+        ho.patient_untangle = true;  // docs/METHOD.md §8.5: no shape work to trade for patience
         OptimizeReport hr;
         run_rounds(hv, mesh.points(), topo.vertex_hexes, ho, hr, t0, 1.0);
         r.held_boundary_rounds = hr.rounds;

@@ -97,6 +97,9 @@ struct OptimizeOptions {
                                      // stopping rule long before)
   int solver_iterations = 200;       // L-BFGS iterations per solve (one eps or p value)
   bool untangle = true;              // run the untangling stage on patches with inverted frames
+  // Every untangling solve patient (PatchSettings::patient, docs/METHOD.md §8.4): the stage
+  // with the boundary held (§8.5) sets it.
+  bool patient_untangle = false;
   bool shape = true;                 // run the worst-condition stage
   // After the bad elements: raise the worst scaled Jacobian of the whole mesh until no move
   // raises it (the max-min stage, docs/METHOD.md §9), or until target_scaled_jacobian.

@@ -509,10 +509,12 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
   // anything). A large patch (a whole tangled region) also stops when its count of
   // non-positive frames has not fallen for 6 solves: its last folds are then left to small
   // patches of their own, whose eps schedule starts afresh and converges far faster than the
-  // region's (where the bulk of good frames hides their progress). The state returned when the
+  // region's (where the bulk of good frames hides their progress). A patient solve (docs/
+  // METHOD.md §8.4) counts the 10 solves from the best solve's determinant, not the start's,
+  // and does not stop for the count of a large patch. The state returned when the
   // patch is not untangled: the fewest non-positive frames, then the largest worst
   // determinant, of all the solves.
-  double best = dmin;
+  double best = settings.patient ? -std::numeric_limits<double>::infinity() : dmin;
   long count_mark = count;
   long keep_count = count;
   double keep_dmin = dmin;
@@ -565,7 +567,7 @@ void untangle(LocalPatch& lp, const ElementMeshView& view, const std::vector<int
     if (count < count_mark) {
       count_mark = count;
       since_count = 0;
-    } else if (large && ++since_count >= 6 && outer >= 8) {
+    } else if (large && !settings.patient && ++since_count >= 6 && outer >= 8) {
       break;
     }
     const double sigma = std::max(decrease, large ? 0.5 : 0.4);  // large: fewer, longer solves
