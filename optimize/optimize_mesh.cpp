@@ -1046,25 +1046,63 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     // folds that need it and for the shape. On gmsh's all-hex meshes most folds are inside, and
     // solving them with the boundary sliding left far more (a stepped torus: 47 of 1,075 instead
     // of 8, in more time).
-    if (surface && !rv.soft_surface) {  // surface is null with --fixed-boundary
-      if (count_broken(rv, mesh.points()) > 0) {
-        FreedomTable held = freedom;
-        for (int v : topo.boundary_vertices) held.set_dofs(v, 0);
-        ElementMeshView hv = rv;
-        hv.freedom = &held;
-        hv.surface = nullptr;
-        OptimizeOptions ho = options;
-        ho.max_min = false;
-        ho.shape = false;  // only what untangles: a region it cannot untangle stays as it was
-        ho.patient_untangle = true;  // docs/METHOD.md §8.5: no shape work to trade for patience
-        OptimizeReport hr;
-        run_rounds(hv, mesh.points(), topo.vertex_hexes, ho, hr, t0, 1.0);
-        r.held_boundary_rounds = hr.rounds;
-        r.patches_solved += hr.patches_solved;
-        r.patches_accepted += hr.patches_accepted;
+    const bool holds = surface && !rv.soft_surface;  // surface is null with --fixed-boundary
+    auto held_stage = [&](bool patient) {
+      FreedomTable held = freedom;
+      for (int v : topo.boundary_vertices) held.set_dofs(v, 0);
+      ElementMeshView hv = rv;
+      hv.freedom = &held;
+      hv.surface = nullptr;
+      OptimizeOptions ho = options;
+      ho.max_min = false;
+      ho.shape = false;  // only what untangles: a region it cannot untangle stays as it was
+      ho.patient_untangle = patient;
+      OptimizeReport hr;
+      run_rounds(hv, mesh.points(), topo.vertex_hexes, ho, hr, t0, 1.0);
+      r.held_boundary_rounds = r.held_boundary_rounds.value_or(0) + hr.rounds;
+      r.patches_solved += hr.patches_solved;
+      r.patches_accepted += hr.patches_accepted;
+    };
+    const std::vector<Vec3> unheld = mesh.points();
+    const OptimizeReport unheld_report = r;
+    const bool tangled = holds && count_broken(rv, mesh.points()) > 0;
+    if (tangled) held_stage(false);
+    run_passes(rv, mesh.points(), topo.vertex_hexes, options, r, t0);
+    // The patient attempt (docs/METHOD.md §8.5): when folds are left, the held stage and the
+    // passes run again from the same start with the held stage's barrier solves patient
+    // (§8.4), and that result is kept when it leaves fewer broken elements. Folds left at the
+    // end are often nearly flat, which the barrier's usual stopping rule gives up on; once the
+    // passes have made a cluster of near-flat hexes around them, no solve from there undoes
+    // them, so the second attempt starts again before the held stage. It is not the first
+    // attempt: its patient solves untangle regions whose shape the passes then improve less
+    // well (gmsh's flange: worst 0.007 against 0.040).
+    if (tangled && seconds_since(t0) < options.max_seconds) {
+      const long broken = count_broken(rv, mesh.points());
+      if (broken > 0) {
+        std::vector<Vec3> first = mesh.points();
+        OptimizeReport first_report = r;
+        mesh.points() = unheld;
+        r = unheld_report;
+        r.patches_solved = first_report.patches_solved;
+        r.patches_accepted = first_report.patches_accepted;
+        held_stage(true);
+        run_passes(rv, mesh.points(), topo.vertex_hexes, options, r, t0);
+        const bool better = count_broken(rv, mesh.points()) < broken;
+        // Counted over both attempts.
+        const int held_rounds = first_report.held_boundary_rounds.value_or(0) +
+                                r.held_boundary_rounds.value_or(0);
+        const std::size_t solved = r.patches_solved, accepted = r.patches_accepted;
+        if (!better) {
+          mesh.points() = std::move(first);
+          std::swap(r, first_report);  // first_report now holds the patient attempt's
+        }
+        r.rounds += first_report.rounds;
+        r.held_boundary_rounds = held_rounds;
+        r.patches_solved = solved;
+        r.patches_accepted = accepted;
+        r.patient_attempt = better ? "kept" : "undone";
       }
     }
-    run_passes(rv, mesh.points(), topo.vertex_hexes, options, r, t0);
     raise_average(rv, mesh.points(), options, r, t0);
   };
   // The report as the stages start, for a soft run that has to be redone (below).

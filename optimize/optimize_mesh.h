@@ -97,8 +97,8 @@ struct OptimizeOptions {
                                      // stopping rule long before)
   int solver_iterations = 200;       // L-BFGS iterations per solve (one eps or p value)
   bool untangle = true;              // run the untangling stage on patches with inverted frames
-  // Every untangling solve patient (PatchSettings::patient, docs/METHOD.md §8.4): the stage
-  // with the boundary held (§8.5) sets it.
+  // Every untangling solve patient (PatchSettings::patient, docs/METHOD.md §8.4): the patient
+  // attempt of the stage with the boundary held (§8.5) sets it.
   bool patient_untangle = false;
   bool shape = true;                 // run the worst-condition stage
   // After the bad elements: raise the worst scaled Jacobian of the whole mesh until no move
@@ -197,6 +197,8 @@ struct OptimizeReport {
   std::optional<int> passes;                     // 2 when the second pass ran
   std::optional<std::vector<AverageRun>> average_stage;
   std::optional<int> held_boundary_rounds;       // hex: the untangling with the boundary held
+  // hex: "kept" or "undone" when folds were left and the patient attempt ran (docs/METHOD.md §8.5)
+  std::optional<std::string> patient_attempt;
   std::optional<int> boundary_unfold_rounds;     // hex: the boundary untangled as quads first
   // Hex, surface_tolerance > 0: the soft-surface run left vertices that could not go back
   // within the tolerance without breaking elements, so the run was redone from the start with

@@ -870,7 +870,7 @@ PatchOutcome solve_patch(const ElementMeshView& view, const Patch& patch,
   }
 
   const auto tt0 = Clock::now();
-  if (settings.untangle && !settings.sj_untangle && min_relative_det(lp) <= 0) {
+  if (settings.untangle && min_relative_det(lp) <= 0) {  // (off with sj_untangle)
     // A large hex region is untangled on its corner frames only (the centre frame costs a
     // sixth of the energy's time and is positive whenever the corners are, but for rare
     // twisted hexes, which the small patches after it then fix).

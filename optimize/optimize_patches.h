@@ -117,7 +117,7 @@ struct PatchSettings {
   // rule (fewer broken elements).
   bool sj_untangle = false;
   double sj_untangle_floor = 0.1;
-  // Patient untangling (docs/METHOD.md §8.4; the stage with the boundary held, §8.5): the
+  // Patient untangling (docs/METHOD.md §8.4; the held stage's patient attempt, §8.5): the
   // barrier's continuation stops after 10 solves without a larger worst determinant than the
   // best solve's (the start's does not count), and a large patch does not stop early when its
   // count of non-positive frames stalls.

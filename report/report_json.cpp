@@ -218,6 +218,7 @@ nlohmann::json to_json(const OptimizeReport& r) {
     j["average_stage"] = std::move(runs);
   }
   if (r.held_boundary_rounds) j["held_boundary_rounds"] = *r.held_boundary_rounds;
+  if (r.patient_attempt) j["patient_attempt"] = *r.patient_attempt;
   if (r.boundary_unfold_rounds) j["boundary_unfold_rounds"] = *r.boundary_unfold_rounds;
   if (r.exact_surface_rerun) j["exact_surface_rerun"] = *r.exact_surface_rerun;
   if (r.feature_curve_vertices) j["feature_curve_vertices"] = *r.feature_curve_vertices;

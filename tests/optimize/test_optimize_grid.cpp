@@ -197,3 +197,34 @@ TEST_CASE("an almost perfect mesh costs little: a perturbed 12^3 grid reaches a 
   CHECK(worst_sj(m) > 0.9999);
   CHECK(r.patches_solved < 200);
 }
+
+TEST_CASE("folds that cannot be undone (every vertex pinned): the patient attempt runs, fixes "
+          "nothing and is undone, leaving the first attempt's report (each fold listed once)",
+          "[optimize]") {
+  HexMesh m = grid_with_one_inverted_hex();
+  const int inverted = count_inverted(m);
+  REQUIRE(inverted >= 1);
+  SurfaceDomainOptions so;
+  so.pinned.assign(m.num_vertices(), 0);
+  const auto q = hex_mesh_quality(m);
+  for (std::size_t h = 0; h < m.num_hexes(); ++h)
+    if (q[h].inverted || q[h].scaled_jacobian <= 0)
+      for (int v : m.hex(static_cast<int>(h))) so.pinned[v] = 1;
+  const SurfaceDomain domain(m, so);
+  const std::vector<Vec3> before = m.points();
+  OptimizeOptions o;
+  o.domain = &domain;
+  const OptimizeReport r = optimize_hex(m, o);
+  CHECK(r.inverted_before == static_cast<std::size_t>(inverted));
+  CHECK(r.inverted_after == static_cast<std::size_t>(inverted));
+  REQUIRE(r.patient_attempt);
+  CHECK(*r.patient_attempt == "undone");
+  CHECK(r.unfixable.size() == static_cast<std::size_t>(inverted));
+  for (std::size_t v = 0; v < m.num_vertices(); ++v)
+    if (so.pinned[v]) CHECK(m.point(static_cast<int>(v)) == before[v]);
+  // The valid hexes around the folds are improved all the same.
+  double worst_valid = 1;
+  for (const HexQuality& hq : hex_mesh_quality(m))
+    if (!hq.inverted && hq.scaled_jacobian > 0) worst_valid = std::min(worst_valid, hq.scaled_jacobian);
+  CHECK(worst_valid > 0.2);
+}

@@ -195,6 +195,7 @@ TEST_CASE("an optimize report writes its stage entries only when set, the stop r
   CHECK(j.count("average_stage") == 0);
   CHECK(j.count("exact_surface_rerun") == 0);
   CHECK(j.count("boundary_unfold_rounds") == 0);
+  CHECK(j.count("patient_attempt") == 0);
   CHECK(j["unfixable"] == nlohmann::json::array());
   CHECK(j["before"]["element"] == "hex");
 
@@ -212,6 +213,7 @@ TEST_CASE("an optimize report writes its stage entries only when set, the stop r
   r.boundary_vertices_off_surface = 3;
   r.exact_surface_rerun = true;
   r.boundary_unfold_rounds = 6;
+  r.patient_attempt = "undone";
   r.unfixable = {{12, 3, "hex 12: corner 3 ..."}};
   j = to_json(r);
   CHECK(j["stop_reason"] == "no_improvement");
@@ -231,6 +233,7 @@ TEST_CASE("an optimize report writes its stage entries only when set, the stop r
   CHECK(j["boundary_vertices_off_surface"] == 3);
   CHECK(j["exact_surface_rerun"] == true);
   CHECK(j["boundary_unfold_rounds"] == 6);
+  CHECK(j["patient_attempt"] == "undone");
   CHECK(j["unfixable"] == nlohmann::json::array({{{"element", 12}, {"corner", 3}, {"reason", "hex 12: corner 3 ..."}}}));
 }
 
