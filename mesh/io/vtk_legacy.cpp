@@ -442,6 +442,8 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
   while (!s.at_end()) {
     key = s.token();
     if (key == "POINTS") {
+      // One POINTS section: the cells and the point data are checked against its count.
+      if (npoints >= 0) s.fail("a second POINTS section (the file has one point set)");
       npoints = s.integer_in(0, INT32_MAX, "point count");
       DataType t = r.type_token("POINTS");
       static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is three packed doubles");
@@ -478,6 +480,7 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
       types_block = r.values(DataType::i32, static_cast<std::size_t>(n), "CELL_TYPES", types);
       have_types = true;
     } else if (key == "POINT_DATA") {
+      if (npoints < 0) s.fail("POINT_DATA before POINTS");
       const std::int64_t n = s.integer("point data count");
       if (n != npoints)
         s.fail("POINT_DATA " + std::to_string(n) + " differs from the " + std::to_string(npoints) + " points");
@@ -486,6 +489,9 @@ RawMesh read_vtk_legacy(const std::string& path, std::string_view data) {
       nitems = static_cast<std::size_t>(n);
     } else if (key == "CELL_DATA") {
       const std::int64_t n = s.integer_in(0, INT32_MAX, "cell data count");
+      if (cell_data_seen && static_cast<std::size_t>(n) != declared_cell_data)
+        s.fail("CELL_DATA " + std::to_string(n) + " differs from the earlier CELL_DATA " +
+               std::to_string(declared_cell_data));
       target = &cell_fields;
       where = "CELL_DATA";
       nitems = static_cast<std::size_t>(n);

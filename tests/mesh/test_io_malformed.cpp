@@ -142,6 +142,23 @@ TEST_CASE("wrong counts are a ParseError naming the line", "[io][malformed]") {
   CHECK(parse_error(tmp.file("o.off"), ":7:").size());
 }
 
+TEST_CASE("VTK: a second POINTS, POINT_DATA before POINTS or two CELL_DATA counts are a ParseError at the line",
+          "[io][malformed]") {
+  // Found by fuzzing: a second POINTS section after the cells, or after POINT_DATA, used to replace
+  // the point set the cells and fields were checked against (indices out of range, fields of the
+  // wrong length).
+  TempDir tmp;
+  write_text(tmp.file("p.vtk"), vtk_hex() + "POINTS 2 double\n0 0 0\n1 1 1\n");
+  CHECK(parse_error(tmp.file("p.vtk"), ":18:").find("a second POINTS section") != std::string::npos);
+  const std::string hex = vtk_hex();
+  write_text(tmp.file("d.vtk"), "# vtk DataFile Version 3.0\nq\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+                                "POINT_DATA 8\nSCALARS a double\n1 2 3 4 5 6 7 8\n" + hex.substr(hex.find("POINTS")));
+  CHECK(parse_error(tmp.file("d.vtk"), ":5:").find("POINT_DATA before POINTS") != std::string::npos);
+  write_text(tmp.file("c.vtk"), hex + "CELL_DATA 1\nSCALARS a double\n1\nCELL_DATA 2\nSCALARS b double\n1 2\n");
+  CHECK(parse_error(tmp.file("c.vtk"), ":21:").find("CELL_DATA 2 differs from the earlier CELL_DATA 1") !=
+        std::string::npos);
+}
+
 TEST_CASE("a vertex index out of range is a ParseError naming the line of the index", "[io][malformed]") {
   TempDir tmp;
   write_text(tmp.file("i.vtk"), vtk_hex("1 1 0", "8 0 1 2 3 4 5 6 8"));
