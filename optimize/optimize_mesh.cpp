@@ -1047,7 +1047,7 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     // solving them with the boundary sliding left far more (a stepped torus: 47 of 1,075 instead
     // of 8, in more time).
     const bool holds = surface && !rv.soft_surface;  // surface is null with --fixed-boundary
-    auto held_stage = [&](bool patient) {
+    auto held_stage = [&](bool patient, OptimizeReport& ar) {
       FreedomTable held = freedom;
       for (int v : topo.boundary_vertices) held.set_dofs(v, 0);
       ElementMeshView hv = rv;
@@ -1059,15 +1059,24 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
       ho.patient_untangle = patient;
       OptimizeReport hr;
       run_rounds(hv, mesh.points(), topo.vertex_hexes, ho, hr, t0, 1.0);
-      r.held_boundary_rounds = r.held_boundary_rounds.value_or(0) + hr.rounds;
-      r.patches_solved += hr.patches_solved;
-      r.patches_accepted += hr.patches_accepted;
+      ar.held_boundary_rounds = ar.held_boundary_rounds.value_or(0) + hr.rounds;
+      ar.patches_solved += hr.patches_solved;
+      ar.patches_accepted += hr.patches_accepted;
     };
-    const std::vector<Vec3> unheld = mesh.points();
-    const OptimizeReport unheld_report = r;
     const bool tangled = holds && count_broken(rv, mesh.points()) > 0;
-    if (tangled) held_stage(false);
-    run_passes(rv, mesh.points(), topo.vertex_hexes, options, r, t0);
+    // One attempt from the current points into `ar`: the held stage when tangled, then the passes.
+    auto attempt = [&](bool patient, OptimizeReport& ar) {
+      if (tangled) held_stage(patient, ar);
+      run_passes(rv, mesh.points(), topo.vertex_hexes, options, ar, t0);
+    };
+    // Where the attempts start, kept for a second attempt (only a tangled mesh may need one).
+    std::vector<Vec3> start;
+    OptimizeReport start_report;
+    if (tangled) {
+      start = mesh.points();
+      start_report = r;
+    }
+    attempt(false, r);
     // The patient attempt (docs/METHOD.md §8.5): when folds are left, the held stage and the
     // passes run again from the same start with the held stage's barrier solves patient
     // (§8.4), and that result is kept when it leaves fewer broken elements. Folds left at the
@@ -1079,27 +1088,19 @@ OptimizeReport optimize_hex(HexMesh& mesh, const OptimizeOptions& options) {
     if (tangled && seconds_since(t0) < options.max_seconds) {
       const long broken = count_broken(rv, mesh.points());
       if (broken > 0) {
-        std::vector<Vec3> first = mesh.points();
-        OptimizeReport first_report = r;
-        mesh.points() = unheld;
-        r = unheld_report;
-        r.patches_solved = first_report.patches_solved;
-        r.patches_accepted = first_report.patches_accepted;
-        held_stage(true);
-        run_passes(rv, mesh.points(), topo.vertex_hexes, options, r, t0);
+        std::vector<Vec3> first = std::exchange(mesh.points(), std::move(start));
+        OptimizeReport other = start_report;
+        attempt(true, other);
         const bool better = count_broken(rv, mesh.points()) < broken;
-        // Counted over both attempts.
-        const int held_rounds = first_report.held_boundary_rounds.value_or(0) +
-                                r.held_boundary_rounds.value_or(0);
-        const std::size_t solved = r.patches_solved, accepted = r.patches_accepted;
-        if (!better) {
-          mesh.points() = std::move(first);
-          std::swap(r, first_report);  // first_report now holds the patient attempt's
-        }
-        r.rounds += first_report.rounds;
-        r.held_boundary_rounds = held_rounds;
-        r.patches_solved = solved;
-        r.patches_accepted = accepted;
+        if (better) std::swap(r, other);
+        else mesh.points() = std::move(first);
+        // `r` is the kept attempt's report, `other` the other's; both started from start_report.
+        // Rounds, held rounds and patches are counted over both attempts.
+        r.rounds += other.rounds;
+        r.held_boundary_rounds = r.held_boundary_rounds.value_or(0) + other.held_boundary_rounds.value_or(0) -
+                                 start_report.held_boundary_rounds.value_or(0);
+        r.patches_solved += other.patches_solved - start_report.patches_solved;
+        r.patches_accepted += other.patches_accepted - start_report.patches_accepted;
         r.patient_attempt = better ? "kept" : "undone";
       }
     }
