@@ -4,7 +4,7 @@
 # Configures a clang build in build-fuzz/ (CC=clang CXX=clang++, -DHEXFLOW_FUZZ=ON, -Werror),
 # builds the harnesses of tests/fuzz/ and runs each on a copy of its seed corpus (tests/fuzz/corpus/<format>/,
 # grown in build-fuzz/corpus/<format>/ from run to run). Fails (exit 1) when a harness finds a
-# crash, a sanitizer report, a leak, a timeout or an out-of-memory input; the input is left in
+# crash, a sanitizer report, a leak (but those of tests/fuzz/lsan.supp), a timeout or an out-of-memory input; the input is left in
 # build-fuzz/findings/<format>/ (replay it with build-fuzz/tests/fuzz/fuzz_<format> FILE).
 # Environment: HEXFLOW_JOBS (build jobs, default nproc), HEXFLOW_FUZZ_FORMATS (default all).
 set -euo pipefail
@@ -20,6 +20,8 @@ targets=()
 for f in $FORMATS; do targets+=("fuzz_$f"); done
 cmake --build "$B" -j"$JOBS" --target "${targets[@]}"
 
+# Leaks inside libraries we cannot change are suppressed, each named with its reason.
+export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 status=0
 for f in $FORMATS; do
   corpus="$B/corpus/$f"
