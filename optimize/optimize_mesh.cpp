@@ -664,7 +664,14 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
   // within kGlobalBand of the worst, grown by the rings, is solved at once (one patch per
   // connected region, no size cap, all threads), the guard's floor raised kRaise above the
   // region's worst: the continuation of a target scaled Jacobian over the whole band.
-  constexpr double kGlobalBand = 0.1;
+  // In the pass whose condition cap is plain (the second, or the only one with a time budget),
+  // a round that no longer raises the worst halves the raise, down to kMinGlobalRaise, before
+  // the rounds end: a target the region cannot reach spreads its shortfall over the band
+  // instead of lifting the worst, and a nearer one may still be reached (docs/METHOD.md §9.3).
+  // A round of a halved step that does not raise the worst is undone (it would spend the
+  // average for nothing).
+  constexpr double kGlobalBand = 0.1, kMinGlobalRaise = 0.005;
+  double global_raise = kRaise;
   // Their cap is a multiple of the worst condition number as they start (one taken from each
   // round's own worst would compound, round after round: on mount2 it reached 299).
   double global_start_condition = 0;
@@ -690,7 +697,7 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
     settings.untangle = false;
     settings.shape = true;
     settings.shape_iterations = 4 * options.solver_iterations;
-    settings.sj_raise = kRaise;
+    settings.sj_raise = global_raise;
     settings.condition_cap =
         global_condition_factor * std::max(options.max_condition, global_start_condition);
     {
@@ -733,7 +740,14 @@ void run_rounds(const ElementMeshView& view, std::vector<Vec3>& points, const Cs
       mm_stop = MaxMinStop::average;
       break;
     }
-    if (worst_valid(nullptr) < worst + kMinGain) break;
+    if (worst_valid(nullptr) < worst + kMinGain) {
+      if (global_raise < kRaise) {  // a smaller step kept only when it raised the worst
+        points = round_start;
+        judge_all();
+      }
+      if (global_condition_factor != 1.0 || global_raise <= kMinGlobalRaise) break;
+      global_raise = std::max(kMinGlobalRaise, 0.5 * global_raise);
+    }
   }
   report.max_min_rounds = mm_rounds;
   report.max_min_stop = mm_stop;

@@ -146,25 +146,27 @@ void check_hexopt_mesh(const std::string& name, double input_below, double worst
 
 TEST_CASE("CAD4 --surface CAD4.obj, no budget: worst scaled Jacobian >= 0.12 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
           "[surface_domain][cli][maxmin]") {
-  // Measured: 0.069 -> 0.253, average 0.8065 -> 0.8083, worst condition 31.2 -> 55.4.
+  // Measured: 0.069 -> 0.214, average 0.8065 -> 0.8223, worst condition 31.2 -> 25.1.
   check_hexopt_mesh("CAD4", 0.07, 0.12);
 }
 
 TEST_CASE("mount2 --surface mount2.obj, no budget: worst scaled Jacobian >= 0.37 (HexOpt's published result), average >= input - 0.005, 0 inverted, boundary within 1e-6 of the diagonal",
           "[surface_domain][cli][maxmin]") {
-  // Measured: 0.137 -> 0.406, average 0.7824 -> 0.8548, worst condition 10.6 -> 27.9, boundary
+  // Measured: 0.137 -> 0.429, average 0.7824 -> 0.8676, worst condition 10.6 -> 27.7, boundary
   // 1.6e-7 of the diagonal off the .obj (single-precision coordinates).
   check_hexopt_mesh("mount2", 0.14, 0.37);
 }
 
 TEST_CASE("bunny --surface hexopt-bunny.obj (HexOpt's workflow), no budget: 45 inverted -> 0 "
-          "(the last fold needs the scaled-Jacobian untangling), average >= 0.7468 (HexOpt's), "
-          "boundary within 1e-6 of the surface's diagonal",
+          "(the last fold needs the scaled-Jacobian untangling), worst scaled Jacobian >= 0.0698 "
+          "and average >= 0.7468 (HexOpt's published result), boundary within 1e-6 of the "
+          "surface's diagonal",
           "[surface_domain][cli][maxmin]") {
   TempDir t;
   const std::string in = data_file("bunny.vtk"), obj = data_file("hexopt-bunny.obj");
-  // Measured: 45 -> 0 inverted, worst 0.067 (HexOpt: 0.0698), average 0.7488 -> 0.807, worst
-  // condition number 22.1; hex 81, with two boundary faces meeting where the surface is smooth,
+  // Measured: 45 -> 0 inverted, worst 0.0924 (HexOpt: 0.0698; 0.067 before the global
+  // max-min rounds' step of the target shrank, docs/METHOD.md §9.3), average 0.7488 -> 0.825,
+  // worst condition number 21.7; hex 81, with two boundary faces meeting where the surface is smooth,
   // is valid only as a near-wedge, which the barrier does not reach (it ended at -0.0012). With
   // every element of the last resort's patches in the signed guard, the worst was 0.034 and
   // the worst condition number 82.9 (docs/METHOD.md §8.7).
@@ -175,7 +177,7 @@ TEST_CASE("bunny --surface hexopt-bunny.obj (HexOpt's workflow), no budget: 45 i
   CHECK(r["quality_before"]["inverted"] == 45);
   CHECK(a["inverted"] == 0);
   CHECK(a["degenerate"] == 0);
-  CHECK(a["scaled_jacobian"]["worst"].get<double>() > 0.05);
+  CHECK(a["scaled_jacobian"]["worst"].get<double>() >= 0.0698);
   CHECK(a["condition"]["worst"].get<double>() < 50);
   CHECK(a["scaled_jacobian"]["average"].get<double>() >= 0.7468);
   CHECK(r["surface_domain"]["max_surface_distance_diagonal"].get<double>() <= 1e-6);
@@ -189,7 +191,7 @@ TEST_CASE("noisy ball, defaults: 204 inverted -> 0 (the last resort keeps the va
           "[surface_domain][cli]") {
   TempDir t;
   const std::string in = data_file("ball_noise.vtk");
-  // Measured: 204 -> 0 inverted, worst 0.073, average 0.514 -> 0.720, worst condition number 217;
+  // Measured: 204 -> 0 inverted, worst 0.082, average 0.514 -> 0.721, worst condition number 197;
   // 16 folds removed by the scaled-Jacobian untangling. With every element of its patches in
   // the signed guard (docs/METHOD.md §8.7), 1 hex was left inverted (-0.18).
   REQUIRE(improve(t, in, "") == 0);  // exit 0: nothing is left inverted
@@ -213,7 +215,7 @@ TEST_CASE("bunny, no budget, on its own surface: 45 inverted -> 0, worst conditi
   const nlohmann::json r = report(t);
   CHECK(r["quality_before"]["inverted"] == 45);
   CHECK(r["quality_after"]["inverted"] == 0);
-  // Measured: worst condition number 262 (worst scaled Jacobian 0.0045). With the guard alone
+  // Measured: worst condition number 219 (worst scaled Jacobian 0.0047). With the guard alone
   // on the valid elements of the last resort's patches, an edge collapsed to 4e-10 of its
   // neighbours' 0.07 (condition 1.1e8; docs/METHOD.md §8.7).
   CHECK(r["quality_after"]["condition"]["worst"].get<double>() < 1000);
